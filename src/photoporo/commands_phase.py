@@ -1,0 +1,374 @@
+"""Command-line commands ``photoporo sweep`` and ``photoporo phase-diagram ...``.
+
+Thin: each command parses its options, calls the API (:mod:`photoporo.sweep`,
+:mod:`photoporo.phase_diagram`, :mod:`photoporo.phase_plots`) and writes files atomically. Bad
+input raises :class:`ValueError` with a one-line message, which ``photoporo.cli.main`` prints
+on stderr with exit code 2.
+
+Commands::
+
+    photoporo sweep --config sweep.toml --out DIR [--workers N] [--scheduler ADDR] [--quiet]
+    photoporo phase-diagram model --out DIR [--q-points 8] [--cells 60] [--workers N]
+                                  [--scheduler ADDR] [--param NAME=VALUE ...] [--quiet]
+    photoporo phase-diagram tensile TABLE.csv --out DIR [--K PA] [--time-column NAME]
+                                  [--pressure-column NAME] [--window-s S] [--plot-onsets]
+    photoporo phase-diagram classify EXPERIMENTS.csv [--out DIR] [--power-fit JSON]
+                                  [--linear-fit JSON] [--law fits|paper] [--param NAME=VALUE]
+    photoporo phase-diagram capillary [--param NAME=VALUE ...] [--gamma N_PER_M] [--d M]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import warnings
+from pathlib import Path
+from typing import Any
+
+from photoporo import phase_diagram as pdg
+from photoporo.files import save_figure_atomic, write_csv_atomic, write_json_atomic
+from photoporo.parameters import Numerics, Parameters, parse_value
+
+
+# ---- helpers -----------------------------------------------------------------------------
+def _positive_int(text: str) -> int:
+    try:
+        v = int(text)
+    except ValueError:
+        v = 0
+    if v < 1:
+        msg = f"{text!r} is not an integer >= 1"
+        raise argparse.ArgumentTypeError(msg)
+    return v
+
+
+def _params_from(pairs: list[str] | None, base: Parameters | None = None) -> Parameters:
+    base = base or Parameters.paper()
+    changes: dict[str, Any] = {}
+    for pair in pairs or []:
+        if "=" not in pair:
+            msg = f"--param {pair!r} is not valid; give NAME=VALUE, e.g. --param Q_mL_min=50."
+            raise ValueError(msg)
+        name, text = (s.strip() for s in pair.split("=", 1))
+        if name == "Q_mL_min":
+            changes["Q"] = float(parse_value(Parameters, "Q", text)) * 1.0e-6 / 60.0
+        else:
+            changes[name] = parse_value(Parameters, name, text)
+    return base.replace(**changes) if changes else base
+
+
+def _say(args: argparse.Namespace, text: str) -> None:
+    print(text)
+
+
+def _finite(v: float) -> float | None:
+    return v if isinstance(v, float) and math.isfinite(v) else None
+
+
+# ---- sweep -------------------------------------------------------------------------------
+def cmd_sweep(args: argparse.Namespace) -> int:
+    """``photoporo sweep``: run the sweep of a TOML file into an output folder."""
+    from photoporo.sweep import load_sweep_config, sweep
+
+    cfg = load_sweep_config(args.config)
+    table = sweep(cfg.base, cfg.vary, numerics=cfg.numerics, out_dir=args.out,
+                  workers=args.workers, scheduler=args.scheduler,
+                  keep_datasets=cfg.keep_datasets or args.keep_datasets, quiet=args.quiet,
+                  runner=cfg.make_runner(), mode=cfg.mode, retry_errors=args.retry_errors)
+    n = len(table)
+    ok = int((table["status"] == "ok").sum())
+    err = int((table["status"] == "error").sum())
+    cached = int(table["from_cache"].sum())
+    _say(args, f"sweep: {n} cases, {ok} ok, {err} error(s), {n - ok - err} failed; "
+               f"{cached} from earlier runs, {n - cached} computed now; "
+               f"table: {Path(args.out) / 'results.csv'}")
+    return 0 if ok + err == n else 1
+
+
+# ---- phase-diagram model -----------------------------------------------------------------
+def cmd_model(args: argparse.Namespace) -> int:
+    """``photoporo phase-diagram model``: sweep the experiments' range and fit Fig. 9b."""
+    from photoporo import phase_plots
+    from photoporo.sweep import sweep
+
+    out = Path(args.out)
+    base = _params_from(args.param)
+    cases = pdg.model_cases(q_points=args.q_points, t_end_factor=args.t_end_factor)
+    numerics = Numerics(cells=args.cells)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", category=UserWarning)
+        table = sweep(base, cases, numerics=numerics, out_dir=out / "sweep",
+                      workers=args.workers, scheduler=args.scheduler, quiet=args.quiet)
+    analysis = pdg.analyse_hoop_stress(table)
+    cols = ["case_id", "status", "eta_o", "Q", "t_end", "cells", "q_tilde",
+            "max_hoop_effective_stress_Pa", "sigma_tilde_t_max", "peak_P_inj_Pa",
+            "peak_P_inj_time_s", "breakthrough_time_s"]
+    if "max_hoop_effective_stress_time_s" in table.columns:
+        cols.append("max_hoop_effective_stress_time_s")
+    slim = table[cols].copy()
+    slim.insert(4, "Q_mL_min", slim["Q"] / pdg.ML_PER_MIN)
+    slim["Ca_star"] = [pdg.capillary_number(e, q, 2 * base.R, args.gamma, base.h, args.d)
+                       for e, q in zip(slim["eta_o"], slim["Q"], strict=True)]
+    slim["used_in_fit"] = slim["case_id"].isin(analysis.used["case_id"])
+    write_csv_atomic(slim, out / "hoop_stress_vs_q.csv")
+    result = analysis.to_dict()
+    result["numerics"] = {"cells": args.cells, "t_end_factor": args.t_end_factor}
+    write_json_atomic(out / "power_law_fit.json", result)
+    fig = phase_plots.plot_hoop_stress(analysis.used, analysis.fit)
+    save_figure_atomic(fig, out / "fig9b_hoop_stress.png")
+    f = analysis.fit
+    _say(args, f"fit: sigma~'_t,max = A q~^B with A = {f.A:.4g} [{f.A_ci[0]:.4g}, "
+               f"{f.A_ci[1]:.4g}], B = {f.B:.4g} [{f.B_ci[0]:.4g}, {f.B_ci[1]:.4g}] "
+               f"({100 * f.confidence:.0f} % CI, {f.n} cases); paper: A = "
+               f"{pdg.PAPER_POWER_A}, B = {pdg.PAPER_POWER_B}")
+    if analysis.collapse is not None:
+        c = analysis.collapse
+        _say(args, f"collapse on q~: exponent in Q {c.b_Q:.4g}, in eta_o {c.b_eta:.4g}, "
+                   f"p = {c.p_value:.3g}: {'collapses' if c.collapses else 'does NOT collapse'}")
+    if len(analysis.excluded):
+        _say(args, f"{len(analysis.excluded)} case(s) not fitted: "
+                   + "; ".join(sorted(set(analysis.excluded["reason"]))))
+    _say(args, f"files: {out / 'hoop_stress_vs_q.csv'}, {out / 'power_law_fit.json'}, "
+               f"{out / 'fig9b_hoop_stress.png'}")
+    return 0
+
+
+# ---- phase-diagram tensile ---------------------------------------------------------------
+def cmd_tensile(args: argparse.Namespace) -> int:
+    """``photoporo phase-diagram tensile``: P_inj^frac from traces, fit Fig. 9c."""
+    import pandas as pd
+
+    from photoporo import phase_plots
+
+    table_path = Path(args.table)
+    try:
+        table = pd.read_csv(table_path)
+    except FileNotFoundError:
+        msg = f"table = {str(table_path)!r} does not exist; give the path of a CSV table."
+        raise ValueError(msg) from None
+    out = Path(args.out)
+    res = pdg.tensile_strengths(table, K_Pa=args.K, base_dir=table_path.parent,
+                                trace_column=args.trace_column, time_column=args.time_column,
+                                pressure_column=args.pressure_column, window_s=args.window_s,
+                                noise_factor=args.noise_factor)
+    write_csv_atomic(res, out / "tensile_strength.csv")
+    found = res[res["onset_found"]]
+    if len(found) < 3:
+        msg = (f"table = {str(table_path)!r} gave {len(found)} fracture onsets; valid range is "
+               "at least 3 experiments with an onset to fit sigma~'_c = alpha C + beta.")
+        raise ValueError(msg)
+    fit = pdg.fit_linear(found["C"], found["sigma_tilde_c"])
+    write_json_atomic(out / "linear_fit.json", {
+        "fit": fit.to_dict(), "paper": {"alpha": pdg.PAPER_LINEAR_ALPHA,
+                                        "beta": pdg.PAPER_LINEAR_BETA},
+        "K_Pa": args.K, "experiments_without_onset": int((~res["onset_found"]).sum())})
+    save_figure_atomic(phase_plots.plot_tensile_strength(found["C"], found["sigma_tilde_c"], fit),
+                       out / "fig9c_tensile_strength.png")
+    if args.plot_onsets:
+        for _, row in res.iterrows():
+            tr = pdg.read_pressure_trace(table_path.parent / str(row[args.trace_column]),
+                                         time_column=args.time_column,
+                                         pressure_column=args.pressure_column)
+            on = pdg.detect_fracture_onset(tr["time_s"], tr["pressure_Pa"],
+                                           window_s=args.window_s,
+                                           noise_factor=args.noise_factor)
+            fig = phase_plots.plot_onset(tr["time_s"], tr["pressure_Pa"], on,
+                                         title=str(row[args.trace_column]))
+            name = Path(str(row[args.trace_column])).stem
+            save_figure_atomic(fig, out / "onsets" / f"{name}.png")
+    _say(args, f"fit: sigma~'_c = alpha C + beta with alpha = {fit.alpha:.4g} "
+               f"[{fit.alpha_ci[0]:.4g}, {fit.alpha_ci[1]:.4g}], beta = {fit.beta:.4g} "
+               f"[{fit.beta_ci[0]:.4g}, {fit.beta_ci[1]:.4g}] ({fit.n} experiments); paper: "
+               f"alpha = {pdg.PAPER_LINEAR_ALPHA}, beta = {pdg.PAPER_LINEAR_BETA}")
+    if len(found) < len(res):
+        _say(args, f"{len(res) - len(found)} trace(s) without a fracture onset (not fitted)")
+    _say(args, f"files: {out / 'tensile_strength.csv'}, {out / 'linear_fit.json'}, "
+               f"{out / 'fig9c_tensile_strength.png'}")
+    return 0
+
+
+# ---- phase-diagram classify --------------------------------------------------------------
+def _read_fit(path: str | None, cls, what: str):
+    if path is None:
+        return None
+    p = Path(path)
+    try:
+        data = json.loads(p.read_text())
+    except FileNotFoundError:
+        msg = f"{what} = {path!r} does not exist; give a JSON file written by phase-diagram."
+        raise ValueError(msg) from None
+    except json.JSONDecodeError as exc:
+        msg = f"{what} = {path!r} is not valid JSON: {exc}."
+        raise ValueError(msg) from None
+    try:
+        return cls.from_dict(data.get("fit", data))
+    except (TypeError, KeyError) as exc:
+        msg = f"{what} = {path!r} does not hold a {cls.__name__} ({exc})."
+        raise ValueError(msg) from None
+
+
+def cmd_classify(args: argparse.Namespace) -> int:
+    """``photoporo phase-diagram classify``: predict regimes, confusion table, Fig. 10."""
+    from photoporo import phase_plots
+
+    table_path = Path(args.experiments)
+    exps = pdg.read_experiments(table_path)
+    params = _params_from(args.param)
+    fit_pow = _read_fit(args.power_fit, pdg.PowerLawFit, "power_fit")
+    fit_lin = _read_fit(args.linear_fit, pdg.LinearFit, "linear_fit")
+    law = args.law or ("fits" if fit_pow is not None or fit_lin is not None else "paper")
+    lin = fit_lin or (pdg.PAPER_LINEAR_ALPHA, pdg.PAPER_LINEAR_BETA)
+    pw = fit_pow or (pdg.PAPER_POWER_A, pdg.PAPER_POWER_B)
+    res = pdg.classify(exps, fit_lin=lin, fit_pow=pw, law=law, params=params,
+                       gamma_N_m=args.gamma, d_m=args.d)
+    out = Path(args.out) if args.out else table_path.parent
+    stem = table_path.stem
+    write_csv_atomic(res, out / f"{stem}_classified.csv")
+    show_fit = law == "fits"
+    fig = phase_plots.plot_phase_diagram(res, fit_lin=lin if show_fit else None,
+                                         fit_pow=pw if show_fit else None)
+    save_figure_atomic(fig, out / f"{stem}_phase_diagram.png")
+    a, b, n = pdg.crossover_coefficients(lin, pw)
+    if law == "paper":
+        _say(args, f"crossover (paper, printed): q~* = ({pdg.PAPER_CROSSOVER_A} C + "
+                   f"{pdg.PAPER_CROSSOVER_B})^{pdg.PAPER_CROSSOVER_N}")
+    else:
+        _say(args, f"crossover (fits): q~* = ({a:.4g} C + {b:.4g})^{n:.4g}")
+    if "regime" in res.columns:
+        _say(args, "confusion table (rows observed, columns predicted):")
+        _say(args, pdg.confusion_table(res).to_string())
+        _say(args, f"accuracy: {pdg.accuracy(res):.3f} ({int(res['correct'].sum())} of "
+                   f"{len(res)})")
+    _say(args, f"Ca* from {res['Ca_star'].min():.3g} to {res['Ca_star'].max():.3g} "
+               f"(gamma = {args.gamma:g} N/m, d = {args.d:g} m, L = 2R)")
+    _say(args, f"files: {out / f'{stem}_classified.csv'}, {out / f'{stem}_phase_diagram.png'}")
+    return 0
+
+
+# ---- phase-diagram capillary -------------------------------------------------------------
+def cmd_capillary(args: argparse.Namespace) -> int:
+    """``photoporo phase-diagram capillary``: Ca* = eta Q L / (gamma h d^2) of a case."""
+    params = _params_from(args.param)
+    L = args.L if args.L is not None else 2.0 * params.R
+    ca = pdg.capillary_number(params.eta_o, params.Q, L, args.gamma, params.h, args.d)
+    _say(args, f"Ca* = {ca:.4g}  (eta_o = {params.eta_o:g} Pa s, Q = "
+               f"{params.Q / pdg.ML_PER_MIN:g} mL/min, L = {L:g} m, gamma = {args.gamma:g} N/m, "
+               f"h = {params.h:g} m, d = {args.d:g} m); q~ = {params.q_tilde:.4g}")
+    return 0
+
+
+# ---- registration ------------------------------------------------------------------------
+def _add_dask_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--workers", type=_positive_int, default=None,
+                   help="local processes (default: the CPUs available; 1 = serial), or Dask "
+                        "workers with --scheduler local")
+    p.add_argument("--scheduler", default=None, metavar="ADDR",
+                   help="run on a Dask cluster: tcp://HOST:PORT, or 'local' for a LocalCluster")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def _add_param_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--param", action="append", metavar="NAME=VALUE",
+                   help="change a parameter of the paper's Table 1 (SI; Q_mL_min accepted); "
+                        "repeatable")
+
+
+def add_commands(subparsers) -> None:
+    """Add ``sweep`` and ``phase-diagram`` to the subparsers of ``photoporo``."""
+    p = subparsers.add_parser("sweep", help="run a parameter sweep from a TOML file",
+                              description="Run the simulator over the cases of a sweep TOML "
+                                          "file; resumable: finished cases in --out are kept.")
+    p.add_argument("--config", required=True, help="sweep TOML file (see docs/phase_diagram.md)")
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--keep-datasets", action="store_true",
+                   help="also write each run's netCDF Dataset")
+    p.add_argument("--retry-errors", action="store_true",
+                   help="recompute finished cases whose run raised an error")
+    _add_dask_options(p)
+    p.set_defaults(func=cmd_sweep)
+
+    ph = subparsers.add_parser("phase-diagram", help="fingering-to-fracturing phase diagram",
+                               description="The paper's Figs. 9 and 10.")
+    sub = ph.add_subparsers(dest="phase_command", metavar="{model,tensile,classify,capillary}")
+    sub.required = True
+
+    m = sub.add_parser("model", help="sweep the model over the experiments' range, fit Fig. 9b")
+    m.add_argument("--out", required=True, help="output folder")
+    m.add_argument("--q-points", type=_positive_int, default=8,
+                   help="flow rates per oil viscosity, log-spaced over 5-220 mL/min (default 8)")
+    m.add_argument("--cells", type=_positive_int, default=60, help="cells per run (default 60)")
+    m.add_argument("--t-end-factor", type=float, default=2.5,
+                   help="run length t_end = factor x (100 mL/min / Q) s (default 2.5)")
+    m.add_argument("--gamma", type=float, default=pdg.TYPICAL_INTERFACIAL_TENSION,
+                   help="water-oil interfacial tension for Ca* [N/m] (default 0.035, assumed)")
+    m.add_argument("--d", type=float, default=pdg.PARTICLE_DIAMETER,
+                   help="particle diameter for Ca* [m] (default 2e-3)")
+    _add_param_option(m)
+    _add_dask_options(m)
+    m.set_defaults(func=cmd_model)
+
+    t = sub.add_parser("tensile", help="fracture-onset pressures from traces, fit Fig. 9c")
+    t.add_argument("table", help="CSV with columns trace (path of a pressure-trace CSV, relative "
+                                 "to the table) and C, C_fraction or C_percent")
+    t.add_argument("--out", required=True, help="output folder")
+    t.add_argument("--K", type=float, default=Parameters().K,
+                   help="drained bulk modulus K [Pa] (default 200e3, Table 1)")
+    t.add_argument("--trace-column", default="trace", help="column of trace paths")
+    t.add_argument("--time-column", default="time_s", help="time column of the traces [s]")
+    t.add_argument("--pressure-column", default="pressure_Pa",
+                   help="pressure column of the traces [Pa]")
+    t.add_argument("--window-s", type=float, default=None,
+                   help="smoothing window [s] (default: 2 %% of the record)")
+    t.add_argument("--noise-factor", type=float, default=5.0,
+                   help="onset peak prominence threshold in noise sigmas (default 5)")
+    t.add_argument("--plot-onsets", action="store_true", help="a figure per trace in onsets/")
+    t.add_argument("--quiet", action="store_true", help="accepted for symmetry (no progress bar)")
+    t.set_defaults(func=cmd_tensile)
+
+    c = sub.add_parser("classify", help="predict regimes of experiments, draw Fig. 10")
+    c.add_argument("experiments", help="CSV with eta_o_Pa_s|eta_o_kcSt, Q_mL_min|Q_m3_s, "
+                                       "C|C_fraction|C_percent and regime columns")
+    c.add_argument("--out", default=None, help="output folder (default: the CSV's folder)")
+    c.add_argument("--power-fit", default=None,
+                   help="power_law_fit.json from 'phase-diagram model' (default: paper's law)")
+    c.add_argument("--linear-fit", default=None,
+                   help="linear_fit.json from 'phase-diagram tensile' (default: paper's law)")
+    c.add_argument("--law", choices=("fits", "paper"), default=None,
+                   help="crossover to classify with: the fits' algebra, or the paper's printed "
+                        "(38.67 C + 0.51)^6.0 (default: fits if a fit file is given, else paper)")
+    c.add_argument("--gamma", type=float, default=pdg.TYPICAL_INTERFACIAL_TENSION,
+                   help="water-oil interfacial tension for Ca* [N/m] (default 0.035, assumed)")
+    c.add_argument("--d", type=float, default=pdg.PARTICLE_DIAMETER,
+                   help="particle diameter for Ca* [m] (default 2e-3)")
+    _add_param_option(c)
+    c.add_argument("--quiet", action="store_true", help="accepted for symmetry")
+    c.set_defaults(func=cmd_classify)
+
+    k = sub.add_parser("capillary", help="modified capillary number Ca* of a case")
+    k.add_argument("--gamma", type=float, default=pdg.TYPICAL_INTERFACIAL_TENSION,
+                   help="water-oil interfacial tension [N/m] (default 0.035, assumed)")
+    k.add_argument("--d", type=float, default=pdg.PARTICLE_DIAMETER,
+                   help="particle diameter [m] (default 2e-3)")
+    k.add_argument("--L", type=float, default=None, help="system size [m] (default 2 R)")
+    _add_param_option(k)
+    k.add_argument("--quiet", action="store_true", help="accepted for symmetry")
+    k.set_defaults(func=cmd_capillary)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run these commands without ``photoporo.cli`` (``python -m photoporo.commands_phase``)."""
+    parser = argparse.ArgumentParser(prog="photoporo")
+    sub = parser.add_subparsers(dest="command", required=True)
+    add_commands(sub)
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except ValueError as exc:
+        print(f"photoporo: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

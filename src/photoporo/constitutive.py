@@ -1,0 +1,82 @@
+"""Constitutive laws: Corey relative permeabilities, elastic moduli, effective stress.
+
+Effective stresses follow the paper: tension positive, sigma = sigma' - b p I (paper eq. 11).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def lame(K: float, nu: float) -> tuple[float, float]:
+    """Drained Lame constants (lambda, G) [Pa] from the bulk modulus K [Pa] and Poisson ratio.
+
+    .. math:: \\lambda = \\frac{3K\\nu}{1+\\nu},\\qquad 2G = \\frac{3K(1-2\\nu)}{1+\\nu}
+
+    (paper eq. 12).
+    """
+    return 3.0 * K * nu / (1.0 + nu), 1.5 * K * (1.0 - 2.0 * nu) / (1.0 + nu)
+
+
+def relperm_water(S_w, S_wc: float, a_w: float):
+    """Corey water relative permeability, clamped to 0 below S_wc and to 1 at S_w = 1.
+
+    .. math:: k_{rw} = \\left(\\frac{S_w - S_{wc}}{1 - S_{wc}}\\right)^{a_w}
+
+    Args:
+        S_w: water saturation [-]. S_wc: critical water saturation [-]. a_w: exponent [-].
+    """
+    s = np.clip((np.asarray(S_w, dtype=float) - S_wc) / (1.0 - S_wc), 0.0, 1.0)
+    return s**a_w
+
+
+def relperm_oil(S_w, S_ro: float, a_o: float):
+    """Corey oil relative permeability, clamped to 0 above S_w = 1 - S_ro.
+
+    .. math:: k_{ro} = \\left(1 - \\frac{S_w}{1 - S_{ro}}\\right)^{a_o}
+    """
+    s = np.clip(1.0 - np.asarray(S_w, dtype=float) / (1.0 - S_ro), 0.0, 1.0)
+    return s**a_o
+
+
+def drelperm_water(S_w, S_wc: float, a_w: float):
+    """Derivative dk_rw/dS_w [-] of :func:`relperm_water` (0 where clamped)."""
+    S_w = np.asarray(S_w, dtype=float)
+    s = (S_w - S_wc) / (1.0 - S_wc)
+    inside = (s > 0.0) & (s < 1.0)
+    sc = np.clip(s, 0.0, 1.0)
+    return np.where(inside, a_w * sc ** (a_w - 1.0) / (1.0 - S_wc), 0.0)
+
+
+def drelperm_oil(S_w, S_ro: float, a_o: float):
+    """Derivative dk_ro/dS_w [-] of :func:`relperm_oil` (0 where clamped)."""
+    S_w = np.asarray(S_w, dtype=float)
+    s = 1.0 - S_w / (1.0 - S_ro)
+    inside = (s > 0.0) & (s < 1.0)
+    sc = np.clip(s, 0.0, 1.0)
+    return np.where(inside, -a_o * sc ** (a_o - 1.0) / (1.0 - S_ro), 0.0)
+
+
+def effective_stresses(eps_kk, eps_rr, eps_tt, lam: float, G: float):
+    """Radial and hoop effective stresses [Pa] of plane-strain linear elasticity (eq. 12).
+
+    .. math:: \\sigma'_{rr} = \\lambda\\epsilon_{kk} + 2G\\epsilon_{rr},\\quad
+              \\sigma'_{\\theta\\theta} = \\lambda\\epsilon_{kk} + 2G\\epsilon_{\\theta\\theta}
+    """
+    return lam * eps_kk + 2.0 * G * eps_rr, lam * eps_kk + 2.0 * G * eps_tt
+
+
+def delta_sigma_eff(sigma_rr_eff, sigma_tt_eff):
+    """Signed principal effective-stress difference [Pa], the paper's convention (eq. 17).
+
+    .. math::
+        \\delta\\sigma' = \\sigma'_t - \\sigma'_r \\text{ if } |\\sigma'_t| > |\\sigma'_r|,
+        \\quad \\sigma'_r - \\sigma'_t \\text{ otherwise.}
+
+    Positive where the hoop component dominates (circumferential force chains), negative where
+    the radial one does.
+    """
+    s_r = np.asarray(sigma_rr_eff, dtype=float)
+    s_t = np.asarray(sigma_tt_eff, dtype=float)
+    diff = np.abs(s_t - s_r)
+    return np.where(np.abs(s_t) > np.abs(s_r), diff, -diff)

@@ -1,0 +1,286 @@
+"""Command line of the experiment analysis: ``photoporo analyze``, ``calibrate`` and ``compare``.
+
+Thin: parse, call the API, write files atomically. Bad input raises :class:`ValueError` with a
+one-line message; ``photoporo.cli.main`` prints it and exits with code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import pandas as pd
+
+from ..files import save_figure_atomic, write_csv_atomic, write_json_atomic
+
+
+def _pair(name: str, text: str | None) -> tuple[float, float] | None:
+    if text is None:
+        return None
+    try:
+        x, y = (float(v) for v in text.split(","))
+    except ValueError:
+        msg = f"{name} = {text!r} is not valid; give two numbers X_PX,Y_PX (column,row)."
+        raise ValueError(msg) from None
+    return x, y
+
+
+def _ints(name: str, text: str | None) -> list[int] | None:
+    if text is None:
+        return None
+    try:
+        return [int(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        msg = f"{name} = {text!r} is not valid; give comma-separated frame numbers."
+        raise ValueError(msg) from None
+
+
+def _sign(text: str):
+    if text == "auto":
+        return "auto"
+    if text in ("+1", "1", "-1"):
+        return float(text)
+    msg = f"--sign = {text!r} is not valid; valid are auto, +1, -1."
+    raise ValueError(msg)
+
+
+def _save(fig, path: Path) -> None:
+    save_figure_atomic(fig, path)
+
+
+# ---- analyze ---------------------------------------------------------------------------------
+def run_analyze(args: argparse.Namespace) -> int:
+    """``photoporo analyze``: tables and figures of an experiment."""
+    from .analysis import analyze_experiment, write_analysis
+    from .frames import FrameSequence
+    from .plotting import (
+        plot_image_fields,
+        plot_invasion,
+        plot_particle_field,
+        plot_radial_comparison,
+        snapshot_frames,
+    )
+
+    src = Path(args.frames)
+    is_csv = src.suffix.lower() == ".csv"
+    if is_csv and not src.is_file():
+        msg = f"frames = '{src}' does not exist; give a folder of frames or a positions CSV."
+        raise ValueError(msg)
+    centre = _pair("--centre", args.centre)
+    snaps = _ints("--snapshot-frames", args.snapshot_frames)
+    field_snaps = snaps
+    if field_snaps is None and args.darkfield is not None and args.F_per_pa is not None:
+        field_snaps = snapshot_frames(range(len(FrameSequence.open(args.darkfield))))
+    res = analyze_experiment(
+        None if is_csv else src, positions=src if is_csv else None,
+        pixel_size_m=args.pixel_size_m, frame_rate_hz=args.frame_rate_hz,
+        particle_diameter_m=args.particle_diameter_m, centre_px=centre,
+        centre_method=args.centre_method, sampling_radius_m=args.sampling_radius_m,
+        search_range_m=args.search_range_m, memory=args.memory, channel=args.channel,
+        invert=args.invert, minmass=args.minmass, darkfield=args.darkfield,
+        F_per_pa=args.F_per_pa, sign=_sign(args.sign),
+        darkfield_background_frame=args.background_frame, bin_width_m=args.bin_width_m,
+        cell_radius_m=args.cell_radius_m, invasion=args.invasion,
+        snapshot_frames=field_snaps, quiet=args.quiet,
+    )
+    out = Path(args.out)
+    write_analysis(res, out, fmt=args.format)
+    p = res.particles
+    frames = snapshot_frames(p["frame"].unique()) if snaps is None else snaps
+    R = res.meta["cell_radius_m"]
+    _save(plot_particle_field(p, "u_r_m", frames=frames, R_m=R), out / "fig5a_u_r_field.png")
+    _save(plot_particle_field(p, "eps_kk", frames=frames, R_m=R), out / "fig6a_eps_kk_field.png")
+    _save(plot_radial_comparison(p, "u_r_m", frames=frames, R_m=R, profile=res.radial),
+          out / "fig5b_u_r_radial.png")
+    _save(plot_radial_comparison(p, "eps_kk", frames=frames, R_m=R, profile=res.radial),
+          out / "fig6b_eps_kk_radial.png")
+    if "delta_sigma_eff_pa" in p.columns:
+        _save(plot_particle_field(p, "delta_sigma_eff_pa", frames=frames, R_m=R),
+              out / "fig8a_delta_sigma_particles.png")
+        _save(plot_radial_comparison(p, "delta_sigma_eff_pa", frames=frames, R_m=R,
+                                     profile=res.stress_radial),
+              out / "fig8b_delta_sigma_radial.png")
+    if res.stress_fields:
+        times = {f: f / res.meta["frame_rate_hz"] for f in res.stress_fields}
+        _save(plot_image_fields(res.stress_fields, pixel_size_m=res.meta["pixel_size_m"],
+                                centre_px=tuple(res.meta["centre_px"]),
+                                label=r"$\delta\sigma'$ [kPa]", scale=1e-3, times_s=times),
+              out / "fig8a_delta_sigma_field.png")
+    if res.invasion is not None:
+        _save(plot_invasion(res.invasion), out / "fig_invasion.png")
+    if not args.quiet:
+        print(f"analysed {res.meta['n_particles']} particles in {res.meta['n_frames']} frames; "
+              f"wrote {out}")
+    return 0
+
+
+# ---- calibrate -------------------------------------------------------------------------------
+def run_calibrate(args: argparse.Namespace) -> int:
+    """``photoporo calibrate``: F from calibration frames and a table of pressures and radii."""
+    from .frames import FrameSequence, select_channel
+    from .photoelastic import calibrate_from_frames
+    from .plotting import plot_calibration
+
+    table_path = Path(args.table)
+    if not table_path.is_file():
+        msg = (f"--table = '{table_path}' does not exist; give a CSV with columns frame, "
+               "P_inj_pa, r_inner_m.")
+        raise ValueError(msg)
+    try:
+        table = pd.read_csv(table_path)
+    except (pd.errors.ParserError, UnicodeDecodeError, pd.errors.EmptyDataError):
+        msg = f"--table = '{table_path}' is not a readable CSV; give frame, P_inj_pa, r_inner_m."
+        raise ValueError(msg) from None
+    seq = FrameSequence.open(args.frames)
+    shape = seq[0].shape
+    centre = _pair("--centre", args.centre) or ((shape[1] - 1) / 2.0, (shape[0] - 1) / 2.0)
+    background = None
+    if args.background_frame is not None:
+        if not 0 <= args.background_frame < len(seq):
+            msg = (f"--background-frame = {args.background_frame} is out of range; valid range "
+                   f"is [0, {len(seq) - 1}].")
+            raise ValueError(msg)
+        background = select_channel(seq[args.background_frame], "blue")
+    for name in ("pixel_size_m", "R_m", "K_pa", "bin_width_m"):
+        v = getattr(args, name)
+        if not v > 0:
+            msg = f"--{name.replace('_', '-')} = {v!r} is out of range; valid range is (0, inf)."
+            raise ValueError(msg)
+    cal = calibrate_from_frames(seq, table, centre_px=centre, pixel_size_m=args.pixel_size_m,
+                                R_m=args.R_m, K_pa=args.K_pa, nu=args.nu,
+                                bin_width_m=args.bin_width_m, background=background,
+                                intercept=args.intercept, quiet=args.quiet)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    write_json_atomic(out / "calibration.json", {
+        **cal.to_dict(), "centre_px": list(centre), "pixel_size_m": args.pixel_size_m,
+        "R_m": args.R_m, "K_pa": args.K_pa, "nu": args.nu, "bin_width_m": args.bin_width_m})
+    write_csv_atomic(cal.profiles, out / "calibration_profiles.csv")
+    _save(plot_calibration(cal), out / "fig7_calibration.png")
+    if not args.quiet:
+        print(f"F = {cal.F_per_pa:.6g} +- {cal.F_std_per_pa:.2g} counts/Pa "
+              f"({100 * cal.confidence:.0f}% CI [{cal.ci_low_per_pa:.6g}, "
+              f"{cal.ci_high_per_pa:.6g}]); wrote {out}")
+    return 0
+
+
+# ---- compare ---------------------------------------------------------------------------------
+def run_compare(args: argparse.Namespace) -> int:
+    """``photoporo compare``: experiment particles (dots) against the model (dashed)."""
+    import xarray as xr
+
+    from .analysis import read_analysis
+    from .compare import model_profiles, run_radius
+    from .plotting import plot_radial_comparison, snapshot_frames
+
+    res = read_analysis(args.analysis)
+    run = Path(args.run)
+    if not run.is_file():
+        msg = f"run = '{run}' does not exist; give a model run.nc."
+        raise ValueError(msg)
+    try:
+        ds = xr.open_dataset(run).load()
+    except Exception as exc:  # netCDF/HDF5 errors are bad input here
+        msg = f"run = '{run}' is not a readable netCDF file ({type(exc).__name__})."
+        raise ValueError(msg) from None
+    p = res.particles
+    frames = _ints("--frames", args.frames) or snapshot_frames(p["frame"].unique())
+    known = set(p["frame"].unique())
+    bad = [f for f in frames if f not in known]
+    if bad:
+        msg = f"--frames = {bad} are not in the analysis; valid frames are 0..{max(known)}."
+        raise ValueError(msg)
+    times = p.drop_duplicates("frame").set_index("frame")["t_s"]
+    model = model_profiles(ds, {f: float(times[f]) for f in frames},
+                           time_offset_s=args.time_offset_s)
+    frames = [f for f in frames if f in set(model["frame"])]
+    R = run_radius(ds, default=res.meta.get("cell_radius_m"))
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    write_csv_atomic(model, out / "model_profiles.csv")
+    _save(plot_radial_comparison(p, "u_r_m", frames=frames, R_m=R, model=model),
+          out / "fig5b_u_r_compare.png")
+    _save(plot_radial_comparison(p, "eps_kk", frames=frames, R_m=R, model=model),
+          out / "fig6b_eps_kk_compare.png")
+    if "delta_sigma_eff_pa" in p.columns:
+        _save(plot_radial_comparison(p, "delta_sigma_eff_pa", frames=frames, R_m=R,
+                                     model=model, profile=res.stress_radial),
+              out / "fig8b_delta_sigma_compare.png")
+    if not args.quiet:
+        print(f"compared {len(frames)} frames with {run}; wrote {out}")
+    return 0
+
+
+# ---- parser ----------------------------------------------------------------------------------
+def add_commands(subparsers) -> None:
+    """Add ``analyze``, ``calibrate`` and ``compare`` to an argparse subparsers object."""
+    from ..parameters import Parameters
+
+    par = Parameters()
+    a = subparsers.add_parser(
+        "analyze", help="track particles, strain, photoelastic stress of an experiment",
+        description="Locate and link particles in brightfield FRAMES (a folder of TIFF/PNG "
+                    "frames, a multi-page TIFF, a video, or a CSV of positions), compute "
+                    "displacements, best-fit strain (r_s = 3 d) and, with --darkfield and "
+                    "--F-per-pa, delta sigma'; write tables and figures to --out.")
+    a.add_argument("frames", help="folder of frames, TIFF stack, video, or positions CSV")
+    a.add_argument("--pixel-size-m", type=float, required=True, help="pixel size [m/px]")
+    a.add_argument("--frame-rate-hz", type=float, required=True, help="frame rate [1/s]")
+    a.add_argument("--particle-diameter-m", type=float, required=True, help="d [m]")
+    a.add_argument("--centre", default=None, metavar="X_PX,Y_PX",
+                   help="injection centre in pixels (x the column, y the row); default: found")
+    a.add_argument("--centre-method", default="pack", choices=("pack", "displacement"))
+    a.add_argument("--sampling-radius-m", type=float, default=None, help="r_s [m] (3 d)")
+    a.add_argument("--search-range-m", type=float, default=None,
+                   help="largest motion between frames [m] (0.4 d)")
+    a.add_argument("--memory", type=int, default=0, help="trackpy memory [frames]")
+    a.add_argument("--channel", default="gray", choices=("gray", "red", "green", "blue"))
+    a.add_argument("--invert", action="store_true", help="particles darker than background")
+    a.add_argument("--minmass", type=float, default=None, help="trackpy minmass")
+    a.add_argument("--darkfield", default=None, help="darkfield frames (registered)")
+    a.add_argument("--F-per-pa", dest="F_per_pa", type=float, default=None,
+                   help="stress-optic coefficient F [counts/Pa]")
+    a.add_argument("--sign", default="auto", help="sign of delta sigma': auto, +1 or -1")
+    a.add_argument("--background-frame", type=int, default=None,
+                   help="unloaded darkfield frame subtracted from all")
+    a.add_argument("--bin-width-m", type=float, default=None, help="radial bin width [m]")
+    a.add_argument("--cell-radius-m", type=float, default=None, help="outer bin radius [m]")
+    a.add_argument("--snapshot-frames", default=None, help="frames to draw, e.g. 0,10,20")
+    a.add_argument("--invasion", action="store_true", help="measure the invasion front")
+    a.add_argument("--format", default="csv", choices=("csv", "parquet"))
+    a.add_argument("--out", required=True, help="output folder")
+    a.add_argument("--quiet", action="store_true", help="no progress bars or summary")
+    a.set_defaults(func=run_analyze)
+
+    c = subparsers.add_parser(
+        "calibrate", help="calibrate F of I = F delta sigma' (appendix, Fig. 7)",
+        description="Fit F from darkfield calibration FRAMES (blue channel) and a --table CSV "
+                    "(frame, P_inj_pa, r_inner_m) against the drained pressurised cylinder.")
+    c.add_argument("frames", help="darkfield calibration frames")
+    c.add_argument("--table", required=True, help="CSV: frame, P_inj_pa [Pa], r_inner_m [m]")
+    c.add_argument("--pixel-size-m", type=float, required=True, help="pixel size [m/px]")
+    c.add_argument("--centre", default=None, metavar="X_PX,Y_PX",
+                   help="cell centre in pixels; default: the frame's centre")
+    c.add_argument("--R-m", dest="R_m", type=float, default=par.R, help="outer radius R [m]")
+    c.add_argument("--K-pa", dest="K_pa", type=float, default=par.K, help="bulk modulus [Pa]")
+    c.add_argument("--nu", type=float, default=par.nu, help="Poisson ratio [-]")
+    c.add_argument("--bin-width-m", type=float, default=1.0e-3, help="radial bin [m]")
+    c.add_argument("--background-frame", type=int, default=None,
+                   help="unloaded frame subtracted from all")
+    c.add_argument("--intercept", action="store_true", help="also fit an intensity offset")
+    c.add_argument("--out", required=True, help="output folder")
+    c.add_argument("--quiet", action="store_true", help="no progress bars or summary")
+    c.set_defaults(func=run_calibrate)
+
+    m = subparsers.add_parser(
+        "compare", help="experiment against model (Figs. 5b, 6b, 8b)",
+        description="Draw the particles' u_r, eps_kk and delta sigma' (dots) of an analysis "
+                    "folder against the model run.nc (dashed) at matching times.")
+    m.add_argument("analysis", help="--out folder of photoporo analyze")
+    m.add_argument("run", help="model run.nc")
+    m.add_argument("--frames", default=None, help="frames to draw, e.g. 0,10,20")
+    m.add_argument("--time-offset-s", type=float, default=0.0,
+                   help="model time = experiment time + offset [s]")
+    m.add_argument("--out", required=True, help="output folder")
+    m.add_argument("--quiet", action="store_true", help="no summary")
+    m.set_defaults(func=run_compare)

@@ -1,0 +1,57 @@
+"""The radial staggered finite-volume grid on [r0, R].
+
+Cells i = 0..N-1 span the nodes r_node[i]..r_node[i+1]; pressure and saturation live at the cell
+centres (midpoints), the radial displacement at the nodes. Every area and volume carries the
+factor r of cylindrical coordinates: a face at radius r has area 2 pi r h, a cell has volume
+2 pi h (r_+^2 - r_-^2)/2. The arrays below are those quantities divided by 2 pi h.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class RadialGrid:
+    """A uniform radial grid with ``cells`` cells between ``r0`` and ``R`` [m]."""
+
+    r0: float
+    R: float
+    cells: int
+
+    def __post_init__(self) -> None:
+        if not (0.0 < self.r0 < self.R):
+            msg = f"r0 = {self.r0:g} m is out of range; valid range is (0, R = {self.R:g}) m."
+            raise ValueError(msg)
+        if self.cells < 2:
+            msg = f"cells = {self.cells} is out of range; valid range is >= 2."
+            raise ValueError(msg)
+
+    @property
+    def r_node(self) -> np.ndarray:
+        """Node (face) radii [m], shape (N+1,)."""
+        return np.linspace(self.r0, self.R, self.cells + 1)
+
+    @property
+    def r(self) -> np.ndarray:
+        """Cell-centre radii (midpoints of the nodes) [m], shape (N,)."""
+        rn = self.r_node
+        return 0.5 * (rn[1:] + rn[:-1])
+
+    @property
+    def dr(self) -> np.ndarray:
+        """Cell widths [m], shape (N,)."""
+        return np.diff(self.r_node)
+
+    @property
+    def volume(self) -> np.ndarray:
+        """Cell volumes divided by 2 pi h: (r_+^2 - r_-^2) / 2 [m^2], shape (N,)."""
+        rn = self.r_node
+        return 0.5 * (rn[1:] ** 2 - rn[:-1] ** 2)
+
+    @property
+    def total_volume(self) -> float:
+        """Volume of the annulus divided by 2 pi h [m^2]."""
+        return 0.5 * (self.R**2 - self.r0**2)

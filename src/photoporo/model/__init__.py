@@ -1,0 +1,38 @@
+"""The model: one time step of each sub-problem, and the time loop that drives them."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import xarray as xr
+
+from ..parameters import Numerics, Parameters
+from .errors import ConvergenceError, ModelValidityError, ModelValidityWarning
+from .time_loop import Simulator
+
+
+def simulate(params: Parameters, numerics: Numerics | None = None, *,
+             progress: Callable[[float], None] | None = None) -> xr.Dataset:
+    """Run the radial two-phase poroelastic injection model.
+
+    Args:
+        params: physical parameters (SI units), e.g. ``Parameters.paper()``.
+        numerics: numerical settings (cells, t_end [s], ...); defaults to ``Numerics()``.
+        progress: optional callback called with the time [s] after every accepted step.
+
+    Returns:
+        The run as an xarray Dataset (see :func:`photoporo.results.to_dataset`).
+
+    Raises:
+        ConvergenceError: a step failed even at ``numerics.dt_min``.
+        ModelValidityError: the Biot pore volume became <= 0 (conservative storage form).
+    """
+    from ..results import to_dataset
+
+    numerics = numerics or Numerics()
+    rec = Simulator(params, numerics).run(progress=progress)
+    return to_dataset(rec)
+
+
+__all__ = ["simulate", "Simulator", "ConvergenceError", "ModelValidityError",
+           "ModelValidityWarning"]

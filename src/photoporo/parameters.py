@@ -1,0 +1,390 @@
+"""Physical parameters and numerical settings of a simulation, in SI units.
+
+Symbols follow the paper (Meng, Li & Juanes, "Crossover from viscous fingering to fracturing in
+cohesive wet granular media: a photoporomechanics study", Table 1):
+
+``Q``      water injection flow rate [m^3/s]
+``eta_w``  injected water viscosity [Pa s]
+``eta_o``  defending (silicone) oil viscosity [Pa s]
+``k0``     intrinsic permeability of the pack [m^2]
+``K``      drained bulk modulus of the pack [Pa]
+``M``      Biot modulus of the pack [Pa]
+``nu``     drained Poisson ratio of the pack [-]
+``b``      Biot coefficient of the pack [-]
+``phi``    porosity of the pack [-]
+``r0``     injection port radius [m]
+``R``      Hele-Shaw cell radius [m]
+``h``      Hele-Shaw cell gap (height) [m]
+``c_sys``  injection-system compressibility [1/Pa]
+``V_sys``  injection-system volume [m^3]
+``S_wc``   critical water saturation (water immobile below it) [-]
+``S_ro``   residual oil saturation [-]
+``a_w``    Corey exponent of water [-]
+``a_o``    Corey exponent of oil [-]
+
+Both dataclasses validate every field on construction and raise :class:`ValueError` with one
+sentence naming the field, its value and the valid range.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+ML_PER_MIN = 1e-6 / 60.0  # [m^3/s] in one mL/min
+
+# Choices where the paper is ambiguous (see docs/reproduction.md).
+INJECTION_MOBILITIES = ("water", "cell")
+COUPLINGS = ("implicit", "sequential")
+WATER_STORAGE_FORMS = ("conservative", "paper")
+
+
+def _check_finite(name: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
+        msg = f"{name} = {value!r} is not a number; give a finite real number."
+        raise ValueError(msg)
+    value = float(value)
+    if not math.isfinite(value):
+        msg = f"{name} = {value} is not finite; give a finite real number."
+        raise ValueError(msg)
+    return value
+
+
+def _check_range(
+    name: str,
+    value: Any,
+    lo: float | None = None,
+    hi: float | None = None,
+    *,
+    lo_open: bool = True,
+    hi_open: bool = True,
+    unit: str = "",
+) -> None:
+    v = _check_finite(name, value)
+    bad = False
+    if lo is not None:
+        bad |= v <= lo if lo_open else v < lo
+    if hi is not None:
+        bad |= v >= hi if hi_open else v > hi
+    if bad:
+        left = "(" if lo_open else "["
+        right = ")" if hi_open else "]"
+        lo_s = "-inf" if lo is None else f"{lo:g}"
+        hi_s = "inf" if hi is None else f"{hi:g}"
+        u = f" {unit}" if unit else ""
+        msg = f"{name} = {v:g}{u} is out of range; valid range is {left}{lo_s}, {hi_s}{right}{u}."
+        raise ValueError(msg)
+
+
+def _field_doc(default: Any, unit: str, doc: str) -> Any:
+    return field(default=default, metadata={"unit": unit, "doc": doc})
+
+
+@dataclass(frozen=True, kw_only=True)
+class Parameters:
+    """Physical parameters of the radial two-phase poroelastic injection model, SI units.
+
+    Defaults are the paper's Table 1 (the fracturing case, Q = 100 mL/min, 300 kcSt oil).
+    ``S_wi`` (initial water saturation) is not in the paper, which starts from S_w = 0; setting
+    it to 1 gives single-phase water flow, used by the verification tests.
+    """
+
+    Q: float = _field_doc(100.0 * ML_PER_MIN, "m^3/s", "water injection flow rate")
+    eta_w: float = _field_doc(1.0e-3, "Pa s", "injected water viscosity")
+    eta_o: float = _field_doc(291.3, "Pa s", "defending oil viscosity")
+    k0: float = _field_doc(1.0e-10, "m^2", "intrinsic permeability of the pack")
+    K: float = _field_doc(200.0e3, "Pa", "drained bulk modulus of the pack")
+    M: float = _field_doc(1.49e6, "Pa", "Biot modulus of the pack")
+    nu: float = _field_doc(0.4, "1", "drained Poisson ratio of the pack")
+    b: float = _field_doc(0.88, "1", "Biot coefficient of the pack")
+    phi: float = _field_doc(0.4, "1", "porosity of the pack")
+    r0: float = _field_doc(4.0e-3, "m", "injection port radius")
+    R: float = _field_doc(5.3e-2, "m", "Hele-Shaw cell radius")
+    h: float = _field_doc(1.92e-3, "m", "Hele-Shaw cell gap")
+    c_sys: float = _field_doc(6.0e-8, "1/Pa", "injection-system compressibility")
+    V_sys: float = _field_doc(30.0e-6, "m^3", "injection-system volume")
+    S_wc: float = _field_doc(0.2, "1", "critical water saturation")
+    S_ro: float = _field_doc(0.2, "1", "residual oil saturation")
+    a_w: float = _field_doc(2.0, "1", "Corey exponent of water")
+    a_o: float = _field_doc(5.0, "1", "Corey exponent of oil")
+    S_wi: float = _field_doc(0.0, "1", "initial water saturation of the pack")
+
+    def __post_init__(self) -> None:
+        for name in ("Q", "eta_w", "eta_o", "k0", "K", "M", "r0", "R", "h", "a_w", "a_o"):
+            _check_range(name, getattr(self, name), 0.0, None, unit=_unit(type(self), name))
+        for name in ("c_sys", "V_sys"):
+            _check_range(name, getattr(self, name), 0.0, None, lo_open=False,
+                         unit=_unit(type(self), name))
+        _check_range("nu", self.nu, -1.0, 0.5)
+        _check_range("phi", self.phi, 0.0, 1.0)
+        _check_range("b", self.b, 0.0, 1.0, lo_open=False, hi_open=False)
+        _check_range("S_wc", self.S_wc, 0.0, 1.0, lo_open=False)
+        _check_range("S_ro", self.S_ro, 0.0, 1.0, lo_open=False)
+        _check_range("S_wi", self.S_wi, 0.0, 1.0, lo_open=False, hi_open=False)
+        if self.S_wc + self.S_ro >= 1.0:
+            msg = (f"S_wc + S_ro = {self.S_wc + self.S_ro:g} is out of range; "
+                   "valid range is [0, 1) (S_wc + S_ro < 1).")
+            raise ValueError(msg)
+        if self.r0 >= self.R:
+            msg = (f"r0 = {self.r0:g} m is out of range; valid range is (0, R) = (0, {self.R:g}) m "
+                   "(the port must be inside the cell).")
+            raise ValueError(msg)
+
+    # ---- presets -------------------------------------------------------------------------
+    @classmethod
+    def paper(cls, **changes: float) -> Parameters:
+        """The paper's Table 1: Q = 100 mL/min, eta_o = 291.3 Pa s (300 kcSt), C = 1.2 %."""
+        return cls(**changes)
+
+    # ---- derived quantities --------------------------------------------------------------
+    @property
+    def lam(self) -> float:
+        """Drained Lame constant lambda = 3 K nu / (1 + nu) [Pa]."""
+        return 3.0 * self.K * self.nu / (1.0 + self.nu)
+
+    @property
+    def G(self) -> float:
+        """Drained shear modulus G = 3 K (1 - 2 nu) / (2 (1 + nu)) [Pa]."""
+        return 1.5 * self.K * (1.0 - 2.0 * self.nu) / (1.0 + self.nu)
+
+    @property
+    def oedometric_modulus(self) -> float:
+        """Plane-strain P-wave (oedometric) modulus lambda + 2 G [Pa]."""
+        return self.lam + 2.0 * self.G
+
+    @property
+    def K_u(self) -> float:
+        """Undrained bulk modulus K + b^2 M [Pa] (Table 1 gives 1.35 MPa)."""
+        return self.K + self.b**2 * self.M
+
+    @property
+    def T_pe(self) -> float:
+        """Poroelastic time scale eta_o R^2 / (k0 M) [s]."""
+        return self.eta_o * self.R**2 / (self.k0 * self.M)
+
+    @property
+    def q_tilde(self) -> float:
+        """Dimensionless flow rate eta_o Q / (2 pi k0 M R) [-] (the paper's q~ and Q~)."""
+        return self.eta_o * self.Q / (2.0 * math.pi * self.k0 * self.M * self.R)
+
+    @property
+    def pore_volume(self) -> float:
+        """Initial pore volume of the pack pi (R^2 - r0^2) h phi [m^3]."""
+        return math.pi * (self.R**2 - self.r0**2) * self.h * self.phi
+
+    @property
+    def mobility_ratio(self) -> float:
+        """End-point viscosity ratio eta_o / eta_w [-]."""
+        return self.eta_o / self.eta_w
+
+    # ---- I/O -----------------------------------------------------------------------------
+    def to_dict(self) -> dict[str, float]:
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+    def replace(self, **changes: Any) -> Parameters:
+        return from_mapping(type(self), {**self.to_dict(), **changes})
+
+
+@dataclass(frozen=True, kw_only=True)
+class Numerics:
+    """Numerical settings of :func:`photoporo.simulate`.
+
+    Times are in seconds. ``output_times`` defaults to every ``output_interval`` from 0 to
+    ``t_end``; the time loop lands exactly on each of them.
+    """
+
+    cells: int = _field_doc(400, "1", "number of finite-volume cells on [r0, R]")
+    t_end: float = _field_doc(6.0, "s", "end time of the run")
+    output_interval: float = _field_doc(0.05, "s", "spacing of the default output times")
+    output_times: tuple[float, ...] | None = _field_doc(None, "s", "explicit output times")
+    dt_initial: float = _field_doc(1.0e-4, "s", "first time step")
+    dt_min: float = _field_doc(1.0e-10, "s", "smallest time step before giving up")
+    dt_max: float = _field_doc(0.05, "s", "largest time step")
+    dt_growth: float = _field_doc(1.5, "1", "largest growth factor of the step between steps")
+    dS_max: float = _field_doc(0.05, "1", "target largest saturation change per step")
+    dP_rel_max: float = _field_doc(0.05, "1", "target largest relative change of P_inj per step")
+    coupling: str = _field_doc(
+        "implicit", "", "'implicit' (one Newton solve of all unknowns per step) or "
+        "'sequential' (the paper's split: flow-mechanics, then transport)")
+    coupling_tol: float = _field_doc(
+        0.01, "1", "target splitting error per step (saturation-equivalent, and relative P_inj)")
+    max_coupling_iterations: int = _field_doc(
+        1, "1", "flow-transport passes per step (1 = a single split pass, as in the paper)")
+    newton_tol: float = _field_doc(1.0e-12, "1", "Newton tolerance (saturation-scaled residual)")
+    max_newton_iterations: int = _field_doc(40, "1", "transport Newton iterations per solve")
+    injection_mobility: str = _field_doc(
+        "water", "", "mobility across the injection face: 'water' (injected fluid) or 'cell'")
+    water_storage: str = _field_doc(
+        "paper", "", "water storage term: 'paper' (eq. 19 as printed) or 'conservative'")
+    strain_warning: float = _field_doc(0.1, "1", "strain magnitude above which to warn")
+
+    def __post_init__(self) -> None:
+        if isinstance(self.cells, bool) or not isinstance(self.cells, int | np.integer):
+            msg = f"cells = {self.cells!r} is not an integer; valid range is [4, 10^6]."
+            raise ValueError(msg)
+        if not 4 <= self.cells <= 1_000_000:
+            msg = f"cells = {self.cells} is out of range; valid range is [4, 10^6]."
+            raise ValueError(msg)
+        for name in ("t_end", "output_interval", "dt_initial", "dt_min", "dt_max", "coupling_tol",
+                     "newton_tol", "strain_warning"):
+            _check_range(name, getattr(self, name), 0.0, None, unit=_unit(type(self), name))
+        _check_range("dt_growth", self.dt_growth, 1.0, 10.0, hi_open=False)
+        _check_range("dS_max", self.dS_max, 0.0, 1.0, hi_open=False)
+        _check_range("dP_rel_max", self.dP_rel_max, 0.0, None)
+        if self.dt_min > self.dt_initial or self.dt_initial > self.dt_max:
+            msg = (f"dt_initial = {self.dt_initial:g} s is out of range; valid range is "
+                   f"[dt_min, dt_max] = [{self.dt_min:g}, {self.dt_max:g}] s.")
+            raise ValueError(msg)
+        for name in ("max_coupling_iterations", "max_newton_iterations"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int | np.integer) or not 1 <= v <= 1000:
+                msg = f"{name} = {v!r} is out of range; valid range is integers in [1, 1000]."
+                raise ValueError(msg)
+        if self.injection_mobility not in INJECTION_MOBILITIES:
+            msg = (f"injection_mobility = {self.injection_mobility!r} is not valid; "
+                   f"choose one of {', '.join(INJECTION_MOBILITIES)}.")
+            raise ValueError(msg)
+        if self.coupling not in COUPLINGS:
+            msg = (f"coupling = {self.coupling!r} is not valid; "
+                   f"choose one of {', '.join(COUPLINGS)}.")
+            raise ValueError(msg)
+        if self.water_storage not in WATER_STORAGE_FORMS:
+            msg = (f"water_storage = {self.water_storage!r} is not valid; "
+                   f"choose one of {', '.join(WATER_STORAGE_FORMS)}.")
+            raise ValueError(msg)
+        if self.output_times is not None:
+            times = tuple(float(t) for t in self.output_times)
+            for t in times:
+                _check_range("output_times", t, 0.0, self.t_end, lo_open=False, hi_open=False,
+                             unit="s")
+            object.__setattr__(self, "output_times", tuple(sorted(set(times))))
+
+    def times(self) -> np.ndarray:
+        """The output times [s], sorted, always including 0 and t_end."""
+        if self.output_times is not None:
+            t = np.array(self.output_times, dtype=float)
+        else:
+            n = max(1, int(round(self.t_end / self.output_interval)))
+            t = np.arange(n + 1) * self.output_interval
+            t = t[t < self.t_end * (1 - 1e-12)]
+        t = np.union1d(np.union1d(t, [0.0]), [self.t_end])
+        # merge times closer than a femtosecond-relative tolerance
+        keep = np.concatenate([[True], np.diff(t) > 1e-12 * max(1.0, self.t_end)])
+        return t[keep]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+    def replace(self, **changes: Any) -> Numerics:
+        return from_mapping(type(self), {**self.to_dict(), **changes})
+
+
+def _unit(cls: type, name: str) -> str:
+    for f in dataclasses.fields(cls):
+        if f.name == name:
+            return f.metadata.get("unit", "")
+    return ""
+
+
+def field_names(cls: type) -> list[str]:
+    return [f.name for f in dataclasses.fields(cls)]
+
+
+def from_mapping(cls: type, values: dict[str, Any]):
+    """Build ``cls`` from a mapping, rejecting unknown names with the list of valid ones."""
+    names = field_names(cls)
+    unknown = sorted(set(values) - set(names))
+    if unknown:
+        msg = (f"unknown {cls.__name__} name(s) {', '.join(unknown)}; "
+               f"valid names are {', '.join(names)}.")
+        raise ValueError(msg)
+    return cls(**values)
+
+
+def parse_value(cls: type, name: str, text: str) -> Any:
+    """Convert the text of ``NAME=VALUE`` to the type of field ``name`` of ``cls``."""
+    names = field_names(cls)
+    if name not in names:
+        msg = (f"unknown {cls.__name__} name {name}; valid names are {', '.join(names)}.")
+        raise ValueError(msg)
+    f = next(f for f in dataclasses.fields(cls) if f.name == name)
+    default = f.default
+    try:
+        if isinstance(default, bool):
+            return text.strip().lower() in ("1", "true", "yes")
+        if isinstance(default, int):
+            return int(text)
+        if isinstance(default, float) or default is None and name != "output_times":
+            return float(text)
+        if name == "output_times":
+            return tuple(float(x) for x in text.split(",") if x.strip())
+        return text.strip().strip("'\"")
+    except ValueError:
+        msg = f"{name} = {text!r} is not a valid {type(default).__name__}."
+        raise ValueError(msg) from None
+
+
+def load_toml(path: str | Path) -> tuple[Parameters, Numerics]:
+    """Read a case file with optional ``[parameters]`` and ``[numerics]`` tables.
+
+    Top-level keys are taken as parameters. Unknown names are rejected.
+    """
+    path = Path(path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        msg = f"config = {str(path)!r} does not exist; give the path of a TOML case file."
+        raise ValueError(msg) from None
+    except tomllib.TOMLDecodeError as exc:
+        msg = f"config = {str(path)!r} is not valid TOML: {exc}."
+        raise ValueError(msg) from None
+    params = dict(data.pop("parameters", {}))
+    numerics = dict(data.pop("numerics", {}))
+    for key, value in data.items():
+        if isinstance(value, dict):
+            msg = (f"unknown table [{key}] in {path}; valid tables are [parameters] and "
+                   "[numerics].")
+            raise ValueError(msg)
+        params[key] = value
+    if "output_times" in numerics:
+        numerics["output_times"] = tuple(numerics["output_times"])
+    return from_mapping(Parameters, params), from_mapping(Numerics, numerics)
+
+
+def toml_template(params: Parameters | None = None, numerics: Numerics | None = None) -> str:
+    """A TOML case file listing every parameter and numerical setting with its unit."""
+    params = params or Parameters.paper()
+    numerics = numerics or Numerics()
+    lines = ["# photoporo case file: SI units throughout", "", "[parameters]"]
+    for f in dataclasses.fields(Parameters):
+        unit = f.metadata.get("unit", "")
+        lines.append(f"{f.name} = {_toml_value(getattr(params, f.name))}"
+                     f"  # [{unit}] {f.metadata.get('doc', '')}")
+    lines += ["", "[numerics]"]
+    for f in dataclasses.fields(Numerics):
+        value = getattr(numerics, f.name)
+        unit = f.metadata.get("unit", "")
+        doc = f.metadata.get("doc", "")
+        if value is None:
+            lines.append(f"# {f.name} = [0.0, 1.0]  # [{unit}] {doc}")
+        else:
+            lines.append(f"{f.name} = {_toml_value(value)}  # [{unit}] {doc}")
+    return "\n".join(lines) + "\n"
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, str):
+        return f'"{value}"'
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, tuple | list):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    return repr(float(value))

@@ -1,0 +1,200 @@
+"""The xarray Dataset of a run: fields, derived quantities, summary, netCDF in and out."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from . import __version__
+from .constitutive import delta_sigma_eff, effective_stresses
+from .files import write_json_atomic, write_netcdf_atomic
+from .model.time_loop import RunRecord, validity_messages
+from .parameters import Numerics, Parameters, from_mapping
+
+SUMMARY_KEYS = (
+    "breakthrough_time_s",
+    "peak_P_inj_Pa",
+    "peak_P_inj_time_s",
+    "max_hoop_effective_stress_Pa",
+    "water_balance_relative_error",
+    "cells",
+    "steps",
+    "wall_time_s",
+)
+
+
+def _var(dims, data, units: str, long_name: str) -> xr.Variable:
+    return xr.Variable(dims, np.asarray(data, dtype=float),
+                       attrs={"units": units, "long_name": long_name})
+
+
+def to_dataset(rec: RunRecord) -> xr.Dataset:
+    """Turn the time loop's record into a self-describing Dataset."""
+    prm, grid = rec.params, rec.grid
+    lam, G, b, M = prm.lam, prm.G, prm.b, prm.M
+    rn, rc, V = grid.r_node, grid.r, grid.volume
+    t = np.array(rec.out_t)
+    u = np.array(rec.out_u)
+    p = np.array(rec.out_p)
+    S = np.array(rec.out_S)
+    P = np.array(rec.out_P)
+    eps_kk = (rn[1:] * u[:, 1:] - rn[:-1] * u[:, :-1]) / V
+    eps_rr = np.diff(u, axis=1) / np.diff(rn)
+    eps_tt = 0.5 * (u[:, 1:] + u[:, :-1]) / rc
+    s_rr, s_tt = effective_stresses(eps_kk, eps_rr, eps_tt, lam, G)
+    phi_eff = prm.phi + b * eps_kk + p / M
+    two_pi_h = 2.0 * math.pi * prm.h
+    V_w_pack0 = two_pi_h * prm.phi * prm.S_wi * V.sum()
+    V_w_pore = two_pi_h * (V * phi_eff * S).sum(axis=1)
+    V_w_pack = V_w_pack0 + np.array(rec.out_Vst)
+    V_inj = prm.Q * t
+    V_sys = prm.c_sys * prm.V_sys * P
+    V_wp = np.array(rec.out_Vwp)
+    V_op = np.array(rec.out_Vop)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        balance = np.where(V_inj > 0,
+                           (V_inj - V_sys - (V_w_pack - V_w_pack0) - V_wp) / np.where(
+                               V_inj > 0, V_inj, 1.0), 0.0)
+    # injection-port values from the step series
+    H = lam + 2.0 * G
+    eps0 = eps_kk[:, 0] + b * (P - p[:, 0]) / H
+    hoop_port = 2.0 * (lam + G) * eps0 + (1.0 - b) * P
+    ts = np.array(rec.series_t)
+
+    data_vars = {
+        "p": _var(("t", "r"), p, "Pa", "pore pressure"),
+        "S_w": _var(("t", "r"), S, "1", "water saturation"),
+        "u_r": _var(("t", "r_node"), u, "m", "radial displacement"),
+        "eps_kk": _var(("t", "r"), eps_kk, "1", "volumetric strain (cell average)"),
+        "eps_rr": _var(("t", "r"), eps_rr, "1", "radial strain"),
+        "eps_tt": _var(("t", "r"), eps_tt, "1", "hoop strain"),
+        "sigma_rr_eff": _var(("t", "r"), s_rr, "Pa", "radial effective stress (tension +)"),
+        "sigma_tt_eff": _var(("t", "r"), s_tt, "Pa", "hoop effective stress (tension +)"),
+        "delta_sigma_eff": _var(("t", "r"), delta_sigma_eff(s_rr, s_tt), "Pa",
+                                "signed principal effective stress difference (paper eq. 17)"),
+        "phi_eff": _var(("t", "r"), phi_eff, "1", "Biot pore volume phi + b eps_kk + p/M"),
+        "P_inj": _var(("t",), P, "Pa", "injection pressure"),
+        "sigma_tt_eff_port": _var(("t",), hoop_port, "Pa",
+                                  "hoop effective stress at the injection port r0"),
+        "V_w_injected": _var(("t",), V_inj, "m3", "cumulative water volume pumped (Q t)"),
+        "V_w_system": _var(("t",), V_sys, "m3",
+                           "water volume stored by the injection system c_sys V_sys P_inj"),
+        "V_w_pack": _var(("t",), V_w_pack, "m3",
+                         "water volume in the pack, as the model's water equation counts it"),
+        "V_w_pore": _var(("t",), V_w_pore, "m3",
+                         "Biot pore water: sum of (phi + b eps_kk + p/M) S_w dV (equals "
+                         "V_w_pack for water_storage='conservative')"),
+        "V_w_produced": _var(("t",), V_wp, "m3", "cumulative water volume produced at R"),
+        "V_o_produced": _var(("t",), V_op, "m3", "cumulative oil volume produced at R"),
+        "water_balance_error": _var(("t",), balance, "1",
+                                    "relative water volume balance error"),
+        "P_inj_series": _var(("t_series",), rec.series_P, "Pa",
+                             "injection pressure at every accepted step"),
+        "sigma_tt_eff_port_series": _var(("t_series",), rec.series_hoop, "Pa",
+                                         "hoop effective stress at r0 at every accepted step"),
+        "dt_series": _var(("t_series",), rec.series_dt, "s", "accepted time step"),
+    }
+    coords = {
+        "t": ("t", t, {"units": "s", "long_name": "time"}),
+        "r": ("r", rc, {"units": "m", "long_name": "radius of cell centres"}),
+        "r_node": ("r_node", rn, {"units": "m", "long_name": "radius of nodes"}),
+        "t_series": ("t_series", ts, {"units": "s", "long_name": "time of accepted steps"}),
+    }
+    ds = xr.Dataset(data_vars, coords=coords)
+    i_peak = int(np.argmax(rec.series_P))
+    i_hoop = int(np.argmax(rec.series_hoop))
+    attrs: dict[str, Any] = {
+        "title": "photoporo radial two-phase poroelastic injection run",
+        "photoporo_version": __version__,
+        "parameters": json.dumps(prm.to_dict()),
+        "numerics": json.dumps(rec.numerics.to_dict()),
+        "breakthrough_time_s": rec.breakthrough_time,
+        "peak_P_inj_Pa": float(rec.series_P[i_peak]),
+        "peak_P_inj_time_s": float(ts[i_peak]),
+        "max_hoop_effective_stress_Pa": float(rec.series_hoop[i_hoop]),
+        "max_hoop_effective_stress_time_s": float(ts[i_hoop]),
+        "water_balance_relative_error": float(np.max(np.abs(balance))),
+        "cells": grid.cells,
+        "steps": rec.steps,
+        "rejected_steps": rec.rejected_steps,
+        "coupling_iterations": rec.coupling_iterations,
+        "newton_iterations": rec.newton_iterations,
+        "wall_time_s": rec.wall_time,
+        "min_phi_eff": rec.min_phi_eff,
+        "min_phi_eff_time_s": rec.min_phi_eff_where[0],
+        "min_phi_eff_r_m": rec.min_phi_eff_where[1],
+        "max_abs_strain": rec.max_abs_strain,
+        "max_abs_strain_time_s": rec.max_abs_strain_where[0],
+        "max_abs_strain_r_m": rec.max_abs_strain_where[1],
+        "q_tilde": prm.q_tilde,
+        "T_pe_s": prm.T_pe,
+    }
+    for name, value in prm.to_dict().items():
+        attrs[name] = value
+    ds.attrs.update(attrs)
+    return ds
+
+
+def parameters_of(ds: xr.Dataset) -> Parameters:
+    """The Parameters a run was made with."""
+    return from_mapping(Parameters, json.loads(ds.attrs["parameters"]))
+
+
+def numerics_of(ds: xr.Dataset) -> Numerics:
+    """The Numerics a run was made with."""
+    d = json.loads(ds.attrs["numerics"])
+    if d.get("output_times") is not None:
+        d["output_times"] = tuple(d["output_times"])
+    return from_mapping(Numerics, d)
+
+
+def summary(ds: xr.Dataset) -> dict[str, Any]:
+    """Scalar results of a run (SI units; keys carry the unit)."""
+    out = {k: ds.attrs[k] for k in SUMMARY_KEYS}
+    for k in ("max_hoop_effective_stress_time_s", "rejected_steps", "min_phi_eff",
+              "min_phi_eff_time_s", "min_phi_eff_r_m", "max_abs_strain", "max_abs_strain_time_s",
+              "max_abs_strain_r_m", "q_tilde", "T_pe_s", "photoporo_version"):
+        out[k] = ds.attrs[k]
+    K = parameters_of(ds).K
+    out["max_hoop_effective_stress_over_K"] = out["max_hoop_effective_stress_Pa"] / K
+    out["validity_warnings"] = validity_warnings(ds)
+    return {k: (v.item() if isinstance(v, np.generic) else v) for k, v in out.items()}
+
+
+def validity_warnings(ds: xr.Dataset) -> list[str]:
+    num = numerics_of(ds)
+    return validity_messages(
+        ds.attrs["min_phi_eff"], (ds.attrs["min_phi_eff_time_s"], ds.attrs["min_phi_eff_r_m"]),
+        ds.attrs["max_abs_strain"],
+        (ds.attrs["max_abs_strain_time_s"], ds.attrs["max_abs_strain_r_m"]),
+        num.strain_warning)
+
+
+def write_run(ds: xr.Dataset, path: str | Path) -> Path:
+    """Write a run to netCDF atomically, refusing NaN in any field."""
+    for name, var in ds.data_vars.items():
+        if not np.all(np.isfinite(var.values)):
+            msg = f"refusing to write {path}: variable {name} holds NaN or infinity"
+            raise ValueError(msg)
+    return write_netcdf_atomic(ds, path)
+
+
+def read_run(path: str | Path) -> xr.Dataset:
+    """Read a run written by :func:`write_run`."""
+    path = Path(path)
+    if not path.is_file():
+        msg = f"run = {str(path)!r} does not exist; give the path of a run.nc file."
+        raise ValueError(msg)
+    with xr.open_dataset(path) as ds:
+        return ds.load()
+
+
+def write_summary(ds: xr.Dataset, path: str | Path) -> Path:
+    s = summary(ds)
+    s = {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in s.items()}
+    return write_json_atomic(path, s)
