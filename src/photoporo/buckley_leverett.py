@@ -247,6 +247,67 @@ def front_radius(t, *, Q: float, h: float, phi: float, r0: float, eta_w: float, 
     return np.sqrt(r0 * r0 + xi_f * Q * t / (math.pi * h * phi))
 
 
+def _tanh_sinh_nodes(a: float, b: float, levels: int = 6):
+    """Tanh-sinh nodes and weights on [a, b]: x = tanh(pi/2 sinh t), |t| <= 3.2, step 2^-levels.
+
+    Exact to ~1e-14 for integrands analytic inside (a, b) with integrable endpoint
+    singularities, such as S(r) at the port, where S ~ S_max - c xi^(1/(a_o - 1)).
+    """
+    step = 2.0**-levels
+    tk = np.arange(-3.2 / step, 3.2 / step + 1) * step
+    u = 0.5 * np.pi * np.sinh(tk)
+    w = 0.5 * np.pi * np.cosh(tk) / np.cosh(u) ** 2
+    dist = 2.0 / (np.exp(2.0 * np.abs(u)) + 1.0)  # 1 - |x| without cancellation
+    half = 0.5 * (b - a)
+    x = np.where(u < 0, a + half * dist, b - half * dist)
+    return x, step * half * w
+
+
+def injection_pressure(t, *, Q: float, h: float, phi: float, r0: float, R: float, k0: float,
+                       eta_w: float, eta_o: float, S_wc: float, S_ro: float, a_w: float,
+                       a_o: float, S_i: float = 0.0):
+    """Injection pressure P_inj(t) [Pa] of the rigid, incompressible displacement (p(R) = 0).
+
+    The total flux is q_t = Q/(2 pi r h) everywhere, so Darcy's law integrates to
+
+    .. math::
+        P_{inj}(t) = \\frac{Q}{2\\pi h k_0}\\int_{r_0}^{R}
+            \\frac{dr}{r\\,\\lambda_t(S(r,t))},\\qquad
+        \\lambda_t = \\frac{k_{rw}}{\\eta_w} + \\frac{k_{ro}}{\\eta_o},
+
+    evaluated with the self-similar profile (tanh-sinh quadrature behind the front, where S
+    varies; the closed form ln(R/r_f)/lambda_t(S_i) ahead of it). Valid before and after
+    breakthrough.
+
+    Args:
+        t: times [s] > 0 (1-d array or scalar). k0: intrinsic permeability [m^2]. R: outer
+        radius [m]. Others as in :func:`saturation_profile`.
+
+    Returns:
+        P_inj [Pa] with the shape of t.
+    """
+    kw = dict(eta_w=eta_w, eta_o=eta_o, S_wc=S_wc, S_ro=S_ro, a_w=a_w, a_o=a_o)
+    t_arr = np.atleast_1d(np.asarray(t, dtype=float))
+    if np.any(t_arr <= 0.0):
+        msg = "t is out of range; valid range is (0, inf) s."
+        raise ValueError(msg)
+
+    def lam_t(S):
+        return relperm_water(S, S_wc, a_w) / eta_w + relperm_oil(S, S_ro, a_o) / eta_o
+
+    r_f = front_radius(t_arr, Q=Q, h=h, phi=phi, r0=r0, **kw, S_i=S_i)
+    out = np.empty(t_arr.shape)
+    for k, (tk, rfk) in enumerate(zip(t_arr, r_f, strict=True)):
+        r_end = min(float(rfk), R)
+        x, w = _tanh_sinh_nodes(r0, r_end)
+        S = saturation_profile(x, float(tk), Q=Q, h=h, phi=phi, r0=r0, **kw, S_i=S_i)
+        integral = float(np.sum(w / (x * lam_t(S))))
+        if rfk < R:
+            integral += math.log(R / rfk) / float(lam_t(S_i))
+        out[k] = Q / (2.0 * math.pi * h * k0) * integral
+    return out if np.ndim(t) else float(out[0])
+
+
 def breakthrough_time(*, Q: float, h: float, phi: float, r0: float, R: float, eta_w: float,
                       eta_o: float, S_wc: float, S_ro: float, a_w: float, a_o: float,
                       S_i: float = 0.0) -> float:

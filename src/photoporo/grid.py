@@ -9,6 +9,7 @@ factor r of cylindrical coordinates: a face at radius r has area 2 pi r h, a cel
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -29,29 +30,34 @@ class RadialGrid:
             msg = f"cells = {self.cells} is out of range; valid range is >= 2."
             raise ValueError(msg)
 
-    @property
+    @cached_property
     def r_node(self) -> np.ndarray:
         """Node (face) radii [m], shape (N+1,)."""
-        return np.linspace(self.r0, self.R, self.cells + 1)
+        return _frozen(np.linspace(self.r0, self.R, self.cells + 1))
 
-    @property
+    @cached_property
     def r(self) -> np.ndarray:
         """Cell-centre radii (midpoints of the nodes) [m], shape (N,)."""
         rn = self.r_node
-        return 0.5 * (rn[1:] + rn[:-1])
+        return _frozen(0.5 * (rn[1:] + rn[:-1]))
 
-    @property
+    @cached_property
     def dr(self) -> np.ndarray:
         """Cell widths [m], shape (N,)."""
-        return np.diff(self.r_node)
+        return _frozen(np.diff(self.r_node))
 
-    @property
+    @cached_property
     def volume(self) -> np.ndarray:
         """Cell volumes divided by 2 pi h: (r_+^2 - r_-^2) / 2 [m^2], shape (N,)."""
         rn = self.r_node
-        return 0.5 * (rn[1:] ** 2 - rn[:-1] ** 2)
+        return _frozen(0.5 * (rn[1:] ** 2 - rn[:-1] ** 2))
 
     @property
     def total_volume(self) -> float:
         """Volume of the annulus divided by 2 pi h [m^2]."""
         return 0.5 * (self.R**2 - self.r0**2)
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a.flags.writeable = False
+    return a

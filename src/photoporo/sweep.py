@@ -452,9 +452,27 @@ def _iter_serial(todo, runner, keep):
         yield case, run_case(case.params, case.numerics, runner, keep)
 
 
+_THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+@contextlib.contextmanager
+def _single_threaded_children() -> Iterator[None]:
+    """Spawned workers inherit one BLAS/OpenMP thread each (as Dask's nannies do), so that
+    N processes do not oversubscribe the CPUs; variables the user set are kept."""
+    added = [v for v in _THREAD_VARIABLES if v not in os.environ]
+    for v in added:
+        os.environ[v] = "1"
+    try:
+        yield
+    finally:
+        for v in added:
+            os.environ.pop(v, None)
+
+
 def _iter_processes(todo, runner, keep, workers):
     ctx = multiprocessing.get_context("spawn")
-    with cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+    with _single_threaded_children(), cf.ProcessPoolExecutor(max_workers=workers,
+                                                             mp_context=ctx) as pool:
         futures = {pool.submit(run_case, c.params, c.numerics, runner, keep): c for c in todo}
         try:
             for fut in cf.as_completed(futures):

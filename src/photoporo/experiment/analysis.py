@@ -22,6 +22,7 @@ from .photoelastic import (
     chain_anisotropy,
     chain_sign,
     delta_sigma_from_intensity,
+    pack_mask,
     particle_intensity,
 )
 from .radial import radial_average, radial_average_image, radial_bin_edges
@@ -165,14 +166,15 @@ def analyze_experiment(
                 img = select_channel(dark[f], "blue")
                 if background is not None:
                     img = img - background
-                a = chain_anisotropy(img, centre_px=centre_px,
-                                     gradient_sigma_px=max(0.25 * d_px, 1.0),
-                                     integration_sigma_px=2.0 * d_px)
                 sel = np.flatnonzero(particles["frame"].to_numpy() == f)
-                r_i = np.clip(np.rint(particles["y_px"].to_numpy()[sel]).astype(int), 0,
-                              img.shape[0] - 1)
-                c_i = np.clip(np.rint(particles["x_px"].to_numpy()[sel]).astype(int), 0,
-                              img.shape[1] - 1)
+                xs = particles["x_px"].to_numpy()[sel]
+                ys = particles["y_px"].to_numpy()[sel]
+                mask = pack_mask(img.shape, xs, ys, particle_diameter_px=d_px)
+                a = chain_anisotropy(img, centre_px=centre_px,
+                                     gradient_sigma_px=max(0.3 * d_px, 1.0),
+                                     integration_sigma_px=2.0 * d_px, mask=mask)
+                r_i = np.clip(np.rint(ys).astype(int), 0, img.shape[0] - 1)
+                c_i = np.clip(np.rint(xs).astype(int), 0, img.shape[1] - 1)
                 aniso[sel] = a[r_i, c_i]
                 if F_per_pa is not None:
                     sgn = chain_sign(a) if isinstance(sign, str) else float(sign)

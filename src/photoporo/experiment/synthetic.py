@@ -316,6 +316,25 @@ def stripe_texture(shape: tuple[int, int], centre_px: tuple[float, float], *,
     raise ValueError(msg)
 
 
+def chain_texture(X_m, Y_m, sign, *, contrast: float = 0.5, wavelength_m: float = 6e-3,
+                  cell_radius_m: float = 0.053) -> np.ndarray:
+    """Per-particle brightness factor 1 + c cos(phi) imitating force chains.
+
+    Where ``sign`` > 0 the chains are circumferential rings, phi = 2 pi r / wavelength; where
+    ``sign`` < 0 they are radial spokes, phi = n theta with n = round(pi R / wavelength) (the
+    wavelength at mid radius R/2). The factor averages to 1 over a ring, so it leaves the mean
+    intensity at a radius unchanged.
+    """
+    if not 0.0 <= contrast < 1.0:
+        msg = f"contrast = {contrast!r} is out of range; valid range is [0, 1)."
+        raise ValueError(msg)
+    X_m, Y_m = np.asarray(X_m, float), np.asarray(Y_m, float)
+    r, th = np.hypot(X_m, Y_m), np.arctan2(Y_m, X_m)
+    n = max(1, round(math.pi * cell_radius_m / wavelength_m))
+    phi = np.where(np.asarray(sign) < 0, n * th, 2 * math.pi * r / wavelength_m)
+    return 1.0 + contrast * np.cos(phi)
+
+
 # ---- whole experiments -----------------------------------------------------------------------
 @dataclass
 class SyntheticExperiment:
@@ -349,6 +368,7 @@ def synthetic_experiment(displacement_field, *, amplitudes, pixel_size_m: float 
                          particle_diameter_m: float = 2.0e-3, port_radius_m: float = 4.0e-3,
                          packing_fraction: float = 0.83, blur_sigma_px: float = 1.0,
                          noise_std: float = 2.0, F_per_pa: float | None = None,
+                         chain_contrast: float = 0.5, chain_wavelength_m: float | None = None,
                          invasion_radii_m=None, colour: bool = True,
                          rng: np.random.Generator | None = None) -> SyntheticExperiment:
     """Render a sequence in which a packing is moved by ``amplitudes[k] * displacement_field``.
@@ -362,7 +382,9 @@ def synthetic_experiment(displacement_field, *, amplitudes, pixel_size_m: float 
             port_radius_m, packing_fraction: the packing (see :func:`disk_packing`).
         blur_sigma_px, noise_std: image quality (see :func:`render_brightfield`).
         F_per_pa: if given, also render darkfield frames with blue intensity
-            I = F |delta sigma'| [counts] per disk (the stress-optic law).
+            I = F |delta sigma'| (1 + c cos phi) [counts] per disk: the stress-optic law with
+            a force-chain texture of contrast c = ``chain_contrast`` (see :func:`chain_texture`).
+        chain_contrast: c in [0, 1). chain_wavelength_m: chain spacing [m] (default 3 d).
         invasion_radii_m: optional radius [m] of a circular water-invaded region per frame
             (pores drawn light blue, oil black elsewhere).
         colour: RGB brightfield frames if True, else greyscale.
@@ -377,6 +399,9 @@ def synthetic_experiment(displacement_field, *, amplitudes, pixel_size_m: float 
     ux, uy = displacement_field.displacement(X, Y)
     exx, exy, eyy = displacement_field.strain(X, Y)
     dsig = np.asarray(displacement_field.delta_sigma(X, Y), dtype=float)
+    texture = chain_texture(X, Y, np.sign(np.nan_to_num(dsig)), contrast=chain_contrast,
+                            wavelength_m=chain_wavelength_m or 3.0 * particle_diameter_m,
+                            cell_radius_m=cell_radius_m)
     d_px = particle_diameter_m / pixel_size_m
     r_pix = np.hypot(*(np.indices(shape, dtype=float) - np.array(centre)[::-1, None, None])) \
         * pixel_size_m
@@ -388,7 +413,8 @@ def synthetic_experiment(displacement_field, *, amplitudes, pixel_size_m: float 
         bright.append(render_brightfield(xp, yp, shape=shape, particle_diameter_px=d_px,
                                          blur_sigma_px=blur_sigma_px, noise_std=noise_std,
                                          invaded=invaded, colour=colour, rng=rng))
-        inten = np.nan_to_num(F_per_pa * np.abs(s * dsig)) if F_per_pa is not None else None
+        inten = (np.nan_to_num(F_per_pa * np.abs(s * dsig)) * texture
+                 if F_per_pa is not None else None)
         if F_per_pa is not None:
             dark.append(render_darkfield(xp, yp, inten, shape=shape, particle_diameter_px=d_px,
                                          rng=rng))

@@ -295,7 +295,10 @@ class Simulator:
                 # step-size control
                 dS = float(np.max(np.abs(new.S - st.S)))
                 P_floor = max(1e-3 * P_max_seen, self.P_floor)
-                dP = abs(new.P - st.P) / max(abs(new.P), abs(st.P), P_floor)
+                # the first step may jump from rest (with c_sys = 0 the port pressure jumps
+                # at t = 0+ whatever the step): only later steps control P_inj's change
+                dP = 0.0 if rec.steps == 0 else abs(new.P - st.P) / max(
+                    abs(new.P), abs(st.P), P_floor)
                 ratio = max(dS / num.dS_max, dP / num.dP_rel_max, split / num.coupling_tol)
                 if ratio > 2.0:
                     raise _Rejected("step-size control", ratio, max(0.1, 0.8 / ratio))

@@ -1,0 +1,185 @@
+"""The command line: thin; it parses, calls the API and reports.
+
+Bad input (a ValueError anywhere) prints one line on stderr and exits with code 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import warnings
+from pathlib import Path
+
+from . import __version__
+
+EXIT_USAGE = 2
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # one line, exit code 2, no usage dump
+        print(f"photoporo: error: {message}", file=sys.stderr)
+        raise SystemExit(EXIT_USAGE)
+
+
+def _add_simulate(sub) -> None:
+    p = sub.add_parser("simulate", help="run the two-phase poroelastic injection model")
+    p.add_argument("--config", help="TOML case file ([parameters] and [numerics] tables)")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="set a parameter or numerical setting (SI units), repeatable")
+    p.add_argument("--cells", type=int, help="number of cells")
+    p.add_argument("--t-end", type=float, help="end time [s]")
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
+    p.set_defaults(func=cmd_simulate)
+
+
+def _add_params(sub) -> None:
+    p = sub.add_parser("params", help="print a TOML template of every parameter with its unit")
+    p.add_argument("--preset", default="paper", choices=["paper"], help="parameter preset")
+    p.set_defaults(func=cmd_params)
+
+
+def _add_plot(sub) -> None:
+    p = sub.add_parser("plot", help="redraw the figures of a run.nc")
+    p.add_argument("run", help="path of a run.nc file")
+    p.add_argument("--out", help="output folder (default: the run's folder)")
+    p.set_defaults(func=cmd_plot)
+
+
+def case_from_args(args):
+    """Parameters and Numerics from --config, then --set, then --cells / --t-end."""
+    from .parameters import Numerics, Parameters, load_toml, parse_value
+
+    params, numerics = (load_toml(args.config) if args.config else
+                        (Parameters.paper(), Numerics()))
+    p_changes, n_changes = {}, {}
+    p_names = set(Parameters.__dataclass_fields__)
+    n_names = set(Numerics.__dataclass_fields__)
+    for item in args.set:
+        if "=" not in item:
+            msg = f"--set {item!r} is not of the form NAME=VALUE."
+            raise ValueError(msg)
+        name, text = (s.strip() for s in item.split("=", 1))
+        if name in p_names:
+            p_changes[name] = parse_value(Parameters, name, text)
+        elif name in n_names:
+            n_changes[name] = parse_value(Numerics, name, text)
+        else:
+            msg = (f"unknown name {name} in --set; valid names are "
+                   f"{', '.join(sorted(p_names))} (parameters) and "
+                   f"{', '.join(sorted(n_names))} (numerics).")
+            raise ValueError(msg)
+    if args.cells is not None:
+        n_changes["cells"] = args.cells
+    if args.t_end is not None:
+        n_changes["t_end"] = args.t_end
+    return params.replace(**p_changes), numerics.replace(**n_changes)
+
+
+def cmd_simulate(args) -> int:
+    from .model import ModelValidityWarning, simulate
+    from .plotting import write_run_figures
+    from .progress import progress_bar
+    from .results import summary, write_run, write_summary
+
+    params, numerics = case_from_args(args)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    with progress_bar(total=numerics.t_end, desc="simulate", quiet=args.quiet,
+                      unit="s", bar_format="{l_bar}{bar}| {n:.3f}/{total:.3f} s "
+                      "[{elapsed}<{remaining}]") as bar:
+
+        def progress(t: float) -> None:
+            bar.update(t - bar.n)
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ModelValidityWarning)
+            ds = simulate(params, numerics, progress=progress)
+    write_run(ds, out / "run.nc")
+    write_summary(ds, out / "summary.json")
+    if not args.no_figures:
+        write_run_figures(ds, out)
+    s = summary(ds)
+    for w in s["validity_warnings"]:
+        print(f"photoporo: warning: {w}", file=sys.stderr)
+    if not args.quiet:
+        print(format_summary(s, out))
+    return 0
+
+
+def format_summary(s: dict, out: Path | None = None) -> str:
+    bt = s["breakthrough_time_s"]
+    lines = [
+        f"breakthrough time        {bt:.4g} s" if bt is not None and math.isfinite(bt)
+        else "breakthrough time        none before t_end",
+        f"peak injection pressure  {s['peak_P_inj_Pa'] / 1e3:.4g} kPa at "
+        f"{s['peak_P_inj_time_s']:.3g} s",
+        f"max hoop stress at port  {s['max_hoop_effective_stress_Pa'] / 1e3:.4g} kPa "
+        f"(sigma'_t,max / K = {s['max_hoop_effective_stress_over_K']:.4g})",
+        f"q~ = eta_o Q/(2 pi k0 M R) {s['q_tilde']:.4g}",
+        f"water balance error      {s['water_balance_relative_error']:.2e}",
+        f"cells {s['cells']}, steps {s['steps']}, wall time {s['wall_time_s']:.2f} s",
+    ]
+    if out is not None:
+        lines.append(f"wrote {out / 'run.nc'}, {out / 'summary.json'} and figures")
+    return "\n".join(lines)
+
+
+def cmd_params(args) -> int:
+    from .parameters import Parameters, toml_template
+
+    print(toml_template(Parameters.paper()), end="")
+    return 0
+
+
+def cmd_plot(args) -> int:
+    from .plotting import write_run_figures
+    from .results import read_run
+
+    ds = read_run(args.run)
+    out = Path(args.out) if args.out else Path(args.run).parent
+    for path in write_run_figures(ds, out):
+        print(path)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="photoporo", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"photoporo {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    _add_simulate(sub)
+    _add_params(sub)
+    _add_plot(sub)
+    for module in ("photoporo.experiment.commands", "photoporo.commands_phase"):
+        try:
+            mod = __import__(module, fromlist=["add_commands"])
+        except ImportError:
+            continue
+        mod.add_commands(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except ValueError as exc:
+        print(f"photoporo: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("photoporo: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # typed errors from the numerics: one line, no traceback
+        from .model import ConvergenceError, ModelValidityError
+
+        if isinstance(exc, ConvergenceError | ModelValidityError):
+            print(f"photoporo: error: {exc}", file=sys.stderr)
+            return 1
+        raise
+
+
+if __name__ == "__main__":
+    sys.exit(main())
