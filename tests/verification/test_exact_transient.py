@@ -250,7 +250,7 @@ def test_against_method_of_lines(name):
     Measured while writing this test: the two agree to ~3e-10 relative for n = 48 (the spectral
     error is 2e-8 at n = 32 and 1e-10 at n = 64, so the comparison is limited by the
     method of lines). Asserted: 1e-7 relative to the field's maximum, for P_inj, p and u_r at
-    radii across the pack and at times from 1e-3 to 2 diffusion times S R^2/kappa.
+    radii across the pack and at times from 1e-2 to 2 diffusion times S R^2/kappa.
     """
     kw = CASES[name]
     Td = _diffusion_time(kw)

@@ -117,7 +117,7 @@ def test_steady_limit_spatial_order():
 
 @pytest.mark.slow
 def test_observed_order_fine_grids():
-    """Finer study along dt ~ dr^2: cells 50, 100, 200, 400 (t up to 1 diffusion time, ~2 min).
+    """Finer study along dt ~ dr^2: cells 50, 100, 200, 400 (t up to 1 diffusion time, ~1 min).
     Expected order 2; asserted 1.85 < order < 2.15 for P_inj, p and u_r."""
     p = PAPER
     Td = _diffusion_time(p)

@@ -3,7 +3,8 @@
 With the saturation frozen, one backward-Euler step of
 
 .. math::
-    b\\,\\dot\\epsilon_{kk} + \\frac{1}{M}\\dot p - \\frac{1}{r}\\partial_r(r\\lambda_t\\partial_r p) = 0,
+    b\\,\\dot\\epsilon_{kk} + \\frac{1}{M}\\dot p
+    - \\frac{1}{r}\\partial_r(r\\lambda_t\\partial_r p) = 0,
     \\qquad \\partial_r[(\\lambda + 2G)\\epsilon_{kk} - b p] = 0,
 
 (paper eqs. 18 and 20; the second is the radial plane-strain force balance, eq. 20, rewritten
@@ -91,7 +92,8 @@ class FlowMechanics:
 
     def _mechanics_rows(self) -> np.ndarray:
         """Band entries of the (time-independent) mechanics rows, scaled."""
-        N, H, b, G, rn, V, s = self.N, self.H, self.params.b, self.params.G, self.rn, self.V, self.s_u
+        N, H, b, G = self.N, self.H, self.params.b, self.params.G
+        rn, V, s = self.rn, self.V, self.s_u
         ab = np.zeros((5, self.n))
 
         def put(row, col, val):

@@ -24,8 +24,8 @@ import numpy as np
 
 from ..grid import RadialGrid
 from ..parameters import Numerics, Parameters
-from .errors import ConvergenceError, ModelValidityError, ModelValidityWarning
 from .coupled import CoupledNewton
+from .errors import ConvergenceError, ModelValidityError, ModelValidityWarning
 from .flow_mechanics import FlowMechanics
 from .transport import RelativePermeability, Transport
 
