@@ -5,7 +5,9 @@
 The cases are the Fig. 9b sweep (:func:`photoporo.phase_diagram.model_cases`): the three
 oils x 16 log-spaced rates from 5 to 220 mL/min, each run to t_end = 2.5 (100 mL/min / Q) s.
 Each configuration runs into a fresh temporary folder (no resumed cases). Prints wall time,
-speed-up over the first configuration, and checks the tables are identical.
+speed-up over the first configuration, the summed per-case simulation time, the 1-minute load
+average after each configuration (other jobs on the machine distort a speed-up), and checks the
+tables are identical.
 """
 
 from __future__ import annotations
@@ -46,6 +48,7 @@ def main() -> None:
             wall = time.perf_counter() - t0
         tables.append(df.drop(columns=["wall_time_s", "from_cache"]))
         rows.append({"configuration": label, "cases": len(df),
+                     "load_avg_1min": os.getloadavg()[0],
                      "ok": int((df["status"] == "ok").sum()), "wall_time_s": wall,
                      "sum_case_time_s": float(df["wall_time_s"].sum())})
     out = pd.DataFrame(rows)
@@ -55,6 +58,11 @@ def main() -> None:
     print(out.to_string(index=False, float_format=lambda v: f"{v:.2f}"))
     same = all(t.equals(tables[0]) for t in tables[1:])
     print(f"identical tables across configurations: {same}")
+    for (label, _), t in zip(configs[1:], tables[1:], strict=True):
+        differ = [c for c in t.columns if not t[c].equals(tables[0][c])]
+        if differ:
+            print(f"  {label} differs from {configs[0][0]} in: {', '.join(differ)} (was the "
+                  "simulator's source edited during the benchmark?)")
 
 
 if __name__ == "__main__":

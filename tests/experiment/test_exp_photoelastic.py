@@ -91,8 +91,8 @@ def test_particle_intensity_and_F_from_particles(rng):
     got = particle_intensity(exp.darkfield, t, particle_diameter_m=2e-3, pixel_size_m=1e-4)
     err = got["intensity"].to_numpy() - t["intensity"].to_numpy()
     assert np.abs(err).max() < 1.0  # noise 1 count, ~110 pixels, uint8 rounding
-    fit = fit_F(got["intensity"], t["delta_sigma_eff_pa"] * (t["intensity"] / (
-        F_TRUE * np.abs(t["delta_sigma_eff_pa"]))))
+    # the drawn stress each disk carries (|delta sigma'| times its chain-texture factor)
+    fit = fit_F(got["intensity"], t["intensity"] / F_TRUE)
     assert fit["ci_low"] <= F_TRUE <= fit["ci_high"]
 
 

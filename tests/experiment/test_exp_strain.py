@@ -1,4 +1,4 @@
-"""Best-fit local strain (Falk & Langer): exact for affine fields, bounded error for the cylinder."""
+"""Best-fit local strain (Falk & Langer): exact for affine fields, bounded for the cylinder."""
 
 import time
 

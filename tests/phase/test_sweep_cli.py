@@ -115,3 +115,14 @@ def test_cli_sweep_runs_and_resumes(tmp_path, capsys):
 def test_cli_sweep_bad_workers_is_an_argparse_error(tmp_path):
     with pytest.raises(SystemExit):
         run(["sweep", "--config", "x.toml", "--out", str(tmp_path), "--workers", "0"])
+
+
+def test_the_photoporo_cli_turns_bad_input_into_one_line_and_exit_code_2(tmp_path, capsys):
+    cli = pytest.importorskip("photoporo.cli")
+    path = tmp_path / "s.toml"
+    path.write_text("[vary]\netao = [1.0]\n")
+    assert cli.main(["sweep", "--config", str(path), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "unknown sweep name(s) etao; valid names are" in err
+    assert cli.main(["phase-diagram", "capillary", "--param", "Q_mL_min=100"]) == 0
+    assert "Ca* = 1.915e+05" in capsys.readouterr().out

@@ -12,9 +12,8 @@ limited by ``dS_max`` so dt ~ dr along a refinement in cells. For a rarefaction 
 shock a monotone first-order scheme converges in L1 like dr^(1/2) in the worst case and like dr
 for this (self-sharpening, genuinely nonlinear) shock; the observed order lies between, ~0.7-0.9.
 
-``dP_rel_max = 1e3`` is needed: in the incompressible limit P_inj jumps at t = 0+ to about the
-oil-filled pack's resistance, a relative change of 1 in any first step, which the default
-P_inj step control (0.05) rejects down to dt_min (ConvergenceError at t = 0).
+In the incompressible limit P_inj jumps at t = 0+ to about the oil-filled pack's resistance;
+the step controller lets the first step jump from rest and controls P_inj only afterwards.
 """
 
 from __future__ import annotations
@@ -54,7 +53,7 @@ def _geom(p: Parameters) -> dict:
 
 def _run(p: Parameters, cells: int, times, **numerics):
     num = Numerics(cells=cells, t_end=float(max(times)), output_times=tuple(times),
-                   dP_rel_max=1.0e3, **numerics)
+                   **numerics)
     return simulate(p, num)
 
 

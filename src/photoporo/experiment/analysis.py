@@ -124,6 +124,7 @@ def analyze_experiment(
             msg = "frames = None and positions = None; give brightfield frames or positions."
             raise ValueError(msg)
         seq = FrameSequence.open(frames)
+        seq.check()
         feats = locate_particles(seq, particle_diameter_m=d, pixel_size_m=px, channel=channel,
                                  invert=invert, minmass=minmass, quiet=quiet)
         tracks = link_particles(feats, search_range_px=srange_px, memory=memory)
@@ -145,6 +146,7 @@ def analyze_experiment(
             msg = "darkfield needs pixel positions and a centre; give x_px, y_px and centre_px."
             raise ValueError(msg)
         dark = FrameSequence.open(darkfield)
+        dark.check()
         background = None
         if darkfield_background_frame is not None:
             b = int(darkfield_background_frame)

@@ -132,6 +132,7 @@ def run_calibrate(args: argparse.Namespace) -> int:
         msg = f"--table = '{table_path}' is not a readable CSV; give frame, P_inj_pa, r_inner_m."
         raise ValueError(msg) from None
     seq = FrameSequence.open(args.frames)
+    seq.check()
     shape = seq[0].shape
     centre = _pair("--centre", args.centre) or ((shape[1] - 1) / 2.0, (shape[0] - 1) / 2.0)
     background = None

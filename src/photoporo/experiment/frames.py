@@ -59,6 +59,13 @@ def _read_image(path: Path) -> np.ndarray:
     return img
 
 
+class _Shape:
+    """Stands in for an image in the shape check."""
+
+    def __init__(self, shape: tuple[int, ...]):
+        self.shape = shape
+
+
 class FrameSequence(Sequence):
     """A lazily read sequence of equally sized frames.
 
@@ -134,6 +141,25 @@ class FrameSequence(Sequence):
         if self._paths is not None:
             return [p.name for p in self._paths]
         return [f"frame{i}" for i in range(len(self))]
+
+    def check(self) -> tuple[int, ...]:
+        """Check every frame's header (readable, same shape) without decoding the pixels.
+
+        Returns the frame shape. Raises :class:`ValueError` naming the first bad frame.
+        """
+        if self._paths is None:
+            return tuple(self._shape)
+        import imageio.v3 as iio
+
+        for p in self._paths:
+            try:
+                shape = tuple(iio.improps(p).shape)
+            except Exception as exc:
+                msg = (f"frame '{p}' is unreadable ({type(exc).__name__}); give a valid "
+                       "TIFF/PNG image.")
+                raise ValueError(msg) from None
+            self._check(_Shape(shape), str(p))
+        return tuple(self._shape)
 
     def validate(self) -> tuple[int, ...]:
         """Read every frame once, checking readability and sizes; return the frame shape."""

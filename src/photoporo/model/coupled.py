@@ -137,9 +137,15 @@ class CoupledNewton:
             R_m = self._mechanics_residual(P, u, p, eps)
             inj_scale = dt * self.Gf[0] * fl["lt"][0] + self.c_hat
             res = max(float(np.max(np.abs(R_p) / wscale)), float(np.max(np.abs(R_w) / wscale)))
+            # the round-off floor of the residual: the flux terms are differences of large
+            # pressures (P_inj reaches GPa in the rigid limit), so they carry ~eps relative error
+            fl_abs = self.Gf * fl["lt"] * fl["p_abs"]  # size of the terms of each flux
+            floor = 16 * np.finfo(float).eps * float(
+                np.max(dt * (fl_abs[1:] + fl_abs[:-1]) / wscale))
             # converged, or stagnated at the round-off floor just above the tolerance
-            if it > 0 and (res <= num.newton_tol
-                           or (res <= 100.0 * num.newton_tol and res > 0.5 * res_prev)):
+            if it > 0 and (res <= max(num.newton_tol, floor)
+                           or (res <= max(100.0 * num.newton_tol, 10 * floor)
+                               and res > 0.5 * res_prev)):
                 return CoupledResult(P, u, p, S, F, Fw, it, res, True)
             res_prev = res
             if it == num.max_newton_iterations or not np.isfinite(res):
@@ -193,8 +199,13 @@ class CoupledNewton:
         if dp[N] < 0.0:
             lt[N], dlt[N], lw[N], dlw[N], up[N] = self.lam_t_outside, 0.0, 0.0, 0.0, -1
         F = self.Gf * lt * dp
+        p_abs = np.empty(N + 1)  # |p_left| + |p_right| of each face, for round-off estimates
+        p_abs[0] = abs(P) + abs(p[0])
+        p_abs[1:N] = np.abs(p[:-1]) + np.abs(p[1:])
+        p_abs[N] = abs(p[-1])
         Fw = self.Gf * lw * dp
-        return {"dp": dp, "up": up, "lt": lt, "dlt": dlt, "lw": lw, "dlw": dlw, "F": F, "Fw": Fw}
+        return {"dp": dp, "up": up, "lt": lt, "dlt": dlt, "lw": lw, "dlw": dlw, "F": F, "Fw": Fw,
+                "p_abs": p_abs}
 
     def _pattern(self):
         """The static sparsity pattern of the dynamic Jacobian entries, in a fixed order."""
