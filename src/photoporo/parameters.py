@@ -199,7 +199,7 @@ class Numerics:
     ``t_end``; the time loop lands exactly on each of them.
     """
 
-    cells: int = _field_doc(400, "1", "number of finite-volume cells on [r0, R]")
+    cells: int = _field_doc(200, "1", "number of finite-volume cells on [r0, R]")
     t_end: float = _field_doc(6.0, "s", "end time of the run")
     output_interval: float = _field_doc(0.05, "s", "spacing of the default output times")
     output_times: tuple[float, ...] | None = _field_doc(None, "s", "explicit output times")

@@ -15,7 +15,7 @@ from photoporo import phase_plots
 from photoporo.commands_phase import add_commands
 
 sys.path.insert(0, str(Path(__file__).parent))
-from phase_support import experiments_table, fracture_trace, fingering_trace  # noqa: E402
+from phase_support import experiments_table, fingering_trace, fracture_trace  # noqa: E402
 
 
 def run(argv):

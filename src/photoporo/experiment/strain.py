@@ -138,10 +138,8 @@ def best_fit_strain(disp: pd.DataFrame, *, particle_diameter_m: float | None = N
         err = exx * c**2 + 2 * exy * s * c + eyy * s**2
         ett = exx * s**2 - 2 * exy * s * c + eyy * c**2
         res = np.stack([exx, exy, eyy, exx + eyy, err, ett, rot, D2], axis=-1)
-        res[n < int(min_neighbours)] = np.nan
+        res[(n < int(min_neighbours)) | ~np.isfinite(p).all(axis=-1)] = np.nan
         out[f] = res
-        out[f, :, 7] = np.where(n < int(min_neighbours), np.nan, D2)
-        out[f][~np.isfinite(p).all(axis=-1)] = np.nan
     vals = out[fcode, pcode]
     nn = np.zeros((n_f, n_p), int)
     for f in range(n_f):  # neighbour counts (cheap, kept out of the float block)

@@ -13,6 +13,7 @@ the port would be taken for drift (trackpy's ``compute_drift`` assumes a uniform
 from __future__ import annotations
 
 import logging
+import warnings
 from collections.abc import Sequence
 
 import numpy as np
@@ -99,7 +100,8 @@ def locate_particles(frames, *, particle_diameter_m: float, pixel_size_m: float,
     with progress_bar(total=len(seq), desc="locate", quiet=quiet, unit="frame") as bar:
         for i in range(len(seq)):
             img = select_channel(seq[i], channel)
-            with np.errstate(all="ignore"):
+            with np.errstate(all="ignore"), warnings.catch_warnings():
+                warnings.filterwarnings("ignore", module="trackpy")  # pandas deprecations
                 f = tp.locate(img, diameter, minmass=minmass, separation=separation,
                               invert=invert, percentile=percentile)
             if len(f) == 0:
@@ -130,7 +132,8 @@ def link_particles(features: pd.DataFrame, *, search_range_px: float, memory: in
     _require(features, ("frame", "x_px", "y_px"), "features")
     srange = _check_positive("search_range_px", search_range_px, "px")
     tp = _trackpy()
-    with np.errstate(all="ignore"):
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.filterwarnings("ignore", module="trackpy")
         t = tp.link(features.copy(), srange, pos_columns=["x_px", "y_px"], t_column="frame",
                     memory=int(memory))
     t = t.reset_index(drop=True)
