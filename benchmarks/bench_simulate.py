@@ -26,7 +26,9 @@ def main() -> None:
           f"dS_max = {args.dS_max}")
     print(f"{'cells':>6} {'wall [s]':>9} {'steps':>6} {'newton':>7} {'us/step/cell':>13} "
           f"{'t_bt [s]':>9} {'peak P_inj [kPa]':>17}")
-    simulate(prm, Numerics(cells=20, t_end=0.1))  # warm-up (imports, caches)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ModelValidityWarning)
+        simulate(prm, Numerics(cells=20, t_end=0.1))  # warm-up (imports, caches)
     for N in args.cells:
         num = Numerics(cells=N, t_end=args.t_end, dS_max=args.dS_max, coupling=args.coupling)
         best = None

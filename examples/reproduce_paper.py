@@ -85,7 +85,7 @@ def claims():
     bt = h["bt"]
     P = ds.P_inj
     print(f"- breakthrough: {bt:.3f} s (paper 2.6 s)")
-    print(f"- P_inj at 0.1, 0.2, 0.3, 0.5, 1.0 s: "
+    print("- P_inj at 0.1, 0.2, 0.3, 0.5, 1.0 s: "
           + ", ".join(f"{float(P.sel(t=x, method='nearest')) / 1e3:.1f}"
                       for x in (0.1, 0.2, 0.3, 0.5, 1.0))
           + f" kPa; peak {h['peak']:.1f} kPa at {ds.attrs['peak_P_inj_time_s']:.2f} s; "

@@ -161,6 +161,15 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def run_command(argv: list[str]) -> int:
+    """Parse ``argv`` and run the command without the error policy of :func:`main`.
+
+    Bad input propagates as ValueError (for tests and for embedding the CLI in scripts).
+    """
+    args = build_parser().parse_args(argv)
+    return int(args.func(args) or 0)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)

@@ -82,6 +82,19 @@ def _check_range(
         raise ValueError(msg)
 
 
+def check_positive(name: str, value: Any, unit: str = "") -> float:
+    """``value`` as a float, or a one-line ValueError if it is not a finite number > 0."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        v = float("nan")
+    if not math.isfinite(v) or v <= 0:
+        u = f" {unit}" if unit else ""
+        msg = f"{name} = {value!r}{u} is out of range; valid range is (0, inf){u}."
+        raise ValueError(msg)
+    return v
+
+
 def _field_doc(default: Any, unit: str, doc: str) -> Any:
     return field(default=default, metadata={"unit": unit, "doc": doc})
 

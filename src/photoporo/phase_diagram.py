@@ -177,8 +177,29 @@ def _ols(x: np.ndarray, y: np.ndarray) -> _OLS:
     return _OLS(coef=coef, cov=cov, dof=dof, residual_std=math.sqrt(s2), r_squared=r2)
 
 
+class _FitRecord:
+    """JSON round trip shared by the fit results: the covariance as a list, the law as text."""
+
+    LAW = ""
+
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["cov"] = self.cov.tolist()
+        d["law"] = self.LAW
+        return d
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]):
+        d = {k: v for k, v in d.items() if k != "law"}
+        d["cov"] = np.asarray(d["cov"], dtype=float)
+        for k in d:
+            if k.endswith("_ci"):
+                d[k] = tuple(d[k])
+        return cls(**d)
+
+
 @dataclass(frozen=True)
-class PowerLawFit:
+class PowerLawFit(_FitRecord):
     """Least-squares fit of y = A x^B in log space: log y = log A + B log x.
 
     Confidence intervals use Student's t with n - 2 degrees of freedom; the interval of A is
@@ -194,6 +215,8 @@ class PowerLawFit:
         residual_std: standard deviation of the log residuals.
         r_squared: coefficient of determination in log space.
     """
+
+    LAW = "sigma_tilde = A * q_tilde**B"
 
     A: float
     B: float
@@ -223,19 +246,6 @@ class PowerLawFit:
         mid = self.log_A + self.B * lx
         return np.exp(mid - t * se), np.exp(mid + t * se)
 
-    def to_dict(self) -> dict[str, Any]:
-        d = asdict(self)
-        d["cov"] = self.cov.tolist()
-        d["law"] = "sigma_tilde = A * q_tilde**B"
-        return d
-
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> PowerLawFit:
-        d = {k: v for k, v in d.items() if k != "law"}
-        d["cov"] = np.asarray(d["cov"], dtype=float)
-        d["A_ci"] = tuple(d["A_ci"])
-        d["B_ci"] = tuple(d["B_ci"])
-        return cls(**d)
 
 
 def fit_power_law(x, y, *, confidence: float = 0.95) -> PowerLawFit:
@@ -270,7 +280,7 @@ def fit_power_law(x, y, *, confidence: float = 0.95) -> PowerLawFit:
 
 
 @dataclass(frozen=True)
-class LinearFit:
+class LinearFit(_FitRecord):
     """Least-squares fit of y = alpha C + beta.
 
     Attributes:
@@ -280,6 +290,8 @@ class LinearFit:
         alpha_stderr, beta_stderr: standard errors.
         n, dof, residual_std, r_squared, confidence: as in :class:`PowerLawFit`.
     """
+
+    LAW = "sigma_tilde_c = alpha * C + beta (C as a fraction)"
 
     alpha: float
     beta: float
@@ -298,19 +310,6 @@ class LinearFit:
         """alpha C + beta."""
         return self.alpha * np.asarray(C, dtype=float) + self.beta
 
-    def to_dict(self) -> dict[str, Any]:
-        d = asdict(self)
-        d["cov"] = self.cov.tolist()
-        d["law"] = "sigma_tilde_c = alpha * C + beta (C as a fraction)"
-        return d
-
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> LinearFit:
-        d = {k: v for k, v in d.items() if k != "law"}
-        d["cov"] = np.asarray(d["cov"], dtype=float)
-        d["alpha_ci"] = tuple(d["alpha_ci"])
-        d["beta_ci"] = tuple(d["beta_ci"])
-        return cls(**d)
 
 
 def fit_linear(C, y, *, confidence: float = 0.95) -> LinearFit:

@@ -1,6 +1,5 @@
 """The analyze, calibrate and compare commands, end to end on small synthetic files."""
 
-import argparse
 import json
 
 import imageio.v3 as iio
@@ -9,20 +8,15 @@ import pandas as pd
 import pytest
 import xarray as xr
 
+from photoporo.cli import run_command
 from photoporo.exact import pressurised_cylinder
 from photoporo.experiment import synthetic
-from photoporo.experiment.commands import add_commands
 from photoporo.experiment.frames import write_frames
 
 PX, D, RC = 1e-4, 2e-3, 0.015
 
 
-def _run(argv):
-    p = argparse.ArgumentParser()
-    sub = p.add_subparsers(dest="command")
-    add_commands(sub)
-    args = p.parse_args(argv)
-    return args.func(args)
+_run = run_command
 
 
 def _analyze_args(frames, out, *extra):

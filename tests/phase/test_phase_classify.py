@@ -1,6 +1,5 @@
 """Classification of experiments, the confusion table, and the phase-diagram commands."""
 
-import argparse
 import json
 import sys
 from pathlib import Path
@@ -12,18 +11,12 @@ import pytest
 
 from photoporo import phase_diagram as pdg
 from photoporo import phase_plots
-from photoporo.commands_phase import add_commands
+from photoporo.cli import run_command
 
 sys.path.insert(0, str(Path(__file__).parent))
 from phase_support import experiments_table, fingering_trace, fracture_trace  # noqa: E402
 
-
-def run(argv):
-    p = argparse.ArgumentParser()
-    sub = p.add_subparsers(dest="command")
-    add_commands(sub)
-    args = p.parse_args(argv)
-    return args.func(args)
+run = run_command
 
 
 def test_classification_of_a_synthetic_table_is_right(rng):

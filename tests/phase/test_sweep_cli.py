@@ -1,22 +1,15 @@
 """Sweep TOML files and the ``photoporo sweep`` command."""
 
-import argparse
 
 import numpy as np
 import pandas as pd
 import pytest
 
 from photoporo import sweep as sw
-from photoporo.commands_phase import add_commands
+from photoporo.cli import run_command
 from photoporo.parameters import ML_PER_MIN
 
-
-def run(argv):
-    p = argparse.ArgumentParser()
-    sub = p.add_subparsers(dest="command")
-    add_commands(sub)
-    args = p.parse_args(argv)
-    return args.func(args)
+run = run_command
 
 
 GRID = """

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..parameters import check_positive as _check_positive
 from ..progress import progress_bar
 from .frames import FrameSequence, select_channel
 from .invasion import invasion_front
@@ -61,17 +62,6 @@ class ExperimentAnalysis:
     invasion: pd.DataFrame | None = None
     meta: dict = field(default_factory=dict)
     stress_fields: dict = field(default_factory=dict, repr=False)
-
-
-def _check_positive(name: str, value, unit: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        v = float("nan")
-    if not np.isfinite(v) or v <= 0:
-        msg = f"{name} = {value!r} {unit} is out of range; valid range is (0, inf) {unit}."
-        raise ValueError(msg)
-    return v
 
 
 def analyze_experiment(

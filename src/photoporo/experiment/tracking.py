@@ -19,6 +19,7 @@ from collections.abc import Sequence
 import numpy as np
 import pandas as pd
 
+from ..parameters import check_positive as _check_positive
 from ..progress import progress_bar
 from .frames import FrameSequence, select_channel
 
@@ -31,17 +32,6 @@ def _trackpy():
     trackpy.quiet()
     logging.getLogger("trackpy").setLevel(logging.WARNING)
     return trackpy
-
-
-def _check_positive(name: str, value: float, unit: str) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        v = float("nan")
-    if not np.isfinite(v) or v <= 0:
-        msg = f"{name} = {value!r} {unit} is out of range; valid range is (0, inf) {unit}."
-        raise ValueError(msg)
-    return v
 
 
 def feature_diameter_px(particle_diameter_px: float) -> int:
