@@ -22,7 +22,7 @@ import pandas as pd
 
 from photoporo import phase_diagram as pdg
 from photoporo.parameters import Numerics, Parameters
-from photoporo.sweep import sweep
+from photoporo.sweeps import sweep
 
 
 def main() -> None:

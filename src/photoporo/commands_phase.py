@@ -1,6 +1,6 @@
 """Command-line commands ``photoporo sweep`` and ``photoporo phase-diagram ...``.
 
-Thin: each command parses its options, calls the API (:mod:`photoporo.sweep`,
+Thin: each command parses its options, calls the API (:mod:`photoporo.sweeps`,
 :mod:`photoporo.phase_diagram`, :mod:`photoporo.phase_plots`) and writes files atomically. Bad
 input raises :class:`ValueError` with a one-line message, which ``photoporo.cli.main`` prints
 on stderr with exit code 2.
@@ -70,7 +70,7 @@ def _finite(v: float) -> float | None:
 # ---- sweep -------------------------------------------------------------------------------
 def cmd_sweep(args: argparse.Namespace) -> int:
     """``photoporo sweep``: run the sweep of a TOML file into an output folder."""
-    from photoporo.sweep import load_sweep_config, sweep
+    from photoporo.sweeps import load_sweep_config, sweep
 
     cfg = load_sweep_config(args.config)
     table = sweep(cfg.base, cfg.vary, numerics=cfg.numerics, out_dir=args.out,
@@ -91,7 +91,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 def cmd_model(args: argparse.Namespace) -> int:
     """``photoporo phase-diagram model``: sweep the experiments' range and fit Fig. 9b."""
     from photoporo import phase_plots
-    from photoporo.sweep import sweep
+    from photoporo.sweeps import sweep
 
     out = Path(args.out)
     base = _params_from(args.param)

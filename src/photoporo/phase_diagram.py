@@ -28,9 +28,16 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-from scipy import ndimage, signal, stats
+from scipy import ndimage
 
 from photoporo.parameters import ML_PER_MIN, Parameters
+
+
+def _stats():
+    """scipy.stats, imported on first use (it costs ~0.3 s at import time)."""
+    from scipy import stats
+
+    return stats
 
 # ---- the paper's laws --------------------------------------------------------------------
 PAPER_POWER_A = 0.73
@@ -242,7 +249,7 @@ class PowerLawFit(_FitRecord):
         lx = np.log(np.asarray(x, dtype=float))
         J = np.stack([np.ones_like(lx), lx], axis=-1)
         se = np.sqrt(np.einsum("...i,ij,...j->...", J, self.cov, J))
-        t = stats.t.ppf(0.5 + conf / 2, self.dof)
+        t = _stats().t.ppf(0.5 + conf / 2, self.dof)
         mid = self.log_A + self.B * lx
         return np.exp(mid - t * se), np.exp(mid + t * se)
 
@@ -267,7 +274,7 @@ def fit_power_law(x, y, *, confidence: float = 0.95) -> PowerLawFit:
     _check_confidence(confidence)
     x, y = _clean_xy(x, y, positive=True, what="fit_power_law")
     o = _ols(np.log(x), np.log(y))
-    t = stats.t.ppf(0.5 + confidence / 2, o.dof)
+    t = _stats().t.ppf(0.5 + confidence / 2, o.dof)
     se = np.sqrt(np.diag(o.cov))
     log_A, B = (float(c) for c in o.coef)
     return PowerLawFit(
@@ -326,7 +333,7 @@ def fit_linear(C, y, *, confidence: float = 0.95) -> LinearFit:
     _check_confidence(confidence)
     C, y = _clean_xy(C, y, positive=False, what="fit_linear")
     o = _ols(C, y)
-    t = stats.t.ppf(0.5 + confidence / 2, o.dof)
+    t = _stats().t.ppf(0.5 + confidence / 2, o.dof)
     se = np.sqrt(np.diag(o.cov))
     beta, alpha = (float(c) for c in o.coef)
     cov = o.cov[::-1, ::-1].copy()  # order (alpha, beta)
@@ -414,12 +421,12 @@ def collapse_test(eta_o_Pa_s, Q_m3_s, y, *, confidence: float = 0.95,
     dof = y.size - 3
     s2 = float(resid @ resid) / dof if dof > 0 else math.nan
     cov = s2 * np.linalg.inv(X.T @ X)
-    t = stats.t.ppf(0.5 + confidence / 2, dof)
+    t = _stats().t.ppf(0.5 + confidence / 2, dof)
     se = np.sqrt(np.diag(cov))
     diff = float(coef[1] - coef[2])
     se_diff = math.sqrt(max(float(cov[1, 1] + cov[2, 2] - 2 * cov[1, 2]), 0.0))
     if se_diff > 0:
-        p = float(2 * stats.t.sf(abs(diff) / se_diff, dof))
+        p = float(2 * _stats().t.sf(abs(diff) / se_diff, dof))
     else:
         p = 1.0 if diff == 0 else 0.0
     collapses = bool(p >= 1 - confidence or abs(diff) <= tolerance)
@@ -504,7 +511,7 @@ def crossover_interval(C, fit_lin: LinearFit, fit_pow: PowerLawFit, *,
     J_pow = np.stack([np.full_like(C, -1.0 / B), -L / B**2], axis=-1)  # d/d(log A, B)
     var = (np.einsum("...i,ij,...j->...", J_lin, fit_lin.cov, J_lin)
            + np.einsum("...i,ij,...j->...", J_pow, fit_pow.cov, J_pow))
-    z = stats.norm.ppf(0.5 + confidence / 2)
+    z = _stats().norm.ppf(0.5 + confidence / 2)
     mid = L / B
     se = np.sqrt(var)
     return np.exp(mid - z * se), np.exp(mid + z * se)
@@ -609,6 +616,8 @@ def smooth_trace(time_s, pressure_Pa, *, window_s: float | None = None,
     if w > n:
         w = n if n % 2 else n - 1
     med = ndimage.median_filter(pu, size=5, mode="nearest")
+    from scipy import signal  # imported here: scipy.signal is slow to import
+
     smooth = signal.savgol_filter(med, window_length=w, polyorder=3, mode="interp")
     resid = pu - smooth
     noise = 1.4826 * float(np.median(np.abs(resid - np.median(resid))))
@@ -659,6 +668,8 @@ def detect_fracture_onset(time_s, pressure_Pa, *, window_s: float | None = None,
     threshold = max(noise_factor * noise, relative_prominence * span, min_prominence_Pa or 0.0)
     if threshold <= 0:
         threshold = np.finfo(float).tiny
+    from scipy import signal
+
     peaks, props = signal.find_peaks(smooth, prominence=threshold)
     nan = math.nan
     if peaks.size == 0:
@@ -897,7 +908,7 @@ def model_cases(*, q_points: int = 8, eta_o_Pa_s: tuple[float, ...] = EXPERIMENT
 
     Returns:
         A list of changes {eta_o [Pa s], Q [m^3/s], t_end [s], output_interval [s]} for
-        :func:`photoporo.sweep.sweep`.
+        :func:`photoporo.sweeps.sweep`.
     """
     if isinstance(q_points, bool) or not isinstance(q_points, int) or not 2 <= q_points <= 1000:
         msg = f"q_points = {q_points!r} is out of range; valid range is integers in [2, 1000]."
@@ -957,7 +968,7 @@ def analyse_hoop_stress(table: pd.DataFrame, *, confidence: float = 0.95,
     ``max_hoop_effective_stress_time_s`` is used for that check when the table has it.
 
     Args:
-        table: a table returned by :func:`photoporo.sweep.sweep`.
+        table: a table returned by :func:`photoporo.sweeps.sweep`.
         confidence: level of the intervals.
         collapse_tolerance: |b_Q - b_eta| below which the collapse counts as practical.
     """

@@ -57,7 +57,7 @@ def crash_runner(params, numerics):
 
     if params.eta_o > 100.0:
         os._exit(3)
-    from photoporo.sweep import demo_runner
+    from photoporo.sweeps import demo_runner
 
     return demo_runner(params, numerics)
 
@@ -74,7 +74,7 @@ class CountingRunner:
     def __call__(self, params, numerics):
         import time
 
-        from photoporo.sweep import demo_runner
+        from photoporo.sweeps import demo_runner
 
         time.sleep(self.delay_s)
 

@@ -5,7 +5,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from photoporo import sweep as sw
+from photoporo import sweeps as sw
 from photoporo.cli import run_command
 from photoporo.parameters import ML_PER_MIN
 

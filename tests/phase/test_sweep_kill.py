@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from photoporo import sweep as sw
+from photoporo import sweeps as sw
 
 sys.path.insert(0, str(Path(__file__).parent))
 from phase_support import CountingRunner  # noqa: E402
@@ -100,7 +100,7 @@ KILL_SCRIPT = """
 import sys
 sys.path.insert(0, {support!r})
 from phase_support import CountingRunner
-from photoporo import sweep as sw
+from photoporo import sweeps as sw
 from photoporo.parameters import Numerics, Parameters
 if __name__ == "__main__":
     runner = CountingRunner({log!r})

@@ -11,7 +11,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from photoporo import sweep as sw
+from photoporo import sweeps as sw
 from photoporo.parameters import ML_PER_MIN, Numerics, Parameters
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -74,7 +74,7 @@ def test_case_id_depends_on_values_only_and_is_stable_across_processes():
     assert sw.case_id(BASE.replace(Q=1e-6, eta_o=10.0), NUM, "other") != a
     assert sw.case_id(BASE.replace(Q=1e-6, eta_o=10.0 + 1e-12), NUM, "r") != a
     assert sw.case_id(BASE.replace(Q=1e-6, eta_o=10.0), NUM.replace(cells=21), "r") != a
-    code = ("from photoporo import sweep as sw; from photoporo.parameters import *;"
+    code = ("from photoporo import sweeps as sw; from photoporo.parameters import *;"
             "print(sw.case_id(Parameters(eta_o=10.0, Q=1e-6), Numerics(t_end=0.5, cells=20),"
             " 'r'))")
     env = {**os.environ, "PYTHONHASHSEED": "12345"}
@@ -84,8 +84,8 @@ def test_case_id_depends_on_values_only_and_is_stable_across_processes():
 
 
 def test_runner_names():
-    assert sw.runner_name(sw.simulate_summary) == "photoporo.sweep.simulate_summary"
-    assert sw.runner_name(sw.DemoRunner(delay_s=1.0)) == "photoporo.sweep.DemoRunner"
+    assert sw.runner_name(sw.simulate_summary) == "photoporo.sweeps.simulate_summary"
+    assert sw.runner_name(sw.DemoRunner(delay_s=1.0)) == "photoporo.sweeps.DemoRunner"
     assert "fail_above" in sw.runner_name(FAILING)
 
 

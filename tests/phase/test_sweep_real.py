@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from photoporo import sweep as sw
+from photoporo import sweeps as sw
 from photoporo.parameters import ML_PER_MIN, Numerics, Parameters
 
 pytest.importorskip("photoporo.model")
