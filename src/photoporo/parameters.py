@@ -230,7 +230,8 @@ class Numerics:
     max_coupling_iterations: int = _field_doc(
         1, "1", "flow-transport passes per step (1 = a single split pass, as in the paper)")
     newton_tol: float = _field_doc(1.0e-12, "1", "Newton tolerance (saturation-scaled residual)")
-    max_newton_iterations: int = _field_doc(40, "1", "transport Newton iterations per solve")
+    max_newton_iterations: int = _field_doc(
+        40, "1", "Newton iterations per step (coupled or transport solve)")
     injection_mobility: str = _field_doc(
         "water", "", "mobility across the injection face: 'water' (injected fluid) or 'cell'")
     water_storage: str = _field_doc(
@@ -401,3 +402,16 @@ def _toml_value(value: Any) -> str:
     if isinstance(value, tuple | list):
         return "[" + ", ".join(_toml_value(v) for v in value) + "]"
     return repr(float(value))
+
+
+def _document_fields(cls: type) -> None:
+    """Append every field with its unit and meaning to the class docstring (help(cls))."""
+    lines = ["", "Fields (name [unit] meaning, default):"]
+    for f in dataclasses.fields(cls):
+        unit = f.metadata.get("unit", "") or "-"
+        lines.append(f"    {f.name} [{unit}]: {f.metadata.get('doc', '')} (default {f.default!r})")
+    cls.__doc__ = (cls.__doc__ or "").rstrip() + "\n" + "\n".join(lines) + "\n"
+
+
+_document_fields(Parameters)
+_document_fields(Numerics)
