@@ -1,17 +1,22 @@
 """Invariants: water volume balance to round-off, units scaling, split versus implicit."""
 
 import dataclasses
+import math
 
 import numpy as np
 import pytest
 
 from photoporo import Numerics, Parameters, simulate
+from photoporo.grid import RadialGrid
 
 
 @pytest.mark.parametrize("coupling", ["implicit", "sequential"])
 @pytest.mark.parametrize("storage", ["paper", "conservative"])
 def test_water_volume_balance_at_every_output_time(coupling, storage):
-    """Q t = c_sys V_sys P_inj + water gained by the pack + water produced, to 1e-10."""
+    """Q t = c_sys V_sys P_inj + water gained by the pack + water produced, to 1e-10.
+
+    And the same for the total fluid (water + oil), whose content is Biot's zeta.
+    """
     prm = Parameters.paper()
     num = Numerics(cells=40, t_end=2.4, output_interval=0.2, coupling=coupling,
                    water_storage=storage)
@@ -23,6 +28,12 @@ def test_water_volume_balance_at_every_output_time(coupling, storage):
     rhs = (ds.V_w_system + ds.V_w_pack - ds.V_w_pack[0] + ds.V_w_produced).values[1:]
     assert np.max(np.abs(lhs - rhs) / lhs) < 1e-10
     assert ds.attrs["water_balance_relative_error"] < 1e-10
+    # total fluid: Q t = c_sys V_sys P_inj + sum zeta dV (zeta = b eps_kk + p/M) + produced
+    V = RadialGrid(prm.r0, prm.R, num.cells).volume
+    zeta = prm.b * ds.eps_kk + ds.p / prm.M
+    gained = 2 * math.pi * prm.h * (zeta * V).sum("r")
+    total = (ds.V_w_system + gained + ds.V_w_produced + ds.V_o_produced).values[1:]
+    assert np.max(np.abs(lhs - total) / lhs) < 1e-10
     if storage == "conservative":
         # the conservative form's water is the Biot pore water sum (phi + zeta) S dV
         np.testing.assert_allclose(ds.V_w_pack, ds.V_w_pore, rtol=1e-10)
