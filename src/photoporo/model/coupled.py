@@ -208,32 +208,31 @@ class CoupledNewton:
                 "p_abs": p_abs}
 
     def _pattern(self):
-        """The static sparsity pattern of the dynamic Jacobian entries, in a fixed order."""
+        """The static sparsity pattern of the dynamic Jacobian entries, in a fixed order.
+
+        Face k adds +dt F_k to the cell on its left (k - 1) and -dt F_k to the one on its right
+        (k); F_k depends on the pressures on both sides and on the upwind saturation, which is
+        either neighbour: both options are in the pattern, the inactive one gets a zero.
+        """
         N = self.N
         iu, ip, iS = self.iu, self.ip, self.iS
-        cells = np.arange(N)
-        inner = cells[cells + 1 < N]
+        c = np.arange(N)
+        inner = c[c + 1 < N]
         rows = [np.array([0, 0, 0]), ip, ip, ip[inner], iS, iS, iS, iS[inner]]
         cols = [np.array([0, ip[0], iS[0]]), ip, iu, iu[inner + 1], iS, ip, iu, iu[inner + 1]]
-        k = np.arange(N + 1)
-        self._flux_sides = []
-        for cell_arr in (self.left_cell, self.right_cell):
-            has = cell_arr >= 0
-            kf = k[has]
-            c = cell_arr[has]
-            hr = self.right_pcol[has] >= 0
-            up_left = kf >= 1  # the face's left cell exists: upwind option k-1
-            up_right = kf < N  # the face's right cell exists: upwind option k
-            self._flux_sides.append((has, hr, up_left, up_right))
-            for rowcol in (ip, iS):
-                r = rowcol[c]
-                rows += [r, r[hr], r[up_left], r[up_right]]
-                cols += [self.left_pcol[has], self.right_pcol[has][hr],
-                         iS[kf[up_left] - 1], iS[kf[up_right]]]
+        left_p_of_right = np.concatenate([[0], ip[:-1]])  # P_inj for the first cell
+        for r in (ip, iS):
+            # left-cell contributions (faces 1..N, cells 0..N-1)
+            rows += [r, r[:-1], r, r[:-1]]
+            cols += [ip, ip[1:], iS, iS[1:]]
+            # right-cell contributions (faces 0..N-1, cells 0..N-1)
+            rows += [r, r, r[1:], r]
+            cols += [left_p_of_right, ip, iS[:-1], iS]
         rows = np.concatenate(rows)
         cols = np.concatenate(cols)
         self._flat = (DIAG_ROW + rows - cols) * self.n + cols
         self._inner = inner
+        self._k_left = np.arange(N)  # the left cell index of faces 1..N
         # the static mechanics rows as a band
         mr, mc, mv = self._mech
         ab = np.zeros((2 * KL + KU + 1, self.n))
@@ -247,26 +246,25 @@ class CoupledNewton:
         inner = self._inner
         G0 = self.Gf[0]
         d_inj = dt * G0 * fl["dlt"][0] * fl["dp"][0] if self.lam_inj is None else 0.0
-        ws_in = wscale[inner]
+        w = 1.0 / wscale
+        w_in = w[inner]
         vals = [np.array([dt * G0 * fl["lt"][0] + self.c_hat, -dt * G0 * fl["lt"][0],
                           d_inj]) / inj_scale,
-                V / M / wscale, -b * rn[:-1] * s_u / wscale, b * rn[inner + 1] * s_u / ws_in,
-                V * (phi_star + dzeta) / wscale, V * S / M / wscale,
-                -S * b * rn[:-1] * s_u / wscale, S[inner] * b * rn[inner + 1] * s_u / ws_in]
-        Gf, dp, up = self.Gf, fl["dp"], fl["up"]
-        k = np.arange(N + 1)
-        for (cell_arr, sign), (has, hr, up_left, up_right) in zip(
-                ((self.left_cell, 1.0), (self.right_cell, -1.0)), self._flux_sides, strict=True):
-            c = cell_arr[has]
-            g = Gf[has] * (dt * sign) / wscale[c]
-            uh = up[has]
-            kf = k[has]
-            for lam, dlam in ((fl["lt"], fl["dlt"]), (fl["lw"], fl["dlw"])):
-                coef = g * lam[has]
-                der = g * dlam[has] * dp[has]
-                vals += [coef, -coef[hr], np.where(uh[up_left] == kf[up_left] - 1,
-                                                   der[up_left], 0.0),
-                         np.where(uh[up_right] == kf[up_right], der[up_right], 0.0)]
+                V / M * w, -b * rn[:-1] * s_u * w, b * rn[inner + 1] * s_u * w_in,
+                V * (phi_star + dzeta) * w, V * S / M * w,
+                -S * b * rn[:-1] * s_u * w, S[inner] * b * rn[inner + 1] * s_u * w_in]
+        g = dt * self.Gf
+        up = fl["up"]
+        kl = self._k_left
+        up_is_left = up[1:] == kl  # face k's upwind cell is k - 1 (faces 1..N)
+        up_is_right = up[:N] == np.arange(N)  # face k's upwind cell is k (faces 0..N-1)
+        for lam, dlam in ((fl["lt"], fl["dlt"]), (fl["lw"], fl["dlw"])):
+            coef = g * lam
+            der = g * dlam * fl["dp"]
+            dl = np.where(up_is_left, der[1:], 0.0)
+            dr = np.where(up_is_right, der[:N], 0.0)
+            vals += [coef[1:] * w, -coef[1:N] * w[:-1], dl * w, dr[1:] * w[:-1],
+                     -coef[:N] * w, coef[:N] * w, -dl[:-1] * w[1:], -dr * w]
         vals = np.concatenate(vals)
         ab = np.bincount(self._flat, weights=vals, minlength=self._ab_static.size)
         return ab.reshape(self._ab_static.shape) + self._ab_static
