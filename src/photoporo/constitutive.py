@@ -80,3 +80,22 @@ def delta_sigma_eff(sigma_rr_eff, sigma_tt_eff):
     s_t = np.asarray(sigma_tt_eff, dtype=float)
     diff = np.abs(s_t - s_r)
     return np.where(np.abs(s_t) > np.abs(s_r), diff, -diff)
+
+
+def hoop_stress_at_port(eps_kk_first, p_first, P_inj, lam: float, G: float, b: float):
+    r"""Hoop effective stress at the injection port r = r0 [Pa].
+
+    The force balance makes (lambda + 2G) eps_kk - b p uniform in r, so the port's volumetric
+    strain follows from the first cell's; the traction condition sigma_rr(r0) = -P_inj gives
+    sigma'_rr(r0) = -(1 - b) P_inj, hence
+
+    .. math::
+        \epsilon_{kk}(r_0) = \epsilon_{kk,1} + \frac{b (P_{inj} - p_1)}{\lambda + 2G},\qquad
+        \sigma'_{\theta\theta}(r_0) = 2(\lambda + G)\,\epsilon_{kk}(r_0) + (1 - b) P_{inj}.
+
+    Args:
+        eps_kk_first: volumetric strain of the first cell [-]. p_first: its pressure [Pa].
+        P_inj: injection pressure [Pa]. lam, G: Lame constants [Pa]. b: Biot coefficient [-].
+    """
+    eps0 = eps_kk_first + b * (P_inj - p_first) / (lam + 2.0 * G)
+    return 2.0 * (lam + G) * eps0 + (1.0 - b) * P_inj

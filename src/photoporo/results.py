@@ -11,7 +11,7 @@ import numpy as np
 import xarray as xr
 
 from . import __version__
-from .constitutive import delta_sigma_eff, effective_stresses
+from .constitutive import delta_sigma_eff, effective_stresses, hoop_stress_at_port
 from .files import write_json_atomic, write_netcdf_atomic
 from .model.time_loop import RunRecord, validity_messages
 from .parameters import Numerics, Parameters, from_mapping
@@ -60,10 +60,7 @@ def to_dataset(rec: RunRecord) -> xr.Dataset:
         balance = np.where(V_inj > 0,
                            (V_inj - V_sys - (V_w_pack - V_w_pack0) - V_wp) / np.where(
                                V_inj > 0, V_inj, 1.0), 0.0)
-    # injection-port values from the step series
-    H = lam + 2.0 * G
-    eps0 = eps_kk[:, 0] + b * (P - p[:, 0]) / H
-    hoop_port = 2.0 * (lam + G) * eps0 + (1.0 - b) * P
+    hoop_port = hoop_stress_at_port(eps_kk[:, 0], p[:, 0], P, lam, G, b)
     ts = np.array(rec.series_t)
 
     data_vars = {

@@ -1,16 +1,18 @@
-"""The time loop: sequential split steps, adaptive step control, events, outputs.
+"""The time loop: steps of the coupled model, adaptive step control, events, outputs.
 
-Each step is split as in the paper: (1) with S_w frozen, pressure, displacement and injection
-pressure together, implicitly (:mod:`.flow_mechanics`); (2) the water transport with p and u
-fixed (:mod:`.transport`). The pair is repeated within the step, with the mobilities of the
-latest saturation, until it stops changing (``Numerics.coupling_tol``), so large steps cannot
-drift or oscillate unnoticed; ``max_coupling_iterations = 1`` gives the paper's single pass.
+Each step solves the paper's equations by backward Euler, either all together by Newton's
+method (``coupling="implicit"``, :mod:`.coupled`) or split as in the paper
+(``coupling="sequential"``): (1) with S_w frozen, pressure, displacement and injection pressure
+together (:mod:`.flow_mechanics`); (2) the water transport with p and u fixed
+(:mod:`.transport`). The split's error is measured at every step by re-solving (1) with the new
+saturation, and controlled (``coupling_tol``), so large steps cannot drift or oscillate
+unnoticed; ``max_coupling_iterations > 1`` repeats the pair until it is below tolerance.
 
 The step size is chosen so that the saturation changes by at most ``dS_max`` and the injection
-pressure by at most ``dP_rel_max`` (relative) per step; steps that exceed twice that, fail to
-converge or fail the coupling iterations are rejected and retried smaller. Steps land exactly on
-the output times; the breakthrough (first water produced at r = R, i.e. the saturation of the
-last cell exceeding S_wc) is located as an event to within ``event_time_tol``.
+pressure by at most ``dP_rel_max`` (relative) per step; steps that exceed twice that, or fail to
+converge, are rejected and retried smaller. Steps land exactly on the output times; the
+breakthrough (water mobile in the last cell, S_w > S_wc) is located as an event to within
+``EVENT_TIME_TOL``.
 """
 
 from __future__ import annotations
@@ -22,6 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..constitutive import hoop_stress_at_port
 from ..grid import RadialGrid
 from ..parameters import Numerics, Parameters
 from .coupled import CoupledNewton
@@ -167,6 +170,23 @@ class Simulator:
             return prm.phi + prm.b * st.eps + st.p / prm.M
         return np.full_like(st.S, prm.phi)
 
+    def _check_storage(self, phi_star: np.ndarray, dzeta: np.ndarray, t: float) -> None:
+        """The coefficient of S in the water storage, phi* + d zeta, must stay positive.
+
+        In the conservative form it is the Biot pore volume phi + b eps_kk + p/M, and the model
+        cannot continue once it vanishes; in the paper's form it only limits the step.
+        """
+        c = phi_star + dzeta
+        if np.all(c > 0.0):
+            return
+        i = int(np.argmin(c))
+        if self.num.water_storage == "conservative":
+            msg = (f"the Biot pore volume phi + b eps_kk + p/M = {c[i]:.3g} <= 0 at "
+                   f"r = {self.grid.r[i]:.4g} m, t = {t:.4g} s: the linear small-strain model "
+                   "is invalid here (water_storage='paper' keeps integrating it)")
+            raise ModelValidityError(msg)
+        raise _Rejected("storage coefficient phi + d zeta <= 0", float(c[i]), 0.5)
+
     def _new_state(self, st, dt, phi_star, P, u, p, S, eps, F, Fw) -> State:
         prm = self.params
         dzeta = prm.b * (eps - st.eps) + (p - st.p) / prm.M
@@ -194,15 +214,7 @@ class Simulator:
             raise _Rejected("coupled Newton did not converge", res.residual, 0.25)
         eps = self.fm.volumetric_strain(res.u)
         dzeta = prm.b * (eps - st.eps) + (res.p - st.p) / prm.M
-        if np.any(phi_star + dzeta <= 0.0):
-            if self.num.water_storage == "conservative":
-                i = int(np.argmin(phi_star + dzeta))
-                msg = (f"the Biot pore volume phi + b eps_kk + p/M = "
-                       f"{phi_star[i] + dzeta[i]:.3g} <= 0 at r = {self.grid.r[i]:.4g} m, "
-                       f"t = {st.t + dt:.4g} s: the linear small-strain model is invalid "
-                       "here (water_storage='paper' keeps integrating it)")
-                raise ModelValidityError(msg)
-            raise _Rejected("storage coefficient phi + d zeta <= 0", 0.0, 0.5)
+        self._check_storage(phi_star, dzeta, st.t + dt)
         new = self._new_state(st, dt, phi_star, res.P_inj, res.u, res.p, res.S, eps,
                               res.face_flux, res.water_flux)
         return new, np.sign(res.face_flux), 1, res.iterations, 0.0
@@ -226,15 +238,7 @@ class Simulator:
         for k in range(1, num.max_coupling_iterations + 1):
             eps = self.fm.volumetric_strain(sol.u)
             dzeta = prm.b * (eps - st.eps) + (sol.p - st.p) / prm.M
-            if np.any(phi_star + dzeta <= 0.0):
-                i = int(np.argmin(phi_star + dzeta))
-                if num.water_storage == "conservative":
-                    msg = (f"the Biot pore volume phi + b eps_kk + p/M = "
-                           f"{phi_star[i] + dzeta[i]:.3g} <= 0 at r = {self.grid.r[i]:.4g} m, "
-                           f"t = {st.t + dt:.4g} s: the linear small-strain model is invalid "
-                           "here (water_storage='paper' keeps integrating it)")
-                    raise ModelValidityError(msg)
-                raise _Rejected("storage coefficient phi + d zeta <= 0", 0.0, 0.5)
+            self._check_storage(phi_star, dzeta, st.t + dt)
             tr = self.tr.solve(S_old=st.S, F=sol.face_flux, dt=dt, phi_star=phi_star,
                                dzeta=dzeta, S_guess=S_it)
             n_newton += tr.iterations
@@ -257,11 +261,9 @@ class Simulator:
 
     # ---- the loop -------------------------------------------------------------------------
     def hoop_at_port(self, st: State) -> float:
-        """sigma'_thetatheta at r = r0 [Pa]: 2 (lambda + G) eps_kk(r0) + (1 - b) P_inj."""
+        """sigma'_thetatheta at r = r0 [Pa] (:func:`photoporo.constitutive.hoop_stress_at_port`)."""
         prm = self.params
-        H = prm.lam + 2 * prm.G
-        eps0 = st.eps[0] + prm.b * (st.P - st.p[0]) / H
-        return 2 * (prm.lam + prm.G) * eps0 + (1 - prm.b) * st.P
+        return float(hoop_stress_at_port(st.eps[0], st.p[0], st.P, prm.lam, prm.G, prm.b))
 
     def run(self, progress=None) -> RunRecord:
         num, prm, grid = self.num, self.params, self.grid
