@@ -344,20 +344,26 @@ def parse_value(cls: type, name: str, text: str) -> Any:
         raise ValueError(msg) from None
 
 
+def read_toml_file(path: str | Path, what: str) -> dict[str, Any]:
+    """The tables of a TOML file; a missing or malformed file is a one-line ValueError."""
+    path = Path(path)
+    try:
+        return tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        msg = f"config = {str(path)!r} does not exist; give the path of {what}."
+        raise ValueError(msg) from None
+    except tomllib.TOMLDecodeError as exc:
+        msg = f"config = {str(path)!r} is not valid TOML: {exc}."
+        raise ValueError(msg) from None
+
+
 def load_toml(path: str | Path) -> tuple[Parameters, Numerics]:
     """Read a case file with optional ``[parameters]`` and ``[numerics]`` tables.
 
     Top-level keys are taken as parameters. Unknown names are rejected.
     """
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        msg = f"config = {str(path)!r} does not exist; give the path of a TOML case file."
-        raise ValueError(msg) from None
-    except tomllib.TOMLDecodeError as exc:
-        msg = f"config = {str(path)!r} is not valid TOML: {exc}."
-        raise ValueError(msg) from None
+    data = read_toml_file(path, "a TOML case file")
     params = dict(data.pop("parameters", {}))
     numerics = dict(data.pop("numerics", {}))
     for key, value in data.items():

@@ -788,19 +788,10 @@ def load_sweep_config(path: str | Path) -> SweepConfig:
     Instead of ``[vary]``, ``[[cases]]`` tables list the cases one by one. Unknown tables,
     keys and names are rejected with the list of valid ones.
     """
-    import tomllib
-
-    from photoporo.parameters import from_mapping, load_toml
+    from photoporo.parameters import from_mapping, load_toml, read_toml_file
 
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        msg = f"config = {str(path)!r} does not exist; give the path of a sweep TOML file."
-        raise ValueError(msg) from None
-    except tomllib.TOMLDecodeError as exc:
-        msg = f"config = {str(path)!r} is not valid TOML: {exc}."
-        raise ValueError(msg) from None
+    data = read_toml_file(path, "a sweep TOML file")
     unknown = sorted(set(data) - set(_TABLES))
     if unknown:
         msg = (f"unknown key(s) {', '.join(unknown)} in {path.name}; valid tables are "
