@@ -68,14 +68,9 @@ class CoupledNewton:
         self.iu = 1 + 3 * np.arange(N)  # u_0..u_{N-1}
         self.ip = 2 + 3 * cells
         self.iS = 3 + 3 * cells
-        # faces: the cells on each side (-1: none) and the pressure columns
-        k = np.arange(N + 1)
-        self.left_cell = k - 1  # -1 for the injection face
-        self.right_cell = np.where(k < N, k, -1)  # -1 for the outer face
-        self.left_pcol = np.where(k == 0, 0, 2 + 3 * (k - 1))  # P_inj for face 0
-        self.right_pcol = np.where(k < N, 2 + 3 * np.minimum(k, N - 1), -1)
         self._gbsv = get_lapack_funcs("gbsv", (self.V,))
         self._mech = self._mechanics_entries()
+        self._pattern()
 
     # ---- mechanics (linear, static) --------------------------------------------------------
     def _mechanics_entries(self):
@@ -232,7 +227,7 @@ class CoupledNewton:
         cols = np.concatenate(cols)
         self._flat = (DIAG_ROW + rows - cols) * self.n + cols
         self._inner = inner
-        self._k_left = np.arange(N)  # the left cell index of faces 1..N
+        self._cells = np.arange(N)
         # the static mechanics rows as a band
         mr, mc, mv = self._mech
         ab = np.zeros((2 * KL + KU + 1, self.n))
@@ -241,8 +236,6 @@ class CoupledNewton:
 
     def _jacobian(self, dt, S, eps, dzeta, phi_star, fl, inj_scale, wscale):
         N, V, rn, b, M, s_u = self.N, self.V, self.rn, self.prm.b, self.prm.M, self.s_u
-        if not hasattr(self, "_flat"):
-            self._pattern()
         inner = self._inner
         G0 = self.Gf[0]
         d_inj = dt * G0 * fl["dlt"][0] * fl["dp"][0] if self.lam_inj is None else 0.0
@@ -255,9 +248,8 @@ class CoupledNewton:
                 -S * b * rn[:-1] * s_u * w, S[inner] * b * rn[inner + 1] * s_u * w_in]
         g = dt * self.Gf
         up = fl["up"]
-        kl = self._k_left
-        up_is_left = up[1:] == kl  # face k's upwind cell is k - 1 (faces 1..N)
-        up_is_right = up[:N] == np.arange(N)  # face k's upwind cell is k (faces 0..N-1)
+        up_is_left = up[1:] == self._cells  # face k's upwind cell is k - 1 (faces 1..N)
+        up_is_right = up[:N] == self._cells  # face k's upwind cell is k (faces 0..N-1)
         for lam, dlam in ((fl["lt"], fl["dlt"]), (fl["lw"], fl["dlw"])):
             coef = g * lam
             der = g * dlam * fl["dp"]
