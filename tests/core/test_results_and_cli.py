@@ -166,3 +166,23 @@ def test_cli_params_prints_a_valid_template(capsys):
 def test_cli_plot_missing_file(capsys):
     assert main(["plot", "/nonexistent/run.nc"]) == 2
     assert "does not exist" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("argv", "fragment"),
+    [
+        (["analyze", "/nonexistent/frames", "--pixel-size-m", "1e-4", "--frame-rate-hz", "10",
+          "--particle-diameter-m", "2e-3", "--out", "{tmp}"], "does not exist"),
+        (["analyze", "{tmp}", "--pixel-size-m", "-1", "--frame-rate-hz", "10",
+          "--particle-diameter-m", "2e-3", "--out", "{tmp}/o"], "pixel_size_m = "),
+        (["sweep", "--config", "/nonexistent/sweep.toml", "--out", "{tmp}"], "does not exist"),
+        (["phase-diagram", "classify", "/nonexistent/experiments.csv", "--out", "{tmp}"],
+         "does not exist"),
+    ],
+)
+def test_every_subcommand_turns_bad_input_into_exit_2(argv, fragment, tmp_path, capsys):
+    argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert fragment in err, err
+    assert err.count("\n") == 1 and "Traceback" not in err
