@@ -1,6 +1,7 @@
 """Regenerate the numbers of docs/reproduction.md: the paper's model claims against this package.
 
-Run:  python examples/reproduce_paper.py [convergence] [claims] [choices]   (~3 min on 2 cores)
+Run:  python examples/reproduce_paper.py [convergence] [claims] [choices] [sensitivity]
+(about 3 minutes on 2 cores)
 
 Prints Markdown tables: convergence in cells and in the time step, the claims at the reference
 resolution, and the effect of each choice where the paper is ambiguous.
@@ -143,9 +144,29 @@ def choices():
     print("\nhoop: max sigma'_tt at r = r0; hoop_cell: max sigma'_tt in the first cell [kPa].\n")
 
 
+def sensitivity():
+    print("## Sensitivity of the breakthrough time to each parameter (200 cells, dS_max = 0.05)\n")
+    print("Elasticity d ln t_bt / d ln x from x -> 1.2 x (b -> 0.9 b: b <= 1).\n")
+    base = run(cells=200, t_end=4.0)
+    b0 = base.attrs["breakthrough_time_s"]
+    rows = []
+    for name in ("phi", "h", "a_w", "S_wc", "nu", "k0", "c_sys", "K", "M", "b", "eta_o",
+                 "S_ro", "a_o", "r0"):
+        f = 0.9 if name == "b" else 1.2
+        ds = simulate(PRM.replace(**{name: getattr(PRM, name) * f}),
+                      Numerics(cells=200, t_end=4.0))
+        bt = ds.attrs["breakthrough_time_s"]
+        rows.append({"parameter": name, "factor": f, "bt": bt,
+                     "elasticity": float(np.log(bt / b0) / np.log(f))})
+    table(rows, ["parameter", "factor", "bt", "elasticity"],
+          ["{}", "{}", "{:.4f}", "{:+.3f}"])
+    print(f"\nbase: {b0:.4f} s\n")
+
+
 if __name__ == "__main__":
     import sys
 
-    sections = sys.argv[1:] or ["convergence", "claims", "choices"]
+    sections = sys.argv[1:] or ["convergence", "claims", "choices", "sensitivity"]
     for name in sections:
-        {"convergence": convergence, "claims": claims, "choices": choices}[name]()
+        {"convergence": convergence, "claims": claims, "choices": choices,
+         "sensitivity": sensitivity}[name]()
