@@ -81,15 +81,6 @@ class FlowMechanics:
         self._prow = 2 * (self._cells + 1)
         self._gbsv = get_lapack_funcs("gbsv", (band,))
 
-    # ---- index helpers -------------------------------------------------------------------
-    @staticmethod
-    def _iu(j):
-        return 1 + 2 * np.asarray(j)
-
-    @staticmethod
-    def _ip(i):  # cell i (0-based) -> column of p_{i+1}
-        return 2 * (np.asarray(i) + 1)
-
     def _mechanics_rows(self) -> np.ndarray:
         """Band entries of the (time-independent) mechanics rows, scaled."""
         N, H, b, G = self.N, self.H, self.params.b, self.params.G

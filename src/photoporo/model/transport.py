@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import get_lapack_funcs
 
-from ..constitutive import relperm_oil, relperm_water
+from ..constitutive import drelperm_oil, drelperm_water, relperm_oil, relperm_water
 from ..parameters import Parameters
 
 
@@ -39,60 +39,31 @@ class RelativePermeability:
     def __init__(self, params: Parameters) -> None:
         self.p = params
         S = np.linspace(0.0, 1.0, 200_001)
-        df = self.dfractional_flow(S)
+        _, df = self.fractional_flow_and_derivative(S)
         # inflection point of f_w: where f_w' is largest
         self.S_inflection = float(S[np.argmax(df)])
 
-    def mobility_water(self, S):
-        """k0 k_rw / eta_w [m^2/(Pa s)]."""
+    def mobilities_and_derivatives(self, S):
+        """lambda_w = k0 k_rw/eta_w, lambda_o = k0 k_ro/eta_o [m^2/(Pa s)] and d/dS_w."""
         p = self.p
-        return p.k0 * relperm_water(S, p.S_wc, p.a_w) / p.eta_w
-
-    def mobility_oil(self, S):
-        """k0 k_ro / eta_o [m^2/(Pa s)]."""
-        p = self.p
-        return p.k0 * relperm_oil(S, p.S_ro, p.a_o) / p.eta_o
+        cw, co = p.k0 / p.eta_w, p.k0 / p.eta_o
+        return (cw * relperm_water(S, p.S_wc, p.a_w), co * relperm_oil(S, p.S_ro, p.a_o),
+                cw * drelperm_water(S, p.S_wc, p.a_w), co * drelperm_oil(S, p.S_ro, p.a_o))
 
     def mobility_total(self, S):
-        return self.mobility_water(S) + self.mobility_oil(S)
-
-    def fractional_flow(self, S):
-        lw = self.mobility_water(S)
-        return lw / (lw + self.mobility_oil(S))
-
-    def dfractional_flow(self, S):
-        return self.fractional_flow_and_derivative(S)[1]
-
-    def mobilities_and_derivatives(self, S):
-        """lambda_w, lambda_o [m^2/(Pa s)] and their derivatives with respect to S_w."""
-        p = self.p
-        sw = np.clip((S - p.S_wc) / (1.0 - p.S_wc), 0.0, 1.0)
-        so = np.clip(1.0 - S / (1.0 - p.S_ro), 0.0, 1.0)
-        cw = p.k0 / p.eta_w
-        co = p.k0 / p.eta_o
-        lw = cw * sw**p.a_w
-        lo = co * so**p.a_o
-        inw = (sw > 0.0) & (sw < 1.0)
-        ino = (so > 0.0) & (so < 1.0)
-        dlw = np.where(inw, cw * p.a_w * sw ** (p.a_w - 1.0) / (1.0 - p.S_wc), 0.0)
-        dlo = np.where(ino, -co * p.a_o * so ** (p.a_o - 1.0) / (1.0 - p.S_ro), 0.0)
-        return lw, lo, dlw, dlo
+        """lambda_w + lambda_o [m^2/(Pa s)]."""
+        lw, lo, _, _ = self.mobilities_and_derivatives(S)
+        return lw + lo
 
     def fractional_flow_and_derivative(self, S):
-        """f_w and df_w/dS_w [-] in one pass (the hot loop of the transport solver)."""
-        p = self.p
-        sw = np.clip((S - p.S_wc) / (1.0 - p.S_wc), 0.0, 1.0)
-        so = np.clip(1.0 - S / (1.0 - p.S_ro), 0.0, 1.0)
-        # mobilities relative to the water end point, k_rw / eta_w and k_ro / eta_o * eta_w
-        r = p.eta_w / p.eta_o
-        lw = sw**p.a_w
-        lo = r * so**p.a_o
-        inw = (sw > 0.0) & (sw < 1.0)
-        ino = (so > 0.0) & (so < 1.0)
-        dlw = np.where(inw, p.a_w * sw ** (p.a_w - 1.0) / (1.0 - p.S_wc), 0.0)
-        dlo = np.where(ino, -r * p.a_o * so ** (p.a_o - 1.0) / (1.0 - p.S_ro), 0.0)
+        """f_w = lambda_w / (lambda_w + lambda_o) and df_w/dS_w [-]."""
+        lw, lo, dlw, dlo = self.mobilities_and_derivatives(S)
         lt = lw + lo
         return lw / lt, (dlw * lo - lw * dlo) / (lt * lt)
+
+    def fractional_flow(self, S):
+        """f_w [-]."""
+        return self.fractional_flow_and_derivative(S)[0]
 
 
 @dataclass
