@@ -52,6 +52,25 @@ class RadialGrid:
         rn = self.r_node
         return _frozen(0.5 * (rn[1:] ** 2 - rn[:-1] ** 2))
 
+    def volumetric_strain(self, u: np.ndarray) -> np.ndarray:
+        """Cell-averaged volumetric strain, the cell's exact volume change [-].
+
+        eps_kk,i = (r_+ u_+ - r_- u_-) / V_i for nodal displacements ``u`` [m] (last axis
+        over the N+1 nodes; leading axes, e.g. time, are kept).
+        """
+        rn = self.r_node
+        return (rn[1:] * u[..., 1:] - rn[:-1] * u[..., :-1]) / self.volume
+
+    def strains(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(eps_kk, eps_rr, eps_tt) at the cell centres [-] from nodal displacements [m].
+
+        eps_rr = (u_+ - u_-)/dr and eps_tt = (u_+ + u_-)/(2 r_c); their sum is exactly the
+        cell-averaged eps_kk.
+        """
+        eps_rr = (u[..., 1:] - u[..., :-1]) / self.dr
+        eps_tt = 0.5 * (u[..., 1:] + u[..., :-1]) / self.r
+        return self.volumetric_strain(u), eps_rr, eps_tt
+
     @property
     def total_volume(self) -> float:
         """Volume of the annulus divided by 2 pi h [m^2]."""

@@ -43,9 +43,7 @@ def to_dataset(rec: RunRecord) -> xr.Dataset:
     p = np.array(rec.out_p)
     S = np.array(rec.out_S)
     P = np.array(rec.out_P)
-    eps_kk = (rn[1:] * u[:, 1:] - rn[:-1] * u[:, :-1]) / V
-    eps_rr = np.diff(u, axis=1) / np.diff(rn)
-    eps_tt = 0.5 * (u[:, 1:] + u[:, :-1]) / rc
+    eps_kk, eps_rr, eps_tt = grid.strains(u)
     s_rr, s_tt = effective_stresses(eps_kk, eps_rr, eps_tt, lam, G)
     phi_eff = prm.phi + b * eps_kk + p / M
     two_pi_h = 2.0 * math.pi * prm.h

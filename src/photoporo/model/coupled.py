@@ -114,7 +114,7 @@ class CoupledNewton:
               S_old: np.ndarray, eps_old: np.ndarray, phi_star: np.ndarray,
               guess=None) -> CoupledResult:
         """One backward-Euler step of the coupled equations (SI units, see module doc)."""
-        prm, num, N, V, rn = self.prm, self.num, self.N, self.V, self.rn
+        prm, num, N, V = self.prm, self.num, self.N, self.V
         b, M = prm.b, prm.M
         P, u, p, S = (P_old, u_old.copy(), p_old.copy(), S_old.copy()) if guess is None else (
             guess[0], guess[1].copy(), guess[2].copy(), guess[3].copy())
@@ -122,7 +122,7 @@ class CoupledNewton:
         wscale = V * np.maximum(phi_star, 1e-3)
         res = res_prev = np.inf
         for it in range(num.max_newton_iterations + 1):
-            eps = (rn[1:] * u[1:] - rn[:-1] * u[:-1]) / V
+            eps = self.grid.volumetric_strain(u)
             dzeta = b * (eps - eps_old) + (p - p_old) / M
             fl = self._faces(P, p, S)
             F, Fw = fl["F"], fl["Fw"]

@@ -165,7 +165,7 @@ class FlowMechanics:
     # ---- derived quantities -----------------------------------------------------------------
     def volumetric_strain(self, u: np.ndarray) -> np.ndarray:
         """Cell-averaged volumetric strain (r_+ u_+ - r_- u_-)/V_i [-]."""
-        return (self.rn[1:] * u[1:] - self.rn[:-1] * u[:-1]) / self.V
+        return self.grid.volumetric_strain(u)
 
     def solve_static(self, p: np.ndarray, P_traction: float) -> np.ndarray:
         """Displacement [m] at the nodes for a given pressure field, no flow.

@@ -365,11 +365,8 @@ class Simulator:
         if phi_eff[i] < rec.min_phi_eff:
             rec.min_phi_eff = float(phi_eff[i])
             rec.min_phi_eff_where = (st.t, float(self.grid.r[i]))
-        rn = self.grid.r_node
-        eps_rr = np.diff(st.u) / np.diff(rn)
-        eps_tt = st.u / rn
-        a = np.maximum(np.abs(eps_rr), 0.5 * (np.abs(eps_tt[1:]) + np.abs(eps_tt[:-1])))
-        a = np.maximum(a, np.abs(st.eps))
+        _, eps_rr, eps_tt = self.grid.strains(st.u)
+        a = np.maximum(np.maximum(np.abs(eps_rr), np.abs(eps_tt)), np.abs(st.eps))
         j = int(np.argmax(a))
         if a[j] > rec.max_abs_strain:
             rec.max_abs_strain = float(a[j])
