@@ -21,7 +21,7 @@ import math
 import numpy as np
 import pytest
 
-from photoporo.buckley_leverett import (
+from photoporo.exact.buckley_leverett import (
     breakthrough_time,
     fractional_flow,
     fractional_flow_derivative,

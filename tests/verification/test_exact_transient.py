@@ -1,6 +1,6 @@
 """Verification of the semi-analytic transient single-phase solution, independent of the simulator.
 
-:func:`photoporo.exact_transient.single_phase_transient` (Laplace transform + fixed Talbot
+:func:`photoporo.exact.transient.single_phase_transient` (Laplace transform + fixed Talbot
 inversion) is checked against
 
 (i)   the steady closed forms of :mod:`photoporo.exact` at late time;
@@ -27,7 +27,7 @@ from photoporo.exact import (
     steady_radial_injection_pressure,
     steady_radial_pressure,
 )
-from photoporo.exact_transient import single_phase_transient, talbot_nodes
+from photoporo.exact.transient import single_phase_transient, talbot_nodes
 
 # The paper's Table 1 mechanics with water (kappa = k0/eta_w) and a small rate (linear problem:
 # every field scales with Q).

@@ -2,7 +2,7 @@
 
 Single-phase water: S_wi = 1 gives k_rw = 1, k_ro = 0, so the saturation never changes and the
 model reduces to the linear poroelastic injection problem solved exactly (to ~1e-10) by
-:func:`photoporo.exact_transient.single_phase_transient`, itself verified independently of the
+:func:`photoporo.exact.transient.single_phase_transient`, itself verified independently of the
 simulator in ``test_exact_transient.py``.
 
 Discretisation: backward Euler in time (first order) and second-order finite volumes in space
@@ -20,7 +20,7 @@ import pytest
 
 from photoporo import Numerics, Parameters, simulate
 from photoporo.exact import steady_radial_injection_pressure
-from photoporo.exact_transient import single_phase_transient
+from photoporo.exact.transient import single_phase_transient
 
 PAPER = Parameters.paper(Q=1.0e-8, S_wi=1.0)  # Table 1 mechanics; small Q keeps strains ~1e-5
 OTHER = Parameters.paper(Q=3.0e-7, k0=2.0e-11, h=1.0e-3, r0=2.0e-3, R=3.0e-2, K=1.0e6, nu=0.25,

@@ -28,7 +28,7 @@ import math
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
-from .constitutive import drelperm_oil, drelperm_water, relperm_oil, relperm_water
+from ..constitutive import drelperm_oil, drelperm_water, relperm_oil, relperm_water
 
 
 def _check(eta_w, eta_o, S_wc, S_ro, a_w, a_o):

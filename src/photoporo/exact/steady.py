@@ -1,6 +1,8 @@
-"""Closed-form solutions used for verification and for the photoelastic calibration.
+"""Closed forms: the drained pressurised cylinder (Lame) and steady single-phase radial flow.
 
-All functions take SI units and numpy arrays of radius ``r`` [m].
+All functions take SI units and numpy arrays of radius ``r`` [m]. The cylinder is the classical
+linear elastostatic vessel with a fixed outer wall (paper Appendix; Anand & Govindjee 2020); the
+steady flow is Darcy flow in an annulus with p(R) = 0. Derivations: docs/verification_exact.md.
 """
 
 from __future__ import annotations
@@ -10,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .constitutive import delta_sigma_eff, lame
+from ..constitutive import delta_sigma_eff, lame
 
 
 @dataclass(frozen=True)

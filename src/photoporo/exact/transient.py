@@ -57,7 +57,7 @@ import math
 import numpy as np
 from scipy.special import ive, kve
 
-from .constitutive import lame
+from ..constitutive import lame
 
 # Weideman & Trefethen (2007), "Parabolic and hyperbolic contours for computing the Bromwich
 # integral", Math. Comp. 76, optimised cotangent (Talbot) contour.
