@@ -4,7 +4,8 @@ Rigid, incompressible limit: b = 0 (no coupling to the skeleton), M = 1e15 Pa (1
 c_sys = 0, and a stiff skeleton (K = 1e12 Pa, only so that the traction-driven displacement stays
 within the small-strain range and no validity warning is raised; with b = 0 it does not act on
 the flow). The pack starts oil-saturated (S_wi = 0 < S_wc) with the paper's Corey curves, and the
-exact solution is :func:`photoporo.exact.buckley_leverett.saturation_profile`, verified on its own in
+exact solution is :func:`photoporo.exact.buckley_leverett.saturation_profile`, verified on
+its own in
 ``test_buckley_leverett_exact.py``.
 
 Numerics: the simulator's transport is first-order upwind with backward Euler, and the step is
