@@ -5,58 +5,50 @@ the closed-form solutions used for verification, parameter sweeps (:func:`sweep`
 diagram (fits, crossover, classification). The analysis of experiments (particle tracking,
 strain, photoelasticity; needs the ``images`` extra) is the subpackage
 :mod:`photoporo.experiment`.
+
+The names are imported on first use (PEP 562), so that ``import photoporo.cli`` (and
+``photoporo --help``) does not pay for xarray, scipy or pandas; ``from photoporo import X`` and
+``photoporo.X`` work as usual.
 """
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
 
 __version__ = "0.1.0"
 
-from .constitutive import delta_sigma_eff, effective_stresses, relperm_oil, relperm_water
-from .exact import pressurised_cylinder, steady_radial_displacement, steady_radial_pressure
-from .grid import RadialGrid
-from .model import ConvergenceError, ModelValidityError, ModelValidityWarning, simulate
-from .parameters import ML_PER_MIN, Numerics, Parameters, load_toml, toml_template
-from .phase_diagram import (
-    capillary_number,
-    classify,
-    collapse_test,
-    crossover,
-    detect_fracture_onset,
-    fit_linear,
-    fit_power_law,
-    q_tilde,
-    read_pressure_trace,
-)
-from .results import read_run, summary, write_run
-from .sweeps import sweep
+#: public name -> the module that defines it
+_EXPORTS: dict[str, str] = {
+    **dict.fromkeys(("delta_sigma_eff", "effective_stresses", "relperm_oil", "relperm_water"),
+                    ".constitutive"),
+    **dict.fromkeys(("pressurised_cylinder", "steady_radial_displacement",
+                     "steady_radial_pressure"), ".exact"),
+    "RadialGrid": ".grid",
+    **dict.fromkeys(("ConvergenceError", "ModelValidityError", "ModelValidityWarning",
+                     "simulate"), ".model"),
+    **dict.fromkeys(("ML_PER_MIN", "Numerics", "Parameters", "load_toml", "toml_template"),
+                    ".parameters"),
+    **dict.fromkeys(("capillary_number", "classify", "collapse_test", "crossover",
+                     "detect_fracture_onset", "fit_linear", "fit_power_law", "q_tilde",
+                     "read_pressure_trace"), ".phase_diagram"),
+    **dict.fromkeys(("read_run", "summary", "write_run"), ".results"),
+    "sweep": ".sweeps",
+}
 
-__all__ = [
-    "ML_PER_MIN",
-    "ConvergenceError",
-    "ModelValidityError",
-    "ModelValidityWarning",
-    "Numerics",
-    "Parameters",
-    "RadialGrid",
-    "capillary_number",
-    "classify",
-    "collapse_test",
-    "crossover",
-    "detect_fracture_onset",
-    "fit_linear",
-    "fit_power_law",
-    "q_tilde",
-    "read_pressure_trace",
-    "sweep",
-    "delta_sigma_eff",
-    "effective_stresses",
-    "load_toml",
-    "pressurised_cylinder",
-    "read_run",
-    "relperm_oil",
-    "relperm_water",
-    "simulate",
-    "steady_radial_displacement",
-    "steady_radial_pressure",
-    "summary",
-    "toml_template",
-    "write_run",
-]
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    module = _EXPORTS.get(name)
+    if module is None:
+        msg = f"module 'photoporo' has no attribute {name!r}"
+        raise AttributeError(msg)
+    value = getattr(importlib.import_module(module, __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))
+

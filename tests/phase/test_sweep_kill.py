@@ -60,7 +60,7 @@ def _check_no_corrupt_file(out: Path) -> dict[str, dict]:
 
 def _run_cli_sweep(config: Path, out: Path, *extra: str) -> subprocess.Popen:
     return subprocess.Popen(
-        [sys.executable, "-m", "photoporo.commands_phase", "sweep", "--config", str(config),
+        [sys.executable, "-m", "photoporo.cli", "sweep", "--config", str(config),
          "--out", str(out), "--quiet", *extra],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
 

@@ -1,15 +1,15 @@
-"""Command line of the experiment analysis: ``photoporo analyze``, ``calibrate`` and ``compare``.
+"""Commands ``photoporo analyze``, ``calibrate`` and ``compare``: the analysis of experiments.
 
-Thin: parse, call the API, write files atomically. Bad input raises :class:`ValueError` with a
-one-line message; ``photoporo.cli.main`` prints it and exits with code 2.
+Thin: parse, call :mod:`photoporo.experiment` (tracking, strain, photoelasticity, comparison),
+write files atomically. The experiment package (trackpy, scikit-image, pandas) is imported inside
+the commands, never while the parser is built. Bad input raises :class:`ValueError` with a
+one-line message; :func:`photoporo.cli.main` prints it and exits with code 2.
 """
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
-
-import pandas as pd
 
 from ..files import save_figure_atomic, write_csv_atomic, write_json_atomic
 
@@ -51,9 +51,9 @@ def _save(fig, path: Path) -> None:
 # ---- analyze ---------------------------------------------------------------------------------
 def run_analyze(args: argparse.Namespace) -> int:
     """``photoporo analyze``: tables and figures of an experiment."""
-    from .analysis import analyze_experiment, write_analysis
-    from .frames import FrameSequence
-    from .plotting import (
+    from ..experiment.analysis import analyze_experiment, write_analysis
+    from ..experiment.frames import FrameSequence
+    from ..experiment.plotting import (
         plot_image_fields,
         plot_invasion,
         plot_particle_field,
@@ -117,9 +117,11 @@ def run_analyze(args: argparse.Namespace) -> int:
 # ---- calibrate -------------------------------------------------------------------------------
 def run_calibrate(args: argparse.Namespace) -> int:
     """``photoporo calibrate``: F from calibration frames and a table of pressures and radii."""
-    from .frames import FrameSequence, select_channel
-    from .photoelastic import calibrate_from_frames
-    from .plotting import plot_calibration
+    import pandas as pd
+
+    from ..experiment.frames import FrameSequence, select_channel
+    from ..experiment.photoelastic import calibrate_from_frames
+    from ..experiment.plotting import plot_calibration
 
     table_path = Path(args.table)
     if not table_path.is_file():
@@ -170,9 +172,9 @@ def run_compare(args: argparse.Namespace) -> int:
     """``photoporo compare``: experiment particles (dots) against the model (dashed)."""
     import xarray as xr
 
-    from .analysis import read_analysis
-    from .compare import model_profiles, run_radius
-    from .plotting import plot_radial_comparison, snapshot_frames
+    from ..experiment.analysis import read_analysis
+    from ..experiment.compare import model_profiles, run_radius
+    from ..experiment.plotting import plot_radial_comparison, snapshot_frames
 
     res = read_analysis(args.analysis)
     run = Path(args.run)
@@ -215,7 +217,7 @@ def run_compare(args: argparse.Namespace) -> int:
 # ---- parser ----------------------------------------------------------------------------------
 def add_commands(subparsers) -> None:
     """Add ``analyze``, ``calibrate`` and ``compare`` to an argparse subparsers object."""
-    from ..parameters import Parameters
+    from ..parameters import Parameters  # numpy only: cheap
 
     par = Parameters()
     a = subparsers.add_parser(

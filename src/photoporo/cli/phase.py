@@ -1,100 +1,40 @@
-"""Command-line commands ``photoporo sweep`` and ``photoporo phase-diagram ...``.
+"""Commands ``photoporo phase-diagram model|tensile|classify|capillary``: the paper's Figs. 9-10.
 
-Thin: each command parses its options, calls the API (:mod:`photoporo.sweeps`,
-:mod:`photoporo.phase_diagram`, :mod:`photoporo.phase_plots`) and writes files atomically. Bad
-input raises :class:`ValueError` with a one-line message, which ``photoporo.cli.main`` prints
-on stderr with exit code 2.
-
-Commands::
-
-    photoporo sweep --config sweep.toml --out DIR [--workers N] [--scheduler ADDR] [--quiet]
-    photoporo phase-diagram model --out DIR [--q-points 8] [--cells 60] [--workers N]
-                                  [--scheduler ADDR] [--param NAME=VALUE ...] [--quiet]
-    photoporo phase-diagram tensile TABLE.csv --out DIR [--K PA] [--time-column NAME]
-                                  [--pressure-column NAME] [--window-s S] [--plot-onsets]
-    photoporo phase-diagram classify EXPERIMENTS.csv [--out DIR] [--power-fit JSON]
-                                  [--linear-fit JSON] [--law fits|paper] [--param NAME=VALUE]
-    photoporo phase-diagram capillary [--param NAME=VALUE ...] [--gamma N_PER_M] [--d M]
+Thin: each command parses its options, calls :mod:`photoporo.phase_diagram` (fits, crossover,
+classification) and :mod:`photoporo.phase_plots` (figures), and writes files atomically. Those
+modules (scipy, pandas, matplotlib) are imported inside the commands; the defaults shown in
+``--help`` are literal copies checked against the library by the tests.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import math
-import sys
 import warnings
 from pathlib import Path
-from typing import Any
 
-from photoporo import phase_diagram as pdg
-from photoporo.files import save_figure_atomic, write_csv_atomic, write_json_atomic
-from photoporo.parameters import Numerics, Parameters, parse_value
+from ..files import save_figure_atomic, write_csv_atomic, write_json_atomic
+from .options import add_dask_options, add_param_option, params_from, positive_int
 
-
-# ---- helpers -----------------------------------------------------------------------------
-def _positive_int(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        v = 0
-    if v < 1:
-        msg = f"{text!r} is not an integer >= 1"
-        raise argparse.ArgumentTypeError(msg)
-    return v
-
-
-def _params_from(pairs: list[str] | None, base: Parameters | None = None) -> Parameters:
-    base = base or Parameters.paper()
-    changes: dict[str, Any] = {}
-    for pair in pairs or []:
-        if "=" not in pair:
-            msg = f"--param {pair!r} is not valid; give NAME=VALUE, e.g. --param Q_mL_min=50."
-            raise ValueError(msg)
-        name, text = (s.strip() for s in pair.split("=", 1))
-        if name == "Q_mL_min":
-            changes["Q"] = float(parse_value(Parameters, "Q", text)) * 1.0e-6 / 60.0
-        else:
-            changes[name] = parse_value(Parameters, name, text)
-    return base.replace(**changes) if changes else base
+#: defaults shown in --help, equal to photoporo.phase_diagram's (tests/cli/test_phase.py)
+TYPICAL_INTERFACIAL_TENSION = 0.035  # [N/m]
+PARTICLE_DIAMETER = 2.0e-3  # [m]
+TABLE1_K = 200.0e3  # [Pa]
 
 
 def _say(args: argparse.Namespace, text: str) -> None:
     print(text)
 
 
-def _finite(v: float) -> float | None:
-    return v if isinstance(v, float) and math.isfinite(v) else None
-
-
-# ---- sweep -------------------------------------------------------------------------------
-def cmd_sweep(args: argparse.Namespace) -> int:
-    """``photoporo sweep``: run the sweep of a TOML file into an output folder."""
-    from photoporo.sweeps import load_sweep_config, sweep
-
-    cfg = load_sweep_config(args.config)
-    table = sweep(cfg.base, cfg.vary, numerics=cfg.numerics, out_dir=args.out,
-                  workers=args.workers, scheduler=args.scheduler,
-                  keep_datasets=cfg.keep_datasets or args.keep_datasets, quiet=args.quiet,
-                  runner=cfg.make_runner(), mode=cfg.mode, retry_errors=args.retry_errors)
-    n = len(table)
-    ok = int((table["status"] == "ok").sum())
-    err = int((table["status"] == "error").sum())
-    cached = int(table["from_cache"].sum())
-    _say(args, f"sweep: {n} cases, {ok} ok, {err} error(s), {n - ok - err} failed; "
-               f"{cached} from earlier runs, {n - cached} computed now; "
-               f"table: {Path(args.out) / 'results.csv'}")
-    return 0 if ok + err == n else 1
-
-
-# ---- phase-diagram model -----------------------------------------------------------------
 def cmd_model(args: argparse.Namespace) -> int:
     """``photoporo phase-diagram model``: sweep the experiments' range and fit Fig. 9b."""
-    from photoporo import phase_plots
-    from photoporo.sweeps import sweep
+    from .. import phase_diagram as pdg
+    from .. import phase_plots
+    from ..parameters import Numerics
+    from ..sweeps import sweep
 
     out = Path(args.out)
-    base = _params_from(args.param)
+    base = params_from(args.param)
     cases = pdg.model_cases(q_points=args.q_points, t_end_factor=args.t_end_factor)
     numerics = Numerics(cells=args.cells)
     with warnings.catch_warnings():
@@ -135,12 +75,12 @@ def cmd_model(args: argparse.Namespace) -> int:
     return 0
 
 
-# ---- phase-diagram tensile ---------------------------------------------------------------
 def cmd_tensile(args: argparse.Namespace) -> int:
     """``photoporo phase-diagram tensile``: P_inj^frac from traces, fit Fig. 9c."""
     import pandas as pd
 
-    from photoporo import phase_plots
+    from .. import phase_diagram as pdg
+    from .. import phase_plots
 
     table_path = Path(args.table)
     try:
@@ -189,7 +129,6 @@ def cmd_tensile(args: argparse.Namespace) -> int:
     return 0
 
 
-# ---- phase-diagram classify --------------------------------------------------------------
 def _read_fit(path: str | None, cls, what: str):
     if path is None:
         return None
@@ -211,11 +150,12 @@ def _read_fit(path: str | None, cls, what: str):
 
 def cmd_classify(args: argparse.Namespace) -> int:
     """``photoporo phase-diagram classify``: predict regimes, confusion table, Fig. 10."""
-    from photoporo import phase_plots
+    from .. import phase_diagram as pdg
+    from .. import phase_plots
 
     table_path = Path(args.experiments)
     exps = pdg.read_experiments(table_path)
-    params = _params_from(args.param)
+    params = params_from(args.param)
     fit_pow = _read_fit(args.power_fit, pdg.PowerLawFit, "power_fit")
     fit_lin = _read_fit(args.linear_fit, pdg.LinearFit, "linear_fit")
     law = args.law or ("fits" if fit_pow is not None or fit_lin is not None else "paper")
@@ -247,10 +187,11 @@ def cmd_classify(args: argparse.Namespace) -> int:
     return 0
 
 
-# ---- phase-diagram capillary -------------------------------------------------------------
 def cmd_capillary(args: argparse.Namespace) -> int:
     """``photoporo phase-diagram capillary``: Ca* = eta Q L / (gamma h d^2) of a case."""
-    params = _params_from(args.param)
+    from .. import phase_diagram as pdg
+
+    params = params_from(args.param)
     L = args.L if args.L is not None else 2.0 * params.R
     ca = pdg.capillary_number(params.eta_o, params.Q, L, args.gamma, params.h, args.d)
     _say(args, f"Ca* = {ca:.4g}  (eta_o = {params.eta_o:g} Pa s, Q = "
@@ -259,36 +200,8 @@ def cmd_capillary(args: argparse.Namespace) -> int:
     return 0
 
 
-# ---- registration ------------------------------------------------------------------------
-def _add_dask_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--workers", type=_positive_int, default=None,
-                   help="local processes (default: the CPUs available; 1 = serial), or Dask "
-                        "workers with --scheduler local")
-    p.add_argument("--scheduler", default=None, metavar="ADDR",
-                   help="run on a Dask cluster: tcp://HOST:PORT, or 'local' for a LocalCluster")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
-
-
-def _add_param_option(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--param", action="append", metavar="NAME=VALUE",
-                   help="change a parameter of the paper's Table 1 (SI; Q_mL_min accepted); "
-                        "repeatable")
-
-
 def add_commands(subparsers) -> None:
-    """Add ``sweep`` and ``phase-diagram`` to the subparsers of ``photoporo``."""
-    p = subparsers.add_parser("sweep", help="run a parameter sweep from a TOML file",
-                              description="Run the simulator over the cases of a sweep TOML "
-                                          "file; resumable: finished cases in --out are kept.")
-    p.add_argument("--config", required=True, help="sweep TOML file (see docs/phase_diagram.md)")
-    p.add_argument("--out", required=True, help="output folder")
-    p.add_argument("--keep-datasets", action="store_true",
-                   help="also write each run's netCDF Dataset")
-    p.add_argument("--retry-errors", action="store_true",
-                   help="recompute finished cases whose run raised an error")
-    _add_dask_options(p)
-    p.set_defaults(func=cmd_sweep)
-
+    """Add ``phase-diagram`` and its subcommands to the subparsers of ``photoporo``."""
     ph = subparsers.add_parser("phase-diagram", help="fingering-to-fracturing phase diagram",
                                description="The paper's Figs. 9 and 10.")
     sub = ph.add_subparsers(dest="phase_command", metavar="{model,tensile,classify,capillary}")
@@ -296,24 +209,24 @@ def add_commands(subparsers) -> None:
 
     m = sub.add_parser("model", help="sweep the model over the experiments' range, fit Fig. 9b")
     m.add_argument("--out", required=True, help="output folder")
-    m.add_argument("--q-points", type=_positive_int, default=8,
+    m.add_argument("--q-points", type=positive_int, default=8,
                    help="flow rates per oil viscosity, log-spaced over 5-220 mL/min (default 8)")
-    m.add_argument("--cells", type=_positive_int, default=60, help="cells per run (default 60)")
+    m.add_argument("--cells", type=positive_int, default=60, help="cells per run (default 60)")
     m.add_argument("--t-end-factor", type=float, default=2.5,
                    help="run length t_end = factor x (100 mL/min / Q) s (default 2.5)")
-    m.add_argument("--gamma", type=float, default=pdg.TYPICAL_INTERFACIAL_TENSION,
+    m.add_argument("--gamma", type=float, default=TYPICAL_INTERFACIAL_TENSION,
                    help="water-oil interfacial tension for Ca* [N/m] (default 0.035, assumed)")
-    m.add_argument("--d", type=float, default=pdg.PARTICLE_DIAMETER,
+    m.add_argument("--d", type=float, default=PARTICLE_DIAMETER,
                    help="particle diameter for Ca* [m] (default 2e-3)")
-    _add_param_option(m)
-    _add_dask_options(m)
+    add_param_option(m)
+    add_dask_options(m)
     m.set_defaults(func=cmd_model)
 
     t = sub.add_parser("tensile", help="fracture-onset pressures from traces, fit Fig. 9c")
     t.add_argument("table", help="CSV with columns trace (path of a pressure-trace CSV, relative "
                                  "to the table) and C, C_fraction or C_percent")
     t.add_argument("--out", required=True, help="output folder")
-    t.add_argument("--K", type=float, default=Parameters().K,
+    t.add_argument("--K", type=float, default=TABLE1_K,
                    help="drained bulk modulus K [Pa] (default 200e3, Table 1)")
     t.add_argument("--trace-column", default="trace", help="column of trace paths")
     t.add_argument("--time-column", default="time_s", help="time column of the traces [s]")
@@ -338,37 +251,21 @@ def add_commands(subparsers) -> None:
     c.add_argument("--law", choices=("fits", "paper"), default=None,
                    help="crossover to classify with: the fits' algebra, or the paper's printed "
                         "(38.67 C + 0.51)^6.0 (default: fits if a fit file is given, else paper)")
-    c.add_argument("--gamma", type=float, default=pdg.TYPICAL_INTERFACIAL_TENSION,
+    c.add_argument("--gamma", type=float, default=TYPICAL_INTERFACIAL_TENSION,
                    help="water-oil interfacial tension for Ca* [N/m] (default 0.035, assumed)")
-    c.add_argument("--d", type=float, default=pdg.PARTICLE_DIAMETER,
+    c.add_argument("--d", type=float, default=PARTICLE_DIAMETER,
                    help="particle diameter for Ca* [m] (default 2e-3)")
-    _add_param_option(c)
+    add_param_option(c)
     c.add_argument("--quiet", action="store_true", help="accepted for symmetry")
     c.set_defaults(func=cmd_classify)
 
     k = sub.add_parser("capillary", help="modified capillary number Ca* of a case")
-    k.add_argument("--gamma", type=float, default=pdg.TYPICAL_INTERFACIAL_TENSION,
+    k.add_argument("--gamma", type=float, default=TYPICAL_INTERFACIAL_TENSION,
                    help="water-oil interfacial tension [N/m] (default 0.035, assumed)")
-    k.add_argument("--d", type=float, default=pdg.PARTICLE_DIAMETER,
+    k.add_argument("--d", type=float, default=PARTICLE_DIAMETER,
                    help="particle diameter [m] (default 2e-3)")
     k.add_argument("--L", type=float, default=None, help="system size [m] (default 2 R)")
-    _add_param_option(k)
+    add_param_option(k)
     k.add_argument("--quiet", action="store_true", help="accepted for symmetry")
     k.set_defaults(func=cmd_capillary)
 
-
-def main(argv: list[str] | None = None) -> int:
-    """Run these commands without ``photoporo.cli`` (``python -m photoporo.commands_phase``)."""
-    parser = argparse.ArgumentParser(prog="photoporo")
-    sub = parser.add_subparsers(dest="command", required=True)
-    add_commands(sub)
-    args = parser.parse_args(argv)
-    try:
-        return args.func(args)
-    except ValueError as exc:
-        print(f"photoporo: error: {exc}", file=sys.stderr)
-        return 2
-
-
-if __name__ == "__main__":
-    sys.exit(main())

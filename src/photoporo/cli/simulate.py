@@ -1,6 +1,7 @@
-"""The command line: thin; it parses, calls the API and reports.
+"""Commands ``photoporo simulate``, ``params`` and ``plot``: one model run and its figures.
 
-Bad input (a ValueError anywhere) prints one line on stderr and exits with code 2.
+Thin: parse, call :func:`photoporo.simulate` and the results helpers, report. xarray, the
+model and matplotlib are imported inside the commands (matplotlib only when a figure is drawn).
 """
 
 from __future__ import annotations
@@ -11,18 +12,9 @@ import sys
 import warnings
 from pathlib import Path
 
-from . import __version__
 
-EXIT_USAGE = 2
-
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str):  # one line, exit code 2, no usage dump
-        print(f"photoporo: error: {message}", file=sys.stderr)
-        raise SystemExit(EXIT_USAGE)
-
-
-def _add_simulate(sub) -> None:
+def add_commands(sub) -> None:
+    """Add ``simulate``, ``params`` and ``plot`` to the subparsers of ``photoporo``."""
     p = sub.add_parser("simulate", help="run the two-phase poroelastic injection model")
     p.add_argument("--config", help="TOML case file ([parameters] and [numerics] tables)")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
@@ -32,25 +24,21 @@ def _add_simulate(sub) -> None:
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
-    p.set_defaults(func=cmd_simulate)
+    p.set_defaults(func=cmd_simulate, without_dask=True)
 
-
-def _add_params(sub) -> None:
     p = sub.add_parser("params", help="print a TOML template of every parameter with its unit")
     p.add_argument("--preset", default="paper", choices=["paper"], help="parameter preset")
-    p.set_defaults(func=cmd_params)
+    p.set_defaults(func=cmd_params, without_dask=True)
 
-
-def _add_plot(sub) -> None:
     p = sub.add_parser("plot", help="redraw the figures of a run.nc")
     p.add_argument("run", help="path of a run.nc file")
     p.add_argument("--out", help="output folder (default: the run's folder)")
-    p.set_defaults(func=cmd_plot)
+    p.set_defaults(func=cmd_plot, without_dask=True)
 
 
-def case_from_args(args):
+def case_from_args(args: argparse.Namespace):
     """Parameters and Numerics from --config, then --set, then --cells / --t-end."""
-    from .parameters import Numerics, Parameters, load_toml, parse_value
+    from ..parameters import Numerics, Parameters, load_toml, parse_value
 
     params, numerics = (load_toml(args.config) if args.config else
                         (Parameters.paper(), Numerics()))
@@ -78,11 +66,11 @@ def case_from_args(args):
     return params.replace(**p_changes), numerics.replace(**n_changes)
 
 
-def cmd_simulate(args) -> int:
-    from .model import ModelValidityWarning, simulate
-    from .plotting import write_run_figures
-    from .progress import progress_bar
-    from .results import summary, write_run, write_summary
+def cmd_simulate(args: argparse.Namespace) -> int:
+    """``photoporo simulate``: run one case, write run.nc, summary.json and the figures."""
+    from ..model import ModelValidityWarning, simulate
+    from ..progress import progress_bar
+    from ..results import summary, write_run, write_summary
 
     params, numerics = case_from_args(args)
     out = Path(args.out)
@@ -100,6 +88,8 @@ def cmd_simulate(args) -> int:
     write_run(ds, out / "run.nc")
     write_summary(ds, out / "summary.json")
     if not args.no_figures:
+        from ..plotting import write_run_figures
+
         write_run_figures(ds, out)
     s = summary(ds)
     for w in s["validity_warnings"]:
@@ -110,6 +100,7 @@ def cmd_simulate(args) -> int:
 
 
 def format_summary(s: dict, out: Path | None = None) -> str:
+    """The summary lines printed after a run."""
     bt = s["breakthrough_time_s"]
     lines = [
         f"breakthrough time        {bt:.4g} s" if bt is not None and math.isfinite(bt)
@@ -127,68 +118,21 @@ def format_summary(s: dict, out: Path | None = None) -> str:
     return "\n".join(lines)
 
 
-def cmd_params(args) -> int:
-    from .parameters import Parameters, toml_template
+def cmd_params(args: argparse.Namespace) -> int:
+    """``photoporo params``: a TOML case file of every parameter with its unit."""
+    from ..parameters import Parameters, toml_template
 
     print(toml_template(Parameters.paper()), end="")
     return 0
 
 
-def cmd_plot(args) -> int:
-    from .plotting import write_run_figures
-    from .results import read_run
+def cmd_plot(args: argparse.Namespace) -> int:
+    """``photoporo plot``: redraw the figures of a run.nc."""
+    from ..plotting import write_run_figures
+    from ..results import read_run
 
     ds = read_run(args.run)
     out = Path(args.out) if args.out else Path(args.run).parent
     for path in write_run_figures(ds, out):
         print(path)
     return 0
-
-
-def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="photoporo", description=__doc__.splitlines()[0])
-    parser.add_argument("--version", action="version", version=f"photoporo {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    _add_simulate(sub)
-    _add_params(sub)
-    _add_plot(sub)
-    for module in ("photoporo.experiment.commands", "photoporo.commands_phase"):
-        try:
-            mod = __import__(module, fromlist=["add_commands"])
-        except ImportError:
-            continue
-        mod.add_commands(sub)
-    return parser
-
-
-def run_command(argv: list[str]) -> int:
-    """Parse ``argv`` and run the command without the error policy of :func:`main`.
-
-    Bad input propagates as ValueError (for tests and for embedding the CLI in scripts).
-    """
-    args = build_parser().parse_args(argv)
-    return int(args.func(args) or 0)
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    try:
-        return int(args.func(args) or 0)
-    except ValueError as exc:
-        print(f"photoporo: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
-    except KeyboardInterrupt:
-        print("photoporo: interrupted", file=sys.stderr)
-        return 130
-    except Exception as exc:  # typed errors from the numerics: one line, no traceback
-        from .model import ConvergenceError, ModelValidityError
-
-        if isinstance(exc, ConvergenceError | ModelValidityError):
-            print(f"photoporo: error: {exc}", file=sys.stderr)
-            return 1
-        raise
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,0 +1,7 @@
+"""``python -m photoporo``: the same as the ``photoporo`` command."""
+
+import sys
+
+from .cli import main
+
+sys.exit(main())

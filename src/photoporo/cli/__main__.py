@@ -1,0 +1,7 @@
+"""``python -m photoporo.cli``: the same as the ``photoporo`` command."""
+
+import sys
+
+from . import main
+
+sys.exit(main())
