@@ -1,27 +1,43 @@
 """Atomic file output: write to a temporary name in the same folder, then rename.
 
-A crash or a SIGKILL never leaves half a file under the final name.
+A crash or a SIGKILL never leaves half a file under the final name. Files get the permissions
+the user's umask gives any new file (0644 for the usual 022), as ``open()`` would. JSON is
+strict (RFC 8259): a value that is not a finite number (NaN, infinity) is written as ``null``,
+never as a bare ``NaN`` or ``Infinity`` token; writers that know what such a value means say so
+with ``null_means``.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import os
-import tempfile
+import secrets
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 
 @contextmanager
 def atomic_path(path: str | Path) -> Iterator[Path]:
-    """Yield a temporary path beside ``path``; on success, rename it onto ``path``."""
+    """Yield a temporary path beside ``path``; on success, rename it onto ``path``.
+
+    The temporary file is created empty with mode 0666 filtered by the umask (``mkstemp``'s
+    0600 would survive the rename).
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
-    os.close(fd)
-    tmp_path = Path(tmp)
+    while True:
+        tmp_path = path.parent / f".{path.name}.{secrets.token_hex(4)}.part"
+        try:
+            fd = os.open(tmp_path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+        except FileExistsError:
+            continue
+        os.close(fd)
+        break
     try:
         yield tmp_path
         with open(tmp_path, "rb") as fh:
@@ -40,11 +56,58 @@ def write_atomic(path: str | Path, writer: Callable[[Path], Any]) -> Path:
 
 
 def write_text_atomic(path: str | Path, text: str) -> Path:
-    return write_atomic(path, lambda p: p.write_text(text))
+    """Write UTF-8 text atomically."""
+    return write_atomic(path, lambda p: p.write_text(text, encoding="utf-8"))
 
 
-def write_json_atomic(path: str | Path, data: Any) -> Path:
-    return write_text_atomic(path, json.dumps(data, indent=2, sort_keys=True, default=float) + "\n")
+def _strict(value: Any, where: str, found: dict[str, str]) -> Any:
+    """``value`` with every non-finite float replaced by None (recorded in ``found``)."""
+    if isinstance(value, dict):
+        return {k: _strict(v, f"{where}.{k}" if where else str(k), found)
+                for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_strict(v, f"{where}[{i}]", found) for i, v in enumerate(value)]
+    if isinstance(value, np.ndarray):
+        return _strict(value.tolist(), where, found)
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        found[where] = "NaN" if math.isnan(value) else ("Infinity" if value > 0
+                                                        else "-Infinity")
+        return None
+    return value
+
+
+def strict_json(data: Any, null_means: str | dict[str, str] | None = None) -> str:
+    """JSON text of ``data`` with no NaN or Infinity token (see the module docstring).
+
+    ``null_means``: for a dict ``data``, what a null stands for, either one sentence for every
+    null or a mapping from top-level key to sentence; stored under ``"null_means"`` (only the
+    keys that are null) when any value had to be replaced.
+    """
+    found: dict[str, str] = {}
+    clean = _strict(data, "", found)
+    if found and null_means is not None and isinstance(clean, dict):
+        if isinstance(null_means, str):
+            clean["null_means"] = null_means
+        else:
+            notes = {k: v for k, v in null_means.items() if clean.get(k, 0) is None}
+            if notes:
+                clean["null_means"] = notes
+    return json.dumps(clean, indent=2, sort_keys=True, allow_nan=False,
+                      default=_json_default) + "\n"
+
+
+def _json_default(value: Any) -> Any:
+    if isinstance(value, Path):
+        return str(value)
+    return float(value)
+
+
+def write_json_atomic(path: str | Path, data: Any,
+                      null_means: str | dict[str, str] | None = None) -> Path:
+    """Write strict JSON atomically (:func:`strict_json`)."""
+    return write_text_atomic(path, strict_json(data, null_means))
 
 
 def write_netcdf_atomic(ds, path: str | Path) -> Path:

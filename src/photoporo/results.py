@@ -170,26 +170,127 @@ def validity_warnings(ds: xr.Dataset) -> list[str]:
         num.strain_warning)
 
 
+#: what :func:`read_run` needs of a file (variables, coordinates and attributes)
+REQUIRED_VARIABLES = ("p", "S_w", "u_r", "eps_kk", "delta_sigma_eff", "P_inj", "P_inj_series",
+                      "sigma_tt_eff_port_series")
+REQUIRED_COORDS = ("t", "r", "r_node", "t_series")
+REQUIRED_ATTRS = ("parameters", "numerics", "R", "K", *SUMMARY_KEYS,
+                  "max_hoop_effective_stress_time_s", "rejected_steps", "min_phi_eff",
+                  "min_phi_eff_time_s", "min_phi_eff_r_m", "max_abs_strain",
+                  "max_abs_strain_time_s", "max_abs_strain_r_m", "q_tilde", "T_pe_s",
+                  "photoporo_version")
+_NON_FINITE_ATTRS = "non_finite_attributes"
+
+
+def _encode_attrs(ds: xr.Dataset) -> xr.Dataset:
+    """A shallow copy whose non-finite float attributes are listed in one JSON attribute.
+
+    netCDF attributes hold no NaN or infinity (other readers choke on them); :func:`read_run`
+    restores them.
+    """
+    bad = {k: ("NaN" if math.isnan(v) else ("Infinity" if v > 0 else "-Infinity"))
+           for k, v in ds.attrs.items()
+           if isinstance(v, float | np.floating) and not math.isfinite(v)}
+    if not bad:
+        return ds
+    out = ds.copy(deep=False)
+    out.attrs = {k: v for k, v in ds.attrs.items() if k not in bad}
+    out.attrs[_NON_FINITE_ATTRS] = json.dumps(bad, sort_keys=True)
+    return out
+
+
 def write_run(ds: xr.Dataset, path: str | Path) -> Path:
     """Write a run to netCDF atomically, refusing NaN in any field."""
     for name, var in ds.data_vars.items():
         if not np.all(np.isfinite(var.values)):
             msg = f"refusing to write {path}: variable {name} holds NaN or infinity"
             raise ValueError(msg)
-    return write_netcdf_atomic(ds, path)
+    return write_netcdf_atomic(_encode_attrs(ds), path)
+
+
+def _open(path: Path) -> xr.Dataset:
+    what = f"run = {str(path)!r}"
+    if not path.exists():
+        msg = f"{what} does not exist; give the path of a run.nc file."
+        raise ValueError(msg)
+    if path.is_dir():
+        msg = f"{what} is a folder; give the path of a run.nc file (e.g. {path / 'run.nc'})."
+        raise ValueError(msg)
+    try:
+        with xr.open_dataset(path) as ds:
+            return ds.load()
+    except PermissionError:
+        raise
+    except Exception as exc:  # netCDF4/HDF5/xarray errors: the file is not a run
+        msg = (f"{what} is not a readable netCDF file ({type(exc).__name__}); give a run.nc "
+               "written by photoporo simulate.")
+        raise ValueError(msg) from None
+
+
+def check_run(ds: xr.Dataset, what: str = "run") -> xr.Dataset:
+    """Refuse a Dataset that is not a whole photoporo run (ValueError naming what is wrong)."""
+    missing = [n for n in REQUIRED_COORDS if n not in ds.coords]
+    missing += [n for n in REQUIRED_VARIABLES if n not in ds.data_vars]
+    if missing:
+        msg = (f"{what} lacks the variables {', '.join(missing)}; give a run.nc written by "
+               "photoporo simulate.")
+        raise ValueError(msg)
+    missing = [n for n in REQUIRED_ATTRS if n not in ds.attrs]
+    if missing:
+        msg = (f"{what} lacks the attributes {', '.join(missing)}; give a run.nc written by "
+               "photoporo simulate.")
+        raise ValueError(msg)
+    if ds.sizes["t"] == 0 or ds.sizes["t_series"] == 0 or ds.sizes["r"] < 2:
+        msg = (f"{what} holds {ds.sizes['t']} output times, {ds.sizes['t_series']} steps and "
+               f"{ds.sizes['r']} cells; valid is at least one of each and 2 cells.")
+        raise ValueError(msg)
+    for name in (*REQUIRED_COORDS, *REQUIRED_VARIABLES):
+        values = np.asarray(ds[name].values)
+        if values.dtype.kind not in "fiu" or not np.all(np.isfinite(values)):
+            msg = (f"{what}: {name} holds values that are not finite numbers (NaN or "
+                   "infinity); photoporo never writes those, give a run.nc it wrote.")
+            raise ValueError(msg)
+    try:
+        parameters_of(ds)
+        numerics_of(ds)
+    except (ValueError, TypeError, KeyError, AttributeError) as exc:
+        msg = f"{what}: its parameters or numerics attribute is not valid ({exc})"
+        raise ValueError(msg.rstrip(".") + ".") from None
+    return ds
 
 
 def read_run(path: str | Path) -> xr.Dataset:
-    """Read a run written by :func:`write_run`."""
+    """Read and check a run written by :func:`write_run`.
+
+    Raises ValueError (one line) for a file that is missing, not netCDF, not a whole run, or
+    that differs from the run its folder's manifest names (see :mod:`photoporo.results_folder`).
+    """
+    from .results_folder import prepare_to_read, verify
+
     path = Path(path)
-    if not path.is_file():
-        msg = f"run = {str(path)!r} does not exist; give the path of a run.nc file."
-        raise ValueError(msg)
-    with xr.open_dataset(path) as ds:
-        return ds.load()
+    prepare_to_read(path.parent)
+    ds = _open(path)
+    if path.parent.joinpath("manifest.json").is_file():
+        verify(path.parent, (path.name,))
+    encoded = ds.attrs.pop(_NON_FINITE_ATTRS, None)
+    if encoded is not None:
+        try:
+            ds.attrs.update({k: float(v) for k, v in json.loads(encoded).items()})
+        except (ValueError, TypeError, AttributeError):
+            msg = f"run = {str(path)!r}: attribute {_NON_FINITE_ATTRS} is not valid."
+            raise ValueError(msg) from None
+    return check_run(ds, f"run = {str(path)!r}")
+
+
+#: what a null in summary.json means, by key
+SUMMARY_NULL_MEANS = {
+    "breakthrough_time_s": "no water reached R before t_end",
+}
 
 
 def write_summary(ds: xr.Dataset, path: str | Path) -> Path:
+    """Write :func:`summary` as strict JSON (a null says what it means under null_means)."""
+    generic = "not a finite number"
     s = summary(ds)
-    s = {k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in s.items()}
-    return write_json_atomic(path, s)
+    notes = {k: SUMMARY_NULL_MEANS.get(k, generic) for k in s}
+    return write_json_atomic(path, s, null_means=notes)

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
+import shutil
 import sys
 import warnings
 from pathlib import Path
@@ -67,39 +69,44 @@ def case_from_args(args: argparse.Namespace):
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
-    """``photoporo simulate``: run one case, write run.nc, summary.json and the figures."""
+    """``photoporo simulate``: run one case, write run.nc, summary.json and the figures.
+
+    The folder is written as one transaction (:mod:`photoporo.results_folder`): locked from
+    the start, every file staged aside and swapped in whole at the end.
+    """
     from ..model import ModelValidityWarning, simulate
     from ..progress import progress_bar
     from ..results import summary, write_run, write_summary
+    from ..results_folder import transaction
 
     params, numerics = case_from_args(args)
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    with progress_bar(total=numerics.t_end, desc="simulate", quiet=args.quiet,
-                      unit="s", bar_format="{l_bar}{bar}| {n:.3f}/{total:.3f} s "
-                      "[{elapsed}<{remaining}]") as bar:
+    with transaction(out, "--out") as txn:
+        with progress_bar(total=numerics.t_end, desc="simulate", quiet=args.quiet,
+                          unit="s", bar_format="{l_bar}{bar}| {n:.3f}/{total:.3f} s "
+                          "[{elapsed}<{remaining}]") as bar:
 
-        def progress(t: float) -> None:
-            bar.update(t - bar.n)
+            def progress(t: float) -> None:
+                bar.update(t - bar.n)
 
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", ModelValidityWarning)
-            ds = simulate(params, numerics, progress=progress)
-    write_run(ds, out / "run.nc")
-    write_summary(ds, out / "summary.json")
-    if not args.no_figures:
-        from ..plotting import write_run_figures
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", ModelValidityWarning)
+                ds = simulate(params, numerics, progress=progress)
+        write_run(ds, txn.stage / "run.nc")
+        write_summary(ds, txn.stage / "summary.json")
+        if not args.no_figures:
+            from ..plotting import write_run_figures
 
-        write_run_figures(ds, out)
+            write_run_figures(ds, txn.stage)
     s = summary(ds)
     for w in s["validity_warnings"]:
         print(f"photoporo: warning: {w}", file=sys.stderr)
     if not args.quiet:
-        print(format_summary(s, out))
+        print(format_summary(s, out, figures=not args.no_figures))
     return 0
 
 
-def format_summary(s: dict, out: Path | None = None) -> str:
+def format_summary(s: dict, out: Path | None = None, figures: bool = True) -> str:
     """The summary lines printed after a run."""
     bt = s["breakthrough_time_s"]
     lines = [
@@ -114,7 +121,8 @@ def format_summary(s: dict, out: Path | None = None) -> str:
         f"cells {s['cells']}, steps {s['steps']}, wall time {s['wall_time_s']:.2f} s",
     ]
     if out is not None:
-        lines.append(f"wrote {out / 'run.nc'}, {out / 'summary.json'} and figures")
+        lines.append(f"wrote {out / 'run.nc'}, {out / 'summary.json'}"
+                     + (" and figures" if figures else ""))
     return "\n".join(lines)
 
 
@@ -127,12 +135,34 @@ def cmd_params(args: argparse.Namespace) -> int:
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
-    """``photoporo plot``: redraw the figures of a run.nc."""
+    """``photoporo plot``: redraw the figures of a run.nc.
+
+    Into the run's own folder (the default) as a transaction: the run's other files are linked
+    into the stage beside the new figures, so the folder stays one whole run.
+    """
     from ..plotting import write_run_figures
     from ..results import read_run
+    from ..results_folder import MANIFEST, read_manifest, transaction
 
-    ds = read_run(args.run)
-    out = Path(args.out) if args.out else Path(args.run).parent
-    for path in write_run_figures(ds, out):
+    run = Path(args.run)
+    ds = read_run(run)
+    folder = run.absolute().parent
+    out = Path(args.out).absolute() if args.out else folder
+    if out != folder:
+        paths = write_run_figures(ds, out)
+    else:
+        manifest = read_manifest(folder)
+        keep = (set(manifest["files"]) if manifest else {run.name, "summary.json"})
+        with transaction(folder, "run folder") as txn:
+            for name in sorted(keep):
+                src = folder / name
+                if name != MANIFEST and not name.startswith("fig") and src.is_file():
+                    (txn.stage / name).parent.mkdir(parents=True, exist_ok=True)
+                    try:
+                        os.link(src, txn.stage / name)
+                    except OSError:
+                        shutil.copy2(src, txn.stage / name)
+            paths = [folder / p.name for p in write_run_figures(ds, txn.stage)]
+    for path in paths:
         print(path)
     return 0
