@@ -129,8 +129,10 @@ class Parameters:
     S_wi: float = _field_doc(0.0, "1", "initial water saturation of the pack")
 
     def __post_init__(self) -> None:
-        for name in ("Q", "eta_w", "eta_o", "k0", "K", "M", "r0", "R", "h", "a_w", "a_o"):
+        for name in ("Q", "eta_w", "eta_o", "k0", "K", "M", "r0", "R", "h"):
             _check_range(name, getattr(self, name), 0.0, None, unit=_unit(type(self), name))
+        for name in ("a_w", "a_o"):  # below 1, dk_r/dS is infinite at the residual saturation
+            _check_range(name, getattr(self, name), 1.0, None, lo_open=False)
         for name in ("c_sys", "V_sys"):
             _check_range(name, getattr(self, name), 0.0, None, lo_open=False,
                          unit=_unit(type(self), name))
@@ -273,11 +275,12 @@ class Numerics:
                    f"choose one of {', '.join(WATER_STORAGE_FORMS)}.")
             raise ValueError(msg)
         if self.output_times is not None:
-            times = tuple(float(t) for t in self.output_times)
+            times = _output_times(self.output_times)
             for t in times:
                 _check_range("output_times", t, 0.0, self.t_end, lo_open=False, hi_open=False,
                              unit="s")
             object.__setattr__(self, "output_times", tuple(sorted(set(times))))
+        _check_run_size(self)
 
     def times(self) -> np.ndarray:
         """The output times [s], sorted, always including 0 and t_end."""
@@ -297,6 +300,50 @@ class Numerics:
 
     def replace(self, **changes: Any) -> Numerics:
         return from_mapping(type(self), {**self.to_dict(), **changes})
+
+
+#: the most output times a run may store, and the most memory their fields may take
+MAX_OUTPUT_TIMES = 100_000
+MAX_OUTPUT_BYTES = 4 * 2**30
+_FIELDS_PER_OUTPUT = 14  # float64 fields of `cells` values per output time (record + Dataset)
+
+
+def _output_times(value: Any) -> tuple[float, ...]:
+    """``output_times`` as a tuple of finite numbers (a one-line ValueError otherwise)."""
+    if isinstance(value, str | bytes) or not isinstance(value, tuple | list | np.ndarray):
+        msg = (f"output_times = {value!r} is not a list of times; give a list of numbers in "
+               "[0, t_end] s, e.g. [0.5, 1.0].")
+        raise ValueError(msg)
+    return tuple(_check_finite("output_times", t) for t in value)
+
+
+def _check_run_size(num: Numerics) -> None:
+    """An end time below the smallest step, or more outputs than memory holds, is bad input."""
+    if num.t_end < num.dt_min:
+        msg = (f"t_end = {num.t_end:g} s is out of range; valid range is [dt_min, inf) = "
+               f"[{num.dt_min:g}, inf) s (a run shorter than the smallest step takes no step).")
+        raise ValueError(msg)
+    if num.output_times is not None:
+        count = len(num.output_times) + 2.0
+        what = f"{len(num.output_times)} output_times"
+    else:
+        count = num.t_end / num.output_interval + 2.0
+        what = (f"t_end / output_interval = {num.t_end:g} s / {num.output_interval:g} s = "
+                f"{count - 2.0:.3g} output times")
+    size = count * num.cells * _FIELDS_PER_OUTPUT * 8.0
+    if count > MAX_OUTPUT_TIMES + 2 or size > MAX_OUTPUT_BYTES:
+        msg = (f"{what} would take {_bytes(size)} of memory ({num.cells} cells); valid is at "
+               f"most {MAX_OUTPUT_TIMES} output times and {_bytes(MAX_OUTPUT_BYTES)}: raise "
+               "output_interval or lower t_end.")
+        raise ValueError(msg)
+
+
+def _bytes(n: float) -> str:
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
+        if n < 1024 or unit == "PiB":
+            return f"{n:.3g} {unit}"
+        n /= 1024
+    return f"{n:.3g} EiB"  # pragma: no cover
 
 
 def _unit(cls: type, name: str) -> str:
@@ -340,21 +387,43 @@ def parse_value(cls: type, name: str, text: str) -> Any:
             return tuple(float(x) for x in text.split(",") if x.strip())
         return text.strip().strip("'\"")
     except ValueError:
-        msg = f"{name} = {text!r} is not a valid {type(default).__name__}."
+        kind = ("comma-separated list of numbers" if name == "output_times"
+                else type(default).__name__)
+        msg = f"{name} = {text!r} is not a valid {kind}."
         raise ValueError(msg) from None
 
 
 def read_toml_file(path: str | Path, what: str) -> dict[str, Any]:
-    """The tables of a TOML file; a missing or malformed file is a one-line ValueError."""
+    """The tables of a TOML file; a missing, unreadable or malformed file is a ValueError."""
     path = Path(path)
+    name = f"config = {str(path)!r}"
     try:
-        return tomllib.loads(path.read_text())
+        return tomllib.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
-        msg = f"config = {str(path)!r} does not exist; give the path of {what}."
+        msg = f"{name} does not exist; give the path of {what}."
+        raise ValueError(msg) from None
+    except IsADirectoryError:
+        msg = f"{name} is a folder; give the path of {what}."
+        raise ValueError(msg) from None
+    except PermissionError:
+        msg = f"{name} cannot be read (permission denied); give a readable file."
+        raise ValueError(msg) from None
+    except UnicodeDecodeError as exc:
+        msg = f"{name} is not UTF-8 text (byte {exc.start}); give {what} in UTF-8."
         raise ValueError(msg) from None
     except tomllib.TOMLDecodeError as exc:
-        msg = f"config = {str(path)!r} is not valid TOML: {exc}."
+        msg = f"{name} is not valid TOML: {exc}."
         raise ValueError(msg) from None
+
+
+def _table(data: dict[str, Any], key: str, path: Path) -> dict[str, Any]:
+    value = data.pop(key, {})
+    if not isinstance(value, dict):
+        kind = "an array of tables" if isinstance(value, list) else type(value).__name__
+        msg = (f"{key} in {path} is {kind} ({value!r:.40}); give one [{key}] table of "
+               "NAME = VALUE lines.")
+        raise ValueError(msg)
+    return dict(value)
 
 
 def load_toml(path: str | Path) -> tuple[Parameters, Numerics]:
@@ -364,8 +433,8 @@ def load_toml(path: str | Path) -> tuple[Parameters, Numerics]:
     """
     path = Path(path)
     data = read_toml_file(path, "a TOML case file")
-    params = dict(data.pop("parameters", {}))
-    numerics = dict(data.pop("numerics", {}))
+    params = _table(data, "parameters", path)
+    numerics = _table(data, "numerics", path)
     for key, value in data.items():
         if isinstance(value, dict):
             msg = (f"unknown table [{key}] in {path}; valid tables are [parameters] and "
@@ -373,7 +442,7 @@ def load_toml(path: str | Path) -> tuple[Parameters, Numerics]:
             raise ValueError(msg)
         params[key] = value
     if "output_times" in numerics:
-        numerics["output_times"] = tuple(numerics["output_times"])
+        numerics["output_times"] = _output_times(numerics["output_times"])
     return from_mapping(Parameters, params), from_mapping(Numerics, numerics)
 
 

@@ -207,29 +207,55 @@ def transaction(folder: str | Path, what: str = "--out") -> Iterator[FolderTrans
     """
     from filelock import FileLock, Timeout
 
-    folder = Path(folder).absolute()
-    check_replaceable(folder, what)
-    folder.parent.mkdir(parents=True, exist_ok=True)
-    lock = FileLock(_lock_path(folder), timeout=0)
+    given = Path(folder)
+    check_replaceable(given, what)
+    folder = given.absolute()
+    cwd = Path.cwd()
+    if folder == cwd or folder in cwd.parents:
+        msg = (f"{what} = {str(given)!r} is the current folder or holds it; a run replaces its "
+               "whole folder: give a subfolder, e.g. results/run1.")
+        raise ValueError(msg)
     try:
-        lock.acquire()
-    except Timeout:
-        msg = (f"{what} = {str(folder)!r} is in use by another photoporo run; wait for it to "
-               "finish or give another folder.")
-        raise ValueError(msg) from None
-    try:
-        recover(folder)
-        check_replaceable(folder, what)
-        txn = FolderTransaction(folder, uuid.uuid4().hex)
-        os.mkdir(txn.stage)
+        folder.parent.mkdir(parents=True, exist_ok=True)
+        lock = FileLock(_lock_path(folder), timeout=0)
         try:
-            yield txn
-            txn.commit()
+            lock.acquire()
+        except Timeout:
+            msg = (f"{what} = {str(given)!r} is in use by another photoporo run; wait for it "
+                   "to finish or give another folder.")
+            raise ValueError(msg) from None
+        try:
+            recover(folder)
+            check_replaceable(given, what)
+            txn = FolderTransaction(folder, uuid.uuid4().hex)
+            os.mkdir(txn.stage)
+            try:
+                yield txn
+                txn.commit()
+            finally:
+                if txn.stage.exists():
+                    shutil.rmtree(txn.stage, ignore_errors=True)
         finally:
-            if txn.stage.exists():
-                shutil.rmtree(txn.stage, ignore_errors=True)
-    finally:
-        lock.release()
+            lock.release()
+    except OSError as exc:
+        raise FolderWriteError(what, given, exc.strerror or str(exc), exc.errno) from exc
+    except RuntimeError as exc:  # netCDF4's errors (e.g. "NetCDF: HDF error" on a full disk)
+        if type(exc) is not RuntimeError or "NetCDF" not in str(exc):
+            raise
+        raise FolderWriteError(what, given, f"{exc}; is the disk full or read-only?",
+                               None) from exc
+
+
+class FolderWriteError(OSError):
+    """Writing a results folder failed in the operating system (full, read-only, ...)."""
+
+    def __init__(self, what: str, folder: Path, reason: str, errno: int | None) -> None:
+        super().__init__(errno, reason, str(folder))
+        self.message = (f"cannot write {what} = {str(folder)!r}: {reason}; the folder is as it "
+                        "was before this run.")
+
+    def __str__(self) -> str:
+        return self.message
 
 
 def prepare_to_read(folder: str | Path) -> None:

@@ -118,6 +118,10 @@ def failure_message(exc: BaseException) -> tuple[int, str]:
 
 def os_error_message(exc: OSError) -> str:
     """One line for an operating-system error: what failed, on which path, and why."""
+    from ..results_folder import FolderWriteError
+
+    if isinstance(exc, FolderWriteError):
+        return str(exc)
     reason = exc.strerror or str(exc) or type(exc).__name__
     if exc.filename is not None:
         where = f" {exc.filename!s}"

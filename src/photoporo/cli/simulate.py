@@ -142,7 +142,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
     """
     from ..plotting import write_run_figures
     from ..results import read_run
-    from ..results_folder import MANIFEST, read_manifest, transaction
+    from ..results_folder import MANIFEST, read_manifest, transaction, verify
 
     run = Path(args.run)
     ds = read_run(run)
@@ -151,6 +151,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
     if out != folder:
         paths = write_run_figures(ds, out)
     else:
+        verify(folder)  # the whole run, before its files are carried into the new folder
         manifest = read_manifest(folder)
         keep = (set(manifest["files"]) if manifest else {run.name, "summary.json"})
         with transaction(folder, "run folder") as txn:
