@@ -265,6 +265,14 @@ def read_run(path: str | Path) -> xr.Dataset:
     Raises ValueError (one line) for a file that is missing, not netCDF, not a whole run, or
     that differs from the run its folder's manifest names (see :mod:`photoporo.results_folder`).
     """
+    return check_run(open_run_file(path), f"run = {str(path)!r}")
+
+
+def open_run_file(path: str | Path) -> xr.Dataset:
+    """Load a netCDF file, checked against its folder's manifest, without :func:`check_run`.
+
+    For readers that need only some of a run's variables.
+    """
     from .results_folder import prepare_to_read, verify
 
     path = Path(path)
@@ -279,7 +287,7 @@ def read_run(path: str | Path) -> xr.Dataset:
         except (ValueError, TypeError, AttributeError):
             msg = f"run = {str(path)!r}: attribute {_NON_FINITE_ATTRS} is not valid."
             raise ValueError(msg) from None
-    return check_run(ds, f"run = {str(path)!r}")
+    return ds
 
 
 #: what a null in summary.json means, by key

@@ -12,6 +12,7 @@ import argparse
 from pathlib import Path
 
 from ..files import save_figure_atomic, write_csv_atomic, write_json_atomic
+from .options import check_csv, nonnegative_int
 
 
 def _pair(name: str, text: str | None) -> tuple[float, float] | None:
@@ -33,6 +34,15 @@ def _ints(name: str, text: str | None) -> list[int] | None:
     except ValueError:
         msg = f"{name} = {text!r} is not valid; give comma-separated frame numbers."
         raise ValueError(msg) from None
+
+
+def _check_frames(name: str, frames: list[int], valid) -> None:
+    valid = sorted(int(f) for f in valid)
+    bad = [f for f in frames if f not in set(valid)]
+    if bad:
+        span = f"{valid[0]}..{valid[-1]}" if valid else "none"
+        msg = f"{name} = {bad} are not frames of the set; valid frames are {span}."
+        raise ValueError(msg)
 
 
 def _sign(text: str):
@@ -66,8 +76,12 @@ def run_analyze(args: argparse.Namespace) -> int:
     if is_csv and not src.is_file():
         msg = f"frames = '{src}' does not exist; give a folder of frames or a positions CSV."
         raise ValueError(msg)
+    if is_csv:
+        check_csv(src, "frames", scan_values=False)
     centre = _pair("--centre", args.centre)
     snaps = _ints("--snapshot-frames", args.snapshot_frames)
+    if snaps is not None and not is_csv and src.exists():
+        _check_frames("--snapshot-frames", snaps, range(len(FrameSequence.open(src))))
     field_snaps = snaps
     if field_snaps is None and args.darkfield is not None and args.F_per_pa is not None:
         field_snaps = snapshot_frames(range(len(FrameSequence.open(args.darkfield))))
@@ -86,6 +100,8 @@ def run_analyze(args: argparse.Namespace) -> int:
     out = Path(args.out)
     write_analysis(res, out, fmt=args.format)
     p = res.particles
+    if snaps is not None:
+        _check_frames("--snapshot-frames", snaps, p["frame"].unique())
     frames = snapshot_frames(p["frame"].unique()) if snaps is None else snaps
     R = res.meta["cell_radius_m"]
     _save(plot_particle_field(p, "u_r_m", frames=frames, R_m=R), out / "fig5a_u_r_field.png")
@@ -128,6 +144,7 @@ def run_calibrate(args: argparse.Namespace) -> int:
         msg = (f"--table = '{table_path}' does not exist; give a CSV with columns frame, "
                "P_inj_pa, r_inner_m.")
         raise ValueError(msg)
+    check_csv(table_path, "--table", numeric=("frame", "P_inj_pa", "r_inner_m"))
     try:
         table = pd.read_csv(table_path)
     except (pd.errors.ParserError, UnicodeDecodeError, pd.errors.EmptyDataError):
@@ -170,22 +187,17 @@ def run_calibrate(args: argparse.Namespace) -> int:
 # ---- compare ---------------------------------------------------------------------------------
 def run_compare(args: argparse.Namespace) -> int:
     """``photoporo compare``: experiment particles (dots) against the model (dashed)."""
-    import xarray as xr
-
     from ..experiment.analysis import read_analysis
     from ..experiment.compare import model_profiles, run_radius
     from ..experiment.plotting import plot_radial_comparison, snapshot_frames
+    from ..results import open_run_file
 
     res = read_analysis(args.analysis)
     run = Path(args.run)
     if not run.is_file():
         msg = f"run = '{run}' does not exist; give a model run.nc."
         raise ValueError(msg)
-    try:
-        ds = xr.open_dataset(run).load()
-    except Exception as exc:  # netCDF/HDF5 errors are bad input here
-        msg = f"run = '{run}' is not a readable netCDF file ({type(exc).__name__})."
-        raise ValueError(msg) from None
+    ds = open_run_file(run)  # one-line errors; checked against its folder's manifest
     p = res.particles
     frames = _ints("--frames", args.frames) or snapshot_frames(p["frame"].unique())
     known = set(p["frame"].unique())
@@ -236,7 +248,8 @@ def add_commands(subparsers) -> None:
     a.add_argument("--sampling-radius-m", type=float, default=None, help="r_s [m] (3 d)")
     a.add_argument("--search-range-m", type=float, default=None,
                    help="largest motion between frames [m] (0.4 d)")
-    a.add_argument("--memory", type=int, default=0, help="trackpy memory [frames]")
+    a.add_argument("--memory", type=nonnegative_int, default=0,
+                   help="trackpy memory [frames] (an integer >= 0)")
     a.add_argument("--channel", default="gray", choices=("gray", "red", "green", "blue"))
     a.add_argument("--invert", action="store_true", help="particles darker than background")
     a.add_argument("--minmass", type=float, default=None, help="trackpy minmass")

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import csv
+from pathlib import Path
 from typing import Any
 
 
@@ -63,3 +65,57 @@ def params_from(pairs: list[str] | None, base: Any = None):
         else:
             changes[name] = parse_value(Parameters, name, text)
     return base.replace(**changes) if changes else base
+
+
+def check_csv(path: str | Path, what: str, numeric: tuple[str, ...] = (),
+              scan_values: bool = True) -> Path:
+    """Refuse a CSV table a command cannot use, with one line naming the file and the flaw.
+
+    Missing, a folder, not UTF-8, no header, a header without rows, a column named twice
+    (pandas would silently rename it ``NAME.1``), or ``true``/``false`` in one of the
+    ``numeric`` columns (pandas would read them as booleans, i.e. 1.0 and 0.0).
+    """
+    path = Path(path)
+    shown = f"{what} = {str(path)!r}"
+    if not path.exists():
+        msg = f"{shown} does not exist; give the path of a CSV table."
+        raise ValueError(msg)
+    if path.is_dir():
+        msg = f"{shown} is a folder; give the path of a CSV table."
+        raise ValueError(msg)
+    try:
+        with open(path, newline="", encoding="utf-8") as fh:
+            rows = csv.reader(fh)
+            header = next(rows, None)
+            if header is None or not any(h.strip() for h in header):
+                msg = f"{shown} is empty; give a CSV table with a header row and data rows."
+                raise ValueError(msg)
+            names = [h.strip() for h in header]
+            twice = sorted({n for n in names if names.count(n) > 1})
+            if twice:
+                msg = (f"{shown} names the column {', '.join(map(repr, twice))} more than "
+                       "once; give each column once.")
+                raise ValueError(msg)
+            wanted = {names.index(c): c for c in numeric if c in names}
+            count = 0
+            for row in rows:
+                if not any(cell.strip() for cell in row):
+                    continue
+                count += 1
+                if not scan_values:
+                    break
+                for i, column in wanted.items():
+                    if i < len(row) and row[i].strip().lower() in ("true", "false"):
+                        msg = (f"{shown}: column {column} holds {row[i].strip()!r} (row "
+                               f"{count}); give a number.")
+                        raise ValueError(msg)
+    except UnicodeDecodeError as exc:
+        msg = f"{shown} is not UTF-8 text (byte {exc.start}); give a UTF-8 CSV table."
+        raise ValueError(msg) from None
+    except csv.Error as exc:
+        msg = f"{shown} is not a readable CSV table ({exc})."
+        raise ValueError(msg) from None
+    if count == 0:
+        msg = f"{shown} holds a header but no data rows; give at least one row."
+        raise ValueError(msg)
+    return path

@@ -14,7 +14,17 @@ import warnings
 from pathlib import Path
 
 from ..files import save_figure_atomic, write_csv_atomic, write_json_atomic
-from .options import add_dask_options, add_param_option, params_from, positive_int
+from .options import (
+    add_dask_options,
+    add_param_option,
+    check_csv,
+    params_from,
+    positive_int,
+)
+
+#: the numeric columns of an experiments table (phase-diagram classify)
+EXPERIMENT_NUMBERS = ("eta_o_Pa_s", "eta_o_kcSt", "Q_mL_min", "Q_m3_s", "C", "C_fraction",
+                      "C_percent")
 
 #: defaults shown in --help, equal to photoporo.phase_diagram's (tests/cli/test_phase.py)
 TYPICAL_INTERFACIAL_TENSION = 0.035  # [N/m]
@@ -82,12 +92,8 @@ def cmd_tensile(args: argparse.Namespace) -> int:
     from .. import phase_diagram as pdg
     from .. import phase_plots
 
-    table_path = Path(args.table)
-    try:
-        table = pd.read_csv(table_path)
-    except FileNotFoundError:
-        msg = f"table = {str(table_path)!r} does not exist; give the path of a CSV table."
-        raise ValueError(msg) from None
+    table_path = check_csv(args.table, "table", numeric=("C", "C_fraction", "C_percent"))
+    table = pd.read_csv(table_path)
     out = Path(args.out)
     res = pdg.tensile_strengths(table, K_Pa=args.K, base_dir=table_path.parent,
                                 trace_column=args.trace_column, time_column=args.time_column,
@@ -153,7 +159,7 @@ def cmd_classify(args: argparse.Namespace) -> int:
     from .. import phase_diagram as pdg
     from .. import phase_plots
 
-    table_path = Path(args.experiments)
+    table_path = check_csv(args.experiments, "experiments", numeric=EXPERIMENT_NUMBERS)
     exps = pdg.read_experiments(table_path)
     params = params_from(args.param)
     fit_pow = _read_fit(args.power_fit, pdg.PowerLawFit, "power_fit")
