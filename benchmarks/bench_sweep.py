@@ -2,7 +2,7 @@
 
     python benchmarks/bench_sweep.py [--cells 40] [--workers 1 2] [--scheduler local]
 
-The cases are the Fig. 9b sweep (:func:`photoporo.phase_diagram.model_cases`): the three
+The cases are the Fig. 9b sweep (:func:`photoporo.phase.model_cases`): the three
 oils x 16 log-spaced rates from 5 to 220 mL/min, each run to t_end = 2.5 (100 mL/min / Q) s.
 Each configuration runs into a fresh temporary folder (no resumed cases). Prints wall time,
 speed-up over the first configuration, the summed per-case simulation time, the 1-minute load
@@ -20,7 +20,7 @@ import warnings
 
 import pandas as pd
 
-from photoporo import phase_diagram as pdg
+from photoporo import phase as pdg
 from photoporo.parameters import Numerics, Parameters
 from photoporo.sweeps import sweep
 

@@ -14,7 +14,7 @@ from .exact import pressurised_cylinder, steady_radial_displacement, steady_radi
 from .grid import RadialGrid
 from .model import ConvergenceError, ModelValidityError, ModelValidityWarning, simulate
 from .parameters import ML_PER_MIN, Numerics, Parameters, load_toml, toml_template
-from .phase_diagram import (
+from .phase import (
     capillary_number,
     classify,
     collapse_test,

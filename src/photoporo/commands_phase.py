@@ -1,7 +1,7 @@
 """Command-line commands ``photoporo sweep`` and ``photoporo phase-diagram ...``.
 
 Thin: each command parses its options, calls the API (:mod:`photoporo.sweeps`,
-:mod:`photoporo.phase_diagram`, :mod:`photoporo.phase_plots`) and writes files atomically. Bad
+:mod:`photoporo.phase`, :mod:`photoporo.phase.plots`) and writes files atomically. Bad
 input raises :class:`ValueError` with a one-line message, which ``photoporo.cli.main`` prints
 on stderr with exit code 2.
 
@@ -27,7 +27,7 @@ import warnings
 from pathlib import Path
 from typing import Any
 
-from photoporo import phase_diagram as pdg
+from photoporo import phase as pdg
 from photoporo.files import save_figure_atomic, write_csv_atomic, write_json_atomic
 from photoporo.parameters import Numerics, Parameters, parse_value
 
@@ -90,7 +90,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
 # ---- phase-diagram model -----------------------------------------------------------------
 def cmd_model(args: argparse.Namespace) -> int:
     """``photoporo phase-diagram model``: sweep the experiments' range and fit Fig. 9b."""
-    from photoporo import phase_plots
+    from photoporo.phase import plots as phase_plots
     from photoporo.sweeps import sweep
 
     out = Path(args.out)
@@ -140,7 +140,7 @@ def cmd_tensile(args: argparse.Namespace) -> int:
     """``photoporo phase-diagram tensile``: P_inj^frac from traces, fit Fig. 9c."""
     import pandas as pd
 
-    from photoporo import phase_plots
+    from photoporo.phase import plots as phase_plots
 
     table_path = Path(args.table)
     try:
@@ -211,7 +211,7 @@ def _read_fit(path: str | None, cls, what: str):
 
 def cmd_classify(args: argparse.Namespace) -> int:
     """``photoporo phase-diagram classify``: predict regimes, confusion table, Fig. 10."""
-    from photoporo import phase_plots
+    from photoporo.phase import plots as phase_plots
 
     table_path = Path(args.experiments)
     exps = pdg.read_experiments(table_path)

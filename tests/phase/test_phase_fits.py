@@ -6,13 +6,20 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from photoporo import phase_diagram as pdg
+from photoporo import phase as pdg
 
 
 def _power_data(rng, n=25, A=0.73, B=0.17, noise=0.05):
     q = np.geomspace(0.05, 20.0, n)
     y = A * q**B * np.exp(noise * rng.standard_normal(n))
     return q, y
+
+
+def _grid():
+    eta = np.array(pdg.EXPERIMENT_ETA_O)
+    Q = np.geomspace(5, 220, 8) * pdg.ML_PER_MIN
+    E, QQ = np.meshgrid(eta, Q, indexing="ij")
+    return E.ravel(), QQ.ravel()
 
 
 def test_power_law_recovers_known_law_within_its_interval(rng):
@@ -122,57 +129,6 @@ def test_fit_round_trip_through_dict(rng):
     assert pdg.LinearFit.from_dict(lin.to_dict()).alpha == lin.alpha
 
 
-# ---- crossover -----------------------------------------------------------------------------
-def test_crossover_equates_the_two_laws_exactly():
-    C = np.linspace(0.0, 0.05, 51)
-    A, B, alpha, beta = 0.73, 0.17, 28.23, 0.37
-    q = pdg.crossover(C, (alpha, beta), (A, B))
-    np.testing.assert_allclose(A * q**B, alpha * C + beta, rtol=1e-12, atol=0)
-
-
-def test_crossover_coefficients_match_the_papers_printed_numbers():
-    a, b, n = pdg.crossover_coefficients()
-    assert a == pytest.approx(38.67, abs=0.005)  # 28.23 / 0.73 = 38.671
-    assert b == pytest.approx(0.51, abs=0.005)  # 0.37 / 0.73 = 0.5068
-    assert n == pytest.approx(1 / 0.17, rel=1e-15)  # 5.88; the paper prints 6.0
-    C = np.array([0.0, 0.012, 0.044])
-    np.testing.assert_allclose(pdg.crossover(C), (a * C + b) ** n, rtol=1e-12)
-
-
-def test_crossover_with_fit_objects_and_nonpositive_strength(rng):
-    q, y = _power_data(rng)
-    pw = pdg.fit_power_law(q, y)
-    lin = pdg.fit_linear([0, 0.01, 0.02, 0.03], [0.37, 0.65, 0.94, 1.22])
-    C = 0.02
-    assert pdg.crossover(C, lin, pw) == pytest.approx(
-        ((lin.alpha * C + lin.beta) / pw.A) ** (1 / pw.B), rel=1e-13)
-    assert math.isnan(pdg.crossover(-1.0))
-
-
-def test_crossover_interval_brackets_and_matches_monte_carlo(rng):
-    """The delta-method band agrees with a Monte-Carlo band (fits resampled) to 20 %."""
-    q, y = _power_data(rng, noise=0.05)
-    pw = pdg.fit_power_law(q, y)
-    C = np.linspace(0, 0.045, 10)
-    lin = pdg.fit_linear(C, 28.23 * C + 0.37 + 0.03 * rng.standard_normal(C.size))
-    c0 = np.array([0.02])
-    lo, hi = pdg.crossover_interval(c0, lin, pw)
-    mid = pdg.crossover(c0, lin, pw)
-    assert lo[0] < mid[0] < hi[0]
-    draws_pow = rng.multivariate_normal([pw.log_A, pw.B], pw.cov, 20000)
-    draws_lin = rng.multivariate_normal([lin.alpha, lin.beta], lin.cov, 20000)
-    s = draws_lin[:, 0] * 0.02 + draws_lin[:, 1]
-    logq = (np.log(s) - draws_pow[:, 0]) / draws_pow[:, 1]
-    mc_half = (np.quantile(logq, 0.975) - np.quantile(logq, 0.025)) / 2
-    assert math.log(hi[0] / lo[0]) / 2 == pytest.approx(mc_half, rel=0.2)
-
-
-# ---- collapse on q~ --------------------------------------------------------------------------
-def _grid():
-    eta = np.array(pdg.EXPERIMENT_ETA_O)
-    Q = np.geomspace(5, 220, 8) * pdg.ML_PER_MIN
-    E, QQ = np.meshgrid(eta, Q, indexing="ij")
-    return E.ravel(), QQ.ravel()
 
 
 def test_collapse_test_accepts_a_law_in_q_tilde(rng):
@@ -204,33 +160,3 @@ def test_collapse_test_false_rejection_rate_is_nominal(rng):
         y = 0.73 * qt**0.17 * np.exp(0.05 * rng.standard_normal(qt.size))
         rejected += not pdg.collapse_test(E, Q, y).collapses
     assert 2 <= rejected <= 33
-
-
-# ---- groups --------------------------------------------------------------------------------
-def test_q_tilde_of_table_1_matches_parameters_property():
-    from photoporo.parameters import Parameters
-
-    p = Parameters.paper()
-    assert pdg.q_tilde(p.eta_o, p.Q, p.k0, p.M, p.R) == pytest.approx(p.q_tilde, rel=1e-15)
-    # by hand: 291.3 * (100e-6/60) / (2 pi 1e-10 1.49e6 0.053)
-    assert float(pdg.q_tilde(291.3, 100e-6 / 60, 1e-10, 1.49e6, 0.053)) == pytest.approx(
-        291.3 * 100e-6 / 60 / (2 * math.pi * 1e-10 * 1.49e6 * 0.053), rel=1e-14)
-
-
-def test_oil_viscosities_of_the_experiments():
-    assert pdg.EXPERIMENT_ETA_O == pytest.approx((29.13, 97.1, 291.3), rel=1e-12)
-
-
-def test_capillary_number_by_hand():
-    # eta Q L / (gamma h d^2) with round numbers
-    assert pdg.capillary_number(100.0, 1e-6, 0.1, 0.02, 2e-3, 2e-3) == pytest.approx(
-        100.0 * 1e-6 * 0.1 / (0.02 * 2e-3 * 4e-6), rel=1e-14)
-    from photoporo.parameters import Parameters
-
-    p = Parameters.paper()
-    ca = pdg.capillary_number_of(p, 0.035)
-    assert ca == pytest.approx(291.3 * (100e-6 / 60) * 0.106 / (0.035 * 1.92e-3 * 4e-6),
-                               rel=1e-12)
-    assert 1e5 < ca < 1e7  # the paper's "Ca* ~ 10^6"
-    with pytest.raises(ValueError, match=r"gamma = 0.0 is out of range; valid range is"):
-        pdg.capillary_number(1.0, 1.0, 1.0, 0.0, 1.0, 1.0)

@@ -11,7 +11,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from photoporo import phase_diagram as pdg
+from photoporo import phase as pdg
 
 
 def plot_hoop_stress(table: pd.DataFrame, fit: pdg.PowerLawFit | None = None, *,
@@ -85,7 +85,7 @@ def plot_phase_diagram(classified: pd.DataFrame, *, fit_lin=None, fit_pow=None,
     """Fig. 10: q~ (log axis) against C, markers by the observed regime, crossover lines.
 
     Args:
-        classified: output of :func:`photoporo.phase_diagram.classify` (columns ``C``,
+        classified: output of :func:`photoporo.phase.classify` (columns ``C``,
             ``q_tilde`` and, when present, ``regime``).
         fit_lin, fit_pow: the fitted laws; when both are given, their crossover is drawn.
         show_paper: draw the paper's printed crossover (38.67 C + 0.51)^6.0 (dashed).

@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from photoporo import phase_diagram as pdg
+from photoporo import phase as pdg
 from photoporo.parameters import Parameters
 
 

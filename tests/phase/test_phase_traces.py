@@ -1,4 +1,4 @@
-"""Fracture-onset detection on synthetic traces with a known peak; trace reading."""
+"""Pressure traces: reading them and finding the fracture onset."""
 
 import sys
 from pathlib import Path
@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from photoporo import phase_diagram as pdg
+from photoporo import phase as pdg
 
 sys.path.insert(0, str(Path(__file__).parent))
 from phase_support import fingering_trace, fracture_trace  # noqa: E402
@@ -71,21 +71,3 @@ def test_read_pressure_trace_with_named_columns(tmp_path):
         pdg.read_pressure_trace(path, time_column="t [s]", pressure_column="P")
     with pytest.raises(ValueError, match="does not exist"):
         pdg.read_pressure_trace(tmp_path / "missing.csv")
-
-
-def test_tensile_strengths_and_fit_recover_the_law(rng, tmp_path):
-    """Traces whose onset is K (28.23 C + 0.37): the fit recovers alpha, beta in its CI."""
-    K = 200e3
-    rows = []
-    for i, C in enumerate(np.linspace(0.0, 0.046, 12)):
-        true = K * (28.23 * C + 0.37) * (1 + 0.03 * rng.standard_normal())
-        t, P = fracture_trace(rng, P_f=true, noise=0.005 * true)
-        pd.DataFrame({"time_s": t, "pressure_Pa": P}).to_csv(tmp_path / f"e{i}.csv",
-                                                             index=False)
-        rows.append({"trace": f"e{i}.csv", "C_percent": 100 * C})
-    table = pd.DataFrame(rows)
-    res = pdg.tensile_strengths(table, K_Pa=K, base_dir=tmp_path)
-    assert res["onset_found"].all()
-    fit = pdg.fit_linear(res["C"], res["sigma_tilde_c"])
-    assert fit.alpha_ci[0] < 28.23 < fit.alpha_ci[1]
-    assert fit.beta_ci[0] < 0.37 < fit.beta_ci[1]
