@@ -49,35 +49,3 @@ def experiments_table(rng, n=60, *, margin=1.5):
                      "C_percent": 100 * C,
                      "regime": "fracturing" if q >= q_star else "fingering"})
     return pd.DataFrame(rows)
-
-
-def crash_runner(params, numerics):
-    """A runner whose worker process dies (not an exception): tests 'failed' cases."""
-    import os
-
-    if params.eta_o > 100.0:
-        os._exit(3)
-    from photoporo.sweeps import demo_runner
-
-    return demo_runner(params, numerics)
-
-
-class CountingRunner:
-    """A picklable runner that counts its calls in a file (one line per call)."""
-
-    case_key = "tests.phase_support.CountingRunner"
-    delay_s = 0.0
-
-    def __init__(self, log_path):
-        self.log_path = str(log_path)
-
-    def __call__(self, params, numerics):
-        import time
-
-        from photoporo.sweeps import demo_runner
-
-        time.sleep(self.delay_s)
-
-        with open(self.log_path, "a") as fh:
-            fh.write(f"{params.Q!r} {params.eta_o!r}\n")
-        return demo_runner(params, numerics)

@@ -1,6 +1,5 @@
 """Sweep TOML files and the ``photoporo sweep`` command."""
 
-
 import numpy as np
 import pandas as pd
 import pytest

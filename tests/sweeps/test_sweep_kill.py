@@ -14,7 +14,7 @@ import pytest
 from photoporo import sweeps as sw
 
 sys.path.insert(0, str(Path(__file__).parent))
-from phase_support import CountingRunner  # noqa: E402
+from sweep_support import CountingRunner  # noqa: E402
 
 N_CASES = 12
 TOML = """
@@ -99,7 +99,7 @@ def test_sigkill_serial_cli_sweep_then_resume(tmp_path):
 KILL_SCRIPT = """
 import sys
 sys.path.insert(0, {support!r})
-from phase_support import CountingRunner
+from sweep_support import CountingRunner
 from photoporo import sweeps as sw
 from photoporo.parameters import Numerics, Parameters
 if __name__ == "__main__":

@@ -1,0 +1,95 @@
+"""The sweep folder: records, resume, datasets, the lock (photoporo.sweeps.store)."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from photoporo import sweeps as sw
+
+sys.path.insert(0, str(Path(__file__).parent))
+from sweep_support import BASE, FAILING, NUM, VARY, CountingRunner, stable  # noqa: E402
+
+
+def test_resume_computes_only_new_cases_and_keeps_old_files(tmp_path):
+    log = tmp_path / "calls.txt"
+    runner = CountingRunner(log)
+    out = tmp_path / "out"
+    first = sw.sweep(BASE, {"eta_o": [29.13, 291.3]}, numerics=NUM, runner=runner, workers=1,
+                     out_dir=out, quiet=True)
+    assert len(log.read_text().splitlines()) == 2
+    files = {p.name: p.read_bytes() for p in (out / "cases").glob("*.json")}
+    assert set(files) == {f"{c}.json" for c in first["case_id"]}
+    second = sw.sweep(BASE, {"eta_o": [29.13, 97.1, 291.3]}, numerics=NUM, runner=runner,
+                      workers=1, out_dir=out, quiet=True)
+    assert len(log.read_text().splitlines()) == 3  # one new call
+    assert list(second["from_cache"]) == [True, False, True]
+    for name, content in files.items():
+        assert (out / "cases" / name).read_bytes() == content
+    pd.testing.assert_frame_equal(stable(second.iloc[[0, 2]]), stable(first))
+    table = pd.read_csv(out / "results.csv")
+    assert list(table["case_id"]) == list(second["case_id"])
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert [c["case_id"] for c in manifest["cases"]] == list(second["case_id"])
+    assert manifest["varied_names"] == ["eta_o"]
+
+
+def test_errors_are_finished_cases_unless_retried(tmp_path):
+    sw.sweep(BASE, VARY, numerics=NUM, runner=FAILING, workers=1, out_dir=tmp_path, quiet=True)
+    rec = sw.load_finished(tmp_path)
+    assert sorted(r["status"] for r in rec.values()) == ["error"] + ["ok"] * 5
+    again = sw.sweep(BASE, VARY, numerics=NUM, runner=FAILING, workers=1, out_dir=tmp_path,
+                     quiet=True)
+    assert again["from_cache"].all()
+    retried = sw.sweep(BASE, VARY, numerics=NUM, runner=FAILING, workers=1, out_dir=tmp_path,
+                       quiet=True, retry_errors=True)
+    assert list(retried["from_cache"]) == [True] * 5 + [False]
+
+
+def test_keep_datasets_writes_netcdf_and_returns_them(tmp_path):
+    df = sw.sweep(BASE, {"eta_o": [29.13, 291.3]}, numerics=NUM, runner=sw.demo_runner,
+                  workers=1, out_dir=tmp_path, keep_datasets=True, quiet=True)
+    for _, row in df.iterrows():
+        assert (tmp_path / "cases" / row["dataset_file"]).exists()
+        P = row["dataset"]["P_inj"].values
+        assert P[-1] == pytest.approx(2 * row["max_hoop_effective_stress_Pa"] * (1 - np.exp(-1)))
+    again = sw.sweep(BASE, {"eta_o": [29.13, 291.3]}, numerics=NUM, runner=sw.demo_runner,
+                     workers=1, out_dir=tmp_path, keep_datasets=True, quiet=True)
+    assert again["from_cache"].all()
+    assert again["dataset"][0].equals(df["dataset"][0])
+
+
+def test_without_out_dir_nothing_is_written(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    df = sw.sweep(BASE, {"eta_o": [29.13]}, numerics=NUM, runner=sw.demo_runner, workers=1,
+                  keep_datasets=True, quiet=True)
+    assert df["dataset"][0] is not None
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_folder_in_use_is_refused(tmp_path):
+    tmp_path.mkdir(exist_ok=True)
+    from filelock import FileLock
+
+    with FileLock(tmp_path / ".lock"):
+        with pytest.raises(ValueError, match="is in use by another sweep"):
+            sw.sweep(BASE, {"eta_o": [29.13]}, numerics=NUM, runner=sw.demo_runner,
+                     workers=1, out_dir=tmp_path, quiet=True)
+
+
+def test_import_and_lock_do_not_need_fcntl(tmp_path):
+    """The lock is portable (filelock): ``import photoporo`` and a locked sweep work where
+    ``fcntl`` does not exist (simulated by blocking its import)."""
+    code = ("import sys; sys.modules['fcntl'] = None\n"
+            "import photoporo\n"
+            "from photoporo import sweeps as sw\n"
+            "from photoporo.parameters import Numerics, Parameters\n"
+            "sw.sweep(Parameters.paper(), {'eta_o': [29.13]}, numerics=Numerics(cells=20, "
+            f"t_end=0.5), runner=sw.demo_runner, workers=1, out_dir={str(tmp_path)!r}, "
+            "quiet=True)\n")
+    subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
+    assert (tmp_path / "results.csv").exists()
