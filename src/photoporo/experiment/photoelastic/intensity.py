@@ -1,0 +1,96 @@
+"""Photoelastic intensity per particle (disk means of a darkfield channel) and the stress-optic law
+inverted, delta sigma' = sign I / F."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+from ...progress import progress_bar
+from ..frames import FrameSequence, select_channel
+
+
+def disk_stencil(radius_px: float) -> tuple[np.ndarray, np.ndarray]:
+    """Integer (row, col) offsets of the pixels within ``radius_px`` of a pixel centre."""
+    h = int(math.floor(radius_px))
+    off = np.arange(-h, h + 1)
+    dr, dc = np.meshgrid(off, off, indexing="ij")
+    inside = dr**2 + dc**2 <= radius_px**2
+    return dr[inside], dc[inside]
+
+
+def sample_disks(image: np.ndarray, x_px, y_px, *, radius_px: float) -> np.ndarray:
+    """Mean of ``image`` over a disk of ``radius_px`` about each (x_px, y_px) (NaN off-frame)."""
+    dr, dc = disk_stencil(radius_px)
+    r = np.rint(np.asarray(y_px, float)).astype(int)[:, None] + dr[None]
+    c = np.rint(np.asarray(x_px, float)).astype(int)[:, None] + dc[None]
+    ok = (r >= 0) & (r < image.shape[0]) & (c >= 0) & (c < image.shape[1])
+    vals = np.where(ok, image[np.clip(r, 0, image.shape[0] - 1),
+                              np.clip(c, 0, image.shape[1] - 1)], 0.0)
+    n = ok.sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(n > 0, vals.sum(axis=1) / np.where(n > 0, n, 1), np.nan)
+
+
+def particle_intensity(frames, positions: pd.DataFrame, *, particle_diameter_m: float,
+                       pixel_size_m: float, disk_fraction: float = 0.7, channel: str = "blue",
+                       background: np.ndarray | None = None, quiet: bool = True
+                       ) -> pd.DataFrame:
+    """Mean darkfield intensity over each particle's disk, per particle and frame.
+
+    Args:
+        frames: darkfield frames (folder, files, array or :class:`FrameSequence`), registered
+            with the brightfield frames the positions come from (same pixel grid).
+        positions: ``particle``, ``frame`` (index into ``frames``), ``x_px``, ``y_px`` [px].
+        particle_diameter_m: d [m]. pixel_size_m: [m/px].
+        disk_fraction: averaging disk radius as a fraction of d/2 (keeps the dark gaps and the
+            disk's edge out).
+        channel: the channel read ("blue", the paper's).
+        background: optional (rows, cols) intensity of the unloaded pack, subtracted first.
+        quiet: no progress bar.
+
+    Returns:
+        ``particle``, ``frame``, ``intensity`` [counts].
+    """
+    if not 0.0 < disk_fraction <= 1.0:
+        msg = f"disk_fraction = {disk_fraction!r} is out of range; valid range is (0, 1]."
+        raise ValueError(msg)
+    seq = FrameSequence.open(frames)
+    radius = disk_fraction * 0.5 * particle_diameter_m / pixel_size_m
+    out = []
+    groups = positions.groupby("frame", sort=True)
+    with progress_bar(total=groups.ngroups, desc="intensity", quiet=quiet, unit="frame") as bar:
+        for f, g in groups:
+            if not 0 <= int(f) < len(seq):
+                msg = (f"positions frame = {f} has no darkfield frame; the darkfield sequence "
+                       f"has {len(seq)} frames.")
+                raise ValueError(msg)
+            img = select_channel(seq[int(f)], channel)
+            if background is not None:
+                img = img - background
+            out.append(pd.DataFrame({
+                "particle": g["particle"].to_numpy(), "frame": int(f),
+                "intensity": sample_disks(img, g["x_px"], g["y_px"], radius_px=radius)}))
+            bar.update(1)
+    return pd.concat(out, ignore_index=True)
+
+
+def delta_sigma_from_intensity(intensity, *, F_per_pa: float, sign=1.0) -> np.ndarray:
+    """Stress-optic law inverted: delta sigma' = sign * I / F [Pa].
+
+    Args:
+        intensity: I [counts] (array, any shape).
+        F_per_pa: F [counts/Pa], > 0.
+        sign: +1 (circumferential chains), -1 (radial chains), or an array of signs
+            broadcastable to ``intensity`` (e.g. from :func:`chain_sign`).
+    """
+    if not (np.isfinite(F_per_pa) and F_per_pa > 0):
+        msg = f"F_per_pa = {F_per_pa!r} counts/Pa is out of range; valid range is (0, inf)."
+        raise ValueError(msg)
+    sign = np.asarray(sign, float)
+    if not np.all(np.isin(sign[np.isfinite(sign)], (-1.0, 0.0, 1.0))):
+        msg = "sign is not valid; give +1, -1 (or 0 for unknown), or an array of them."
+        raise ValueError(msg)
+    return sign * np.asarray(intensity, float) / F_per_pa
