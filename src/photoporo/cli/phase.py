@@ -29,8 +29,8 @@ def _say(args: argparse.Namespace, text: str) -> None:
 def cmd_model(args: argparse.Namespace) -> int:
     """``photoporo phase-diagram model``: sweep the experiments' range and fit Fig. 9b."""
     from .. import phase as pdg
-    from ..phase import plots as phase_plots
     from ..parameters import Numerics
+    from ..phase import plots as phase_plots
     from ..sweeps import sweep
 
     out = Path(args.out)
