@@ -31,7 +31,7 @@ _EXPORTS: dict[str, str] = {
                     ".parameters"),
     **dict.fromkeys(("capillary_number", "classify", "collapse_test", "crossover",
                      "detect_fracture_onset", "fit_linear", "fit_power_law", "q_tilde",
-                     "read_pressure_trace"), ".phase_diagram"),
+                     "read_pressure_trace"), ".phase"),
     **dict.fromkeys(("read_run", "summary", "write_run"), ".results"),
     "sweep": ".sweeps",
 }

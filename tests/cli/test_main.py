@@ -59,7 +59,7 @@ def test_help_speaks_to_users_and_python_m_works():
 
 def test_phase_help_defaults_equal_the_library():
     """The literal defaults of cli/phase.py (kept literal so --help stays cheap)."""
-    from photoporo import phase_diagram as pdg
+    from photoporo import phase as pdg
     from photoporo.cli import phase
     from photoporo.parameters import Parameters
 

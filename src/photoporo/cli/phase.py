@@ -1,7 +1,7 @@
 """Commands ``photoporo phase-diagram model|tensile|classify|capillary``: the paper's Figs. 9-10.
 
-Thin: each command parses its options, calls :mod:`photoporo.phase_diagram` (fits, crossover,
-classification) and :mod:`photoporo.phase_plots` (figures), and writes files atomically. Those
+Thin: each command parses its options, calls :mod:`photoporo.phase` (fits, crossover,
+classification) and :mod:`photoporo.phase.plots` (figures), and writes files atomically. Those
 modules (scipy, pandas, matplotlib) are imported inside the commands; the defaults shown in
 ``--help`` are literal copies checked against the library by the tests.
 """
@@ -26,7 +26,7 @@ from .options import (
 EXPERIMENT_NUMBERS = ("eta_o_Pa_s", "eta_o_kcSt", "Q_mL_min", "Q_m3_s", "C", "C_fraction",
                       "C_percent")
 
-#: defaults shown in --help, equal to photoporo.phase_diagram's (tests/cli/test_phase.py)
+#: defaults shown in --help, equal to photoporo.phase's (tests/cli/test_phase.py)
 TYPICAL_INTERFACIAL_TENSION = 0.035  # [N/m]
 PARTICLE_DIAMETER = 2.0e-3  # [m]
 TABLE1_K = 200.0e3  # [Pa]
@@ -38,9 +38,9 @@ def _say(args: argparse.Namespace, text: str) -> None:
 
 def cmd_model(args: argparse.Namespace) -> int:
     """``photoporo phase-diagram model``: sweep the experiments' range and fit Fig. 9b."""
-    from .. import phase_diagram as pdg
-    from .. import phase_plots
+    from .. import phase as pdg
     from ..parameters import Numerics
+    from ..phase import plots as phase_plots
     from ..sweeps import sweep
 
     out = Path(args.out)
@@ -89,8 +89,8 @@ def cmd_tensile(args: argparse.Namespace) -> int:
     """``photoporo phase-diagram tensile``: P_inj^frac from traces, fit Fig. 9c."""
     import pandas as pd
 
-    from .. import phase_diagram as pdg
-    from .. import phase_plots
+    from .. import phase as pdg
+    from ..phase import plots as phase_plots
 
     table_path = check_csv(args.table, "table", numeric=("C", "C_fraction", "C_percent"))
     table = pd.read_csv(table_path)
@@ -156,8 +156,8 @@ def _read_fit(path: str | None, cls, what: str):
 
 def cmd_classify(args: argparse.Namespace) -> int:
     """``photoporo phase-diagram classify``: predict regimes, confusion table, Fig. 10."""
-    from .. import phase_diagram as pdg
-    from .. import phase_plots
+    from .. import phase as pdg
+    from ..phase import plots as phase_plots
 
     table_path = check_csv(args.experiments, "experiments", numeric=EXPERIMENT_NUMBERS)
     exps = pdg.read_experiments(table_path)
@@ -195,7 +195,7 @@ def cmd_classify(args: argparse.Namespace) -> int:
 
 def cmd_capillary(args: argparse.Namespace) -> int:
     """``photoporo phase-diagram capillary``: Ca* = eta Q L / (gamma h d^2) of a case."""
-    from .. import phase_diagram as pdg
+    from .. import phase as pdg
 
     params = params_from(args.param)
     L = args.L if args.L is not None else 2.0 * params.R
