@@ -42,6 +42,9 @@ def test_verify_names_the_file_that_does_not_belong(tmp_path):
     (folder / "summary.json").write_text('{"other": 1}')
     with pytest.raises(ValueError, match="summary.json differs from the file of run"):
         verify(folder)
+    (folder / "summary.json").write_text("[]")  # same size as the original: the checksum
+    with pytest.raises(ValueError, match="summary.json differs from the file of run"):
+        verify(folder)
     (folder / "summary.json").unlink()
     with pytest.raises(ValueError, match="summary.json of run .* is missing"):
         verify(folder)
