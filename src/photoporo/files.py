@@ -60,20 +60,18 @@ def write_text_atomic(path: str | Path, text: str) -> Path:
     return write_atomic(path, lambda p: p.write_text(text, encoding="utf-8"))
 
 
-def _strict(value: Any, where: str, found: dict[str, str]) -> Any:
-    """``value`` with every non-finite float replaced by None (recorded in ``found``)."""
+def _strict(value: Any, found: list[bool]) -> Any:
+    """``value`` with every non-finite float replaced by None (``found`` set if any was)."""
     if isinstance(value, dict):
-        return {k: _strict(v, f"{where}.{k}" if where else str(k), found)
-                for k, v in value.items()}
+        return {k: _strict(v, found) for k, v in value.items()}
     if isinstance(value, list | tuple):
-        return [_strict(v, f"{where}[{i}]", found) for i, v in enumerate(value)]
+        return [_strict(v, found) for v in value]
     if isinstance(value, np.ndarray):
-        return _strict(value.tolist(), where, found)
+        return _strict(value.tolist(), found)
     if isinstance(value, np.generic):
         value = value.item()
     if isinstance(value, float) and not math.isfinite(value):
-        found[where] = "NaN" if math.isnan(value) else ("Infinity" if value > 0
-                                                        else "-Infinity")
+        found[:] = [True]
         return None
     return value
 
@@ -85,13 +83,13 @@ def strict_json(data: Any, null_means: str | dict[str, str] | None = None) -> st
     null or a mapping from top-level key to sentence; stored under ``"null_means"`` (only the
     keys that are null) when any value had to be replaced.
     """
-    found: dict[str, str] = {}
-    clean = _strict(data, "", found)
+    found: list[bool] = []
+    clean = _strict(data, found)
     if found and null_means is not None and isinstance(clean, dict):
         if isinstance(null_means, str):
             clean["null_means"] = null_means
         else:
-            notes = {k: v for k, v in null_means.items() if clean.get(k, 0) is None}
+            notes = {k: v for k, v in null_means.items() if k in clean and clean[k] is None}
             if notes:
                 clean["null_means"] = notes
     return json.dumps(clean, indent=2, sort_keys=True, allow_nan=False,

@@ -70,8 +70,10 @@ def read_manifest(folder: str | Path) -> dict[str, Any] | None:
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:
         msg = f"{path} is not a photoporo manifest ({type(exc).__name__}); rerun the case."
         raise ValueError(msg) from None
-    if not isinstance(data, dict) or data.get("format") != FORMAT or not isinstance(
-            data.get("files"), dict):
+    if isinstance(data, dict) and "format" in data and data["format"] != FORMAT:
+        return None  # another kind of manifest (a sweep's): not a run folder
+    if not isinstance(data, dict) or not isinstance(data.get("files"), dict) or not isinstance(
+            data.get("run_id"), str):
         msg = f"{path} is not a photoporo manifest (format {FORMAT}); rerun the case."
         raise ValueError(msg)
     return data

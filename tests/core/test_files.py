@@ -35,16 +35,19 @@ def test_files_get_the_umask_permissions(tmp_path, umask):
         os.umask(old)
     for path in paths:
         assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~umask, path
+    assert paths[2].read_text() == "a\n1\n"  # no index column by default
 
 
 def test_json_is_strict_and_says_what_null_means(tmp_path):
     data = {"a": math.nan, "b": [1.0, math.inf, -np.inf], "c": {"d": np.float64("nan")},
-            "e": np.int64(3), "f": 1.5}
-    text = strict_json(data, null_means={"a": "no breakthrough before t_end"})
+            "e": np.int64(3), "f": 1.5, "g": np.array([np.nan, 2.0]), "h": (np.inf,)}
+    text = strict_json(data, null_means={"a": "no breakthrough before t_end", "f": "unused",
+                                         "zz": "not in the data"})
     back = _no_constants(text)
     assert "NaN" not in text and "Infinity" not in text
     assert back["a"] is None and back["b"] == [1.0, None, None] and back["c"] == {"d": None}
-    assert back["e"] == 3 and back["f"] == 1.5
+    assert back["e"] == 3 and back["f"] == 1.5 and back["g"] == [None, 2.0]
+    assert back["h"] == [None]
     assert back["null_means"] == {"a": "no breakthrough before t_end"}
     assert "null_means" not in _no_constants(strict_json({"x": 1.0}, null_means="anything"))
     path = write_json_atomic(tmp_path / "s.json", {"v": math.inf}, null_means="unbounded")
