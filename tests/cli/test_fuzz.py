@@ -149,7 +149,7 @@ class _Runner:
         text = err.getvalue()
         self.codes[code] = self.codes.get(code, 0) + 1
         assert code in (0, 1, 2), (argv, code, text)
-        assert "Traceback" not in text
+        assert "Traceback" not in text and "RuntimeWarning" not in text, (argv, text)
         assert not [w for w in caught if issubclass(w.category, RuntimeWarning)], (
             argv, [str(w.message) for w in caught])
         if code == 0:

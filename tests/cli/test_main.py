@@ -92,3 +92,32 @@ def test_every_subcommand_turns_bad_input_into_exit_2(argv, fragment, tmp_path, 
     err = capsys.readouterr().err
     assert fragment in err, err
     assert err.count("\n") == 1 and "Traceback" not in err
+
+
+def test_warnings_are_one_line_each_and_none_beside_an_error(capsys, monkeypatch, tmp_path):
+    import warnings
+
+    import photoporo.cli.simulate as sim
+
+    def warn_then(args):
+        warnings.warn("first\nsecond", UserWarning, stacklevel=1)
+        warnings.warn("invalid value encountered in multiply", RuntimeWarning, stacklevel=1)
+        if args.preset == "paper":
+            return 0
+        raise AssertionError
+
+    monkeypatch.setattr(sim, "cmd_params", warn_then)
+    assert main(["params"]) == 0
+    err = capsys.readouterr().err.splitlines()
+    assert err[0] == "photoporo: warning: first\\nsecond"
+    assert err[1].startswith("photoporo: warning: invalid value encountered in multiply "
+                             "(RuntimeWarning at ")
+    assert len(err) == 2
+
+    def warn_then_fail(args):
+        warnings.warn("noise", UserWarning, stacklevel=1)
+        raise ValueError("bad thing = 3 is out of range")
+
+    monkeypatch.setattr(sim, "cmd_simulate", warn_then_fail)
+    assert main(["simulate", "--out", str(tmp_path)]) == 2
+    assert capsys.readouterr().err == "photoporo: error: bad thing = 3 is out of range\n"

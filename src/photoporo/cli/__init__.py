@@ -6,7 +6,8 @@ command group lives in its own thin module (parse, call the API, report): ``simu
 (analyze, calibrate, compare). Registering the commands imports nothing heavy: each command
 imports what it needs (xarray, matplotlib, scipy, the experiment package) when it runs.
 
-Error policy of :func:`main` (a traceback only with ``--debug``):
+Error policy of :func:`main` (a traceback only with ``--debug``; warnings are printed as one
+line each, and not at all when the command fails):
 
 - exit 2, one line: bad input (:class:`ValueError`, argparse errors);
 - exit 1, one line: runtime failures (no convergence, the model leaving its range, the operating
@@ -20,6 +21,8 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+import warnings
+from pathlib import Path
 
 from .. import __version__
 
@@ -154,14 +157,31 @@ def main(argv: list[str] | None = None) -> int:
         return int(exc.code or 0)
     if whole_process and getattr(args, "without_dask", False):
         _hide_dask()
-    try:
+    if debug:
         return int(args.func(args) or 0)
-    except KeyboardInterrupt:
-        print("photoporo: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
-    except Exception as exc:
-        if debug:
-            raise
-        code, message = failure_message(exc)
-        print(f"photoporo: error: {one_line(message)}", file=sys.stderr)
-        return code
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("default")
+        try:
+            code = int(args.func(args) or 0)
+        except KeyboardInterrupt:
+            print("photoporo: interrupted", file=sys.stderr)
+            return EXIT_INTERRUPTED
+        except Exception as exc:
+            code, message = failure_message(exc)
+            # the failure is the one line; warnings on the way to it are not printed
+            print(f"photoporo: error: {one_line(message)}", file=sys.stderr)
+            return code
+    _print_warnings(caught)
+    return code
+
+
+def _print_warnings(caught: list[warnings.WarningMessage]) -> None:
+    """Each distinct warning as one line (Python prints two: the message and a source line)."""
+    seen = set()
+    for w in caught:
+        text = one_line(w.message)
+        if issubclass(w.category, RuntimeWarning):  # numpy's: say where, it is not ours
+            text = f"{text} (RuntimeWarning at {Path(w.filename).name}:{w.lineno})"
+        if text not in seen:
+            seen.add(text)
+            print(f"photoporo: warning: {text}", file=sys.stderr)
