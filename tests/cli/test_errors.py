@@ -80,6 +80,7 @@ def test_plot_refuses_a_folder_that_mixes_runs(good_run, tmp_path, capsys):
     with open(folder / "run.nc", "ab") as fh:
         fh.write(b"\0")
     _fails(["plot", folder / "run.nc", "--out", tmp_path / "f"], 2, "run.nc differs", capsys)
+    _fails(["plot", good_run, "--out", folder], 2, "is the folder of another run", capsys)
 
 
 @pytest.mark.parametrize(

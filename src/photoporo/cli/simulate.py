@@ -149,6 +149,10 @@ def cmd_plot(args: argparse.Namespace) -> int:
     folder = run.absolute().parent
     out = Path(args.out).absolute() if args.out else folder
     if out != folder:
+        if read_manifest(out) is not None:
+            msg = (f"--out = {args.out!r} is the folder of another run; give a new folder, or "
+                   "none to redraw into the run's own folder.")
+            raise ValueError(msg)
         paths = write_run_figures(ds, out)
     else:
         verify(folder)  # the whole run, before its files are carried into the new folder
