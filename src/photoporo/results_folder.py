@@ -211,7 +211,7 @@ def transaction(folder: str | Path, what: str = "--out") -> Iterator[FolderTrans
 
     given = Path(folder)
     check_replaceable(given, what)
-    folder = given.absolute()
+    folder = given.resolve()  # a symlink: the folder it names is the one replaced
     cwd = Path.cwd()
     if folder == cwd or folder in cwd.parents:
         msg = (f"{what} = {str(given)!r} is the current folder or holds it; a run replaces its "
@@ -267,7 +267,7 @@ def prepare_to_read(folder: str | Path) -> None:
     """
     from filelock import FileLock, Timeout
 
-    folder = Path(folder).absolute()
+    folder = Path(folder).resolve()
     if folder.exists() or not _siblings(folder, "new"):
         return
     lock = FileLock(_lock_path(folder), timeout=0)

@@ -125,3 +125,12 @@ def test_no_nan_in_netcdf_attributes_nor_summary_json(tmp_path):
     s = json.loads(text)
     assert s["breakthrough_time_s"] is None
     assert s["null_means"] == {"breakthrough_time_s": "no water reached R before t_end"}
+
+
+def test_a_symlinked_folder_is_replaced_where_it_points(tmp_path):
+    real = tmp_path / "real"
+    _commit(real, {"run.nc": "1"})
+    (tmp_path / "link").symlink_to(real)
+    second = _commit(tmp_path / "link", {"run.nc": "2"})
+    assert (tmp_path / "link").is_symlink() and verify(tmp_path / "link") == second
+    assert not [p for p in os.listdir(tmp_path) if ".old-" in p or ".new-" in p]

@@ -146,8 +146,8 @@ def cmd_plot(args: argparse.Namespace) -> int:
 
     run = Path(args.run)
     ds = read_run(run)
-    folder = run.absolute().parent
-    out = Path(args.out).absolute() if args.out else folder
+    folder = run.resolve().parent
+    out = Path(args.out).resolve() if args.out else folder
     if out != folder:
         if read_manifest(out) is not None:
             msg = (f"--out = {args.out!r} is the folder of another run; give a new folder, or "
