@@ -1,48 +1,230 @@
-"""Benchmark: the paper case to t = 6 s at 100 ... 1600 cells.
+"""Benchmark of `photoporo simulate`: each part of the command, the solve, its scaling and accuracy.
 
-Prints wall time, steps, time per step per cell and the breakthrough time, so that cost and
-accuracy sit side by side. Run:  python benchmarks/bench_simulate.py [--cells 100 200 ...]
+Prints four tables (CPU seconds, ``time.process_time`` / ``getrusage``, median of ``--repeat``;
+CPU time rather than wall time because the machine is shared):
+
+1. the parts of ``photoporo simulate --out DIR`` on the paper case at 200 cells, each in a fresh
+   interpreter: ``import photoporo.cli`` + ``build_parser``, the matplotlib import, the solve
+   (``Simulator.run``), Dataset + netCDF, the 4 figures, the whole process, ``photoporo --help``;
+   with the targets of issue 9 (solve <= 0.15 s, whole process <= 1.5 s, --help <= 0.3 s);
+2. the cost of one Newton iteration against the number of cells (100 ... 10^4), per engine,
+   from a short run (the paper case to ``--scaling-t-end``);
+3. accuracy per cost: breakthrough time and peak P_inj against a converged reference for the
+   defaults and dS_max = 0.1, 0.05, 0.025 (same grid: the error is the time discretisation's).
+   The reference is the first-order Richardson extrapolation of dS_max = 0.0125 and 0.00625
+   (backward Euler: error proportional to dS_max); its own uncertainty is printed, as the
+   difference between the extrapolation and the finest run.
+
+Run:  python benchmarks/bench_simulate.py [--engine numba] [--skip parts,scaling,accuracy]
+(with ``PYTHONPATH=src`` from a checkout). Works on older versions of the package too
+(without ``Numerics.engine`` it runs the one engine there is), so the same script gives the
+before and after tables.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import json
+import os
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
 import time
 import warnings
 
-from photoporo import ModelValidityWarning, Numerics, Parameters, simulate
+CASE = "from photoporo import Parameters, Numerics\n"
+
+PART_SCRIPTS = {
+    "import photoporo.cli + build_parser": (
+        "import time; t0 = time.process_time()\n"
+        "from photoporo.cli import build_parser; build_parser()\n"
+        "print(time.process_time() - t0)\n"),
+    "matplotlib import": (
+        "import time; t0 = time.process_time()\n"
+        "import matplotlib; matplotlib.use('Agg'); import matplotlib.pyplot\n"
+        "print(time.process_time() - t0)\n"),
+    "Dataset + netCDF (first use)": (
+        "import time, warnings, tempfile, os; warnings.simplefilter('ignore')\n"
+        "from photoporo import Parameters, Numerics\n"
+        "from photoporo.model.time_loop import Simulator\n"
+        "rec = Simulator(Parameters.paper(), Numerics({ENGINE})).run()\n"
+        "t0 = time.process_time()\n"
+        "from photoporo.results import to_dataset, write_run, write_summary\n"
+        "ds = to_dataset(rec); d = tempfile.mkdtemp()\n"
+        "write_run(ds, os.path.join(d, 'run.nc')); write_summary(ds, os.path.join(d, 's.json'))\n"
+        "print(time.process_time() - t0)\n"),
+    "4 PNG figures": (
+        "import time, warnings, tempfile; warnings.simplefilter('ignore')\n"
+        "from photoporo import Parameters, Numerics, simulate\n"
+        "ds = simulate(Parameters.paper(), Numerics({ENGINE}))\n"
+        "import matplotlib; matplotlib.use('Agg')\n"
+        "from photoporo.plotting import write_run_figures\n"
+        "t0 = time.process_time(); write_run_figures(ds, tempfile.mkdtemp())\n"
+        "print(time.process_time() - t0)\n"),
+}
+
+
+def has_engine() -> bool:
+    from photoporo import Numerics
+
+    return "engine" in {f.name for f in dataclasses.fields(Numerics)}
+
+
+def engine_kw(engine: str | None) -> dict:
+    return {"engine": engine} if engine and has_engine() else {}
+
+
+def engine_src(engine: str | None) -> str:
+    return f"engine={engine!r}" if engine and has_engine() else ""
+
+
+def child_cpu(argv: list[str]) -> float:
+    """CPU seconds (user + system) of a child process run to completion."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    subprocess.run(argv, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                   env=os.environ)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
+def run_script(src: str) -> float:
+    out = subprocess.run([sys.executable, "-c", src], check=True, capture_output=True,
+                         text=True, env=os.environ)
+    return float(out.stdout.strip().splitlines()[-1])
+
+
+def solve_stats(engine: str | None, repeat: int, cells: int = 200) -> dict:
+    from photoporo import ModelValidityWarning, Numerics, Parameters
+    from photoporo.model.time_loop import Simulator
+
+    num = Numerics(cells=cells, **engine_kw(engine))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ModelValidityWarning)
+        t0 = time.process_time()
+        Simulator(Parameters.paper(), Numerics(cells=cells, t_end=0.1,
+                                                **engine_kw(engine))).run()
+        first = time.process_time() - t0  # includes compilation or loading the cache
+        cpu = []
+        for _ in range(repeat):
+            t0 = time.process_time()
+            rec = Simulator(Parameters.paper(), num).run()
+            cpu.append(time.process_time() - t0)
+    return {"cpu": statistics.median(cpu), "steps": rec.steps, "newton": rec.newton_iterations,
+            "first": first, "bt": rec.breakthrough_time}
+
+
+def table_parts(engine: str | None, repeat: int) -> None:
+    print(f"\n## 1. Parts of `photoporo simulate --out DIR` (paper case, 200 cells, "
+          f"engine {engine or 'default'}; CPU s, median of {repeat})\n")
+    rows = []
+    for name, src in PART_SCRIPTS.items():
+        src = src.replace("{ENGINE}", engine_src(engine))
+        rows.append((name, statistics.median(run_script(src) for _ in range(repeat))))
+    s = solve_stats(engine, repeat)
+    rows.insert(2, (f"the solve (Simulator.run: {s['steps']} steps, "
+                    f"{s['newton'] / s['steps']:.2f} Newton it./step)", s["cpu"]))
+    extra = []
+    if has_engine() and engine:
+        extra = ["--set", f"engine={engine}"]
+    with tempfile.TemporaryDirectory() as d:
+        whole = statistics.median(
+            child_cpu([sys.executable, "-m", "photoporo", "simulate", "--quiet", "--out",
+                       os.path.join(d, f"run{k}"), *extra]) for k in range(repeat))
+        helpt = statistics.median(
+            child_cpu([sys.executable, "-m", "photoporo", "--help"]) for _ in range(repeat))
+    rows.append(("whole process `photoporo simulate --out DIR`", whole))
+    rows.append(("`photoporo --help`", helpt))
+    print("| part | CPU [s] |\n|---|---|")
+    for name, v in rows:
+        print(f"| {name} | {v:.3f} |")
+    us_it = 1e6 * s["cpu"] / s["newton"]
+    print(f"\nsolve: {us_it:.0f} us per Newton iteration, {1e6 * s['cpu'] / s['steps']:.0f} us "
+          f"per step; first run (t_end 0.1 s, with compilation or cache load) {s['first']:.2f} s")
+    print(f"targets: solve <= 0.15 s: {'met' if s['cpu'] <= 0.15 else 'NOT met'} "
+          f"({s['cpu']:.3f} s); whole process <= 1.5 s: "
+          f"{'met' if whole <= 1.5 else 'not met'} ({whole:.2f} s); --help <= 0.3 s: "
+          f"{'met' if helpt <= 0.3 else 'not met'} ({helpt:.2f} s)")
+
+
+def table_scaling(engines: list[str | None], cells: list[int], t_end: float) -> None:
+    from photoporo import ModelValidityWarning, Numerics, Parameters
+    from photoporo.model.time_loop import Simulator
+
+    print(f"\n## 2. Cost per Newton iteration against N (paper case to t = {t_end} s; CPU)\n")
+    print("| engine | N | steps | Newton it. | CPU [s] | us / iteration | "
+          "ns / iteration / cell |\n|---|---|---|---|---|---|---|")
+    for engine in engines:
+        for N in cells:
+            num = Numerics(cells=N, t_end=t_end, output_interval=t_end, **engine_kw(engine))
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", ModelValidityWarning)
+                Simulator(Parameters.paper(), Numerics(cells=N, t_end=1e-3,
+                                                        **engine_kw(engine))).run()
+                t0 = time.process_time()
+                rec = Simulator(Parameters.paper(), num).run()
+                cpu = time.process_time() - t0
+            it = rec.newton_iterations
+            print(f"| {engine or 'default'} | {N} | {rec.steps} | {it} | {cpu:.3f} | "
+                  f"{1e6 * cpu / it:.1f} | {1e9 * cpu / it / N:.0f} |", flush=True)
+
+
+def table_accuracy(engine: str | None, cells: int) -> None:
+    from photoporo import ModelValidityWarning, Numerics, Parameters
+    from photoporo.model.time_loop import Simulator
+
+    default = Numerics().dS_max
+    print(f"\n## 3. Accuracy per cost (paper case, {cells} cells, engine {engine or 'default'})\n")
+    runs = {}
+    for dS in (0.1, 0.05, 0.025, 0.0125, 0.00625):
+        num = Numerics(cells=cells, dS_max=dS, **engine_kw(engine))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ModelValidityWarning)
+            t0, w0 = time.process_time(), time.perf_counter()
+            rec = Simulator(Parameters.paper(), num).run()
+            cpu, wall = time.process_time() - t0, time.perf_counter() - w0
+        runs[dS] = (rec.breakthrough_time, max(rec.series_P), rec.steps, cpu, wall)
+    ref_bt = 2 * runs[0.00625][0] - runs[0.0125][0]
+    ref_P = 2 * runs[0.00625][1] - runs[0.0125][1]
+    print(f"reference (Richardson, dS_max 0.0125 & 0.00625): t_bt = {ref_bt:.5f} s, peak P_inj "
+          f"= {ref_P / 1e3:.4f} kPa; finest run differs from it by "
+          f"{100 * abs(runs[0.00625][0] / ref_bt - 1):.3f} % (t_bt), "
+          f"{100 * abs(runs[0.00625][1] / ref_P - 1):.3f} % (peak P)\n")
+    print("| dS_max | steps | t_bt [s] | t_bt error | peak P_inj [kPa] | peak error | CPU [s] "
+          "| wall [s] |\n|---|---|---|---|---|---|---|---|")
+    for dS in (0.1, 0.05, 0.025, 0.0125, 0.00625):
+        bt, P, steps, cpu, wall = runs[dS]
+        name = f"{dS:g}" + (" (default)" if dS == default else "")
+        print(f"| {name} | {steps} | {bt:.4f} | {100 * (bt / ref_bt - 1):+.2f} % | "
+              f"{P / 1e3:.3f} | {100 * (P / ref_P - 1):+.2f} % | {cpu:.2f} | {wall:.2f} |")
+    print(json.dumps({"reference_breakthrough_s": ref_bt, "reference_peak_P_inj_Pa": ref_P}))
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--cells", type=int, nargs="+", default=[100, 200, 400, 800, 1600])
-    ap.add_argument("--t-end", type=float, default=6.0)
-    ap.add_argument("--dS-max", type=float, default=Numerics().dS_max)
-    ap.add_argument("--coupling", default="implicit", choices=["implicit", "sequential"])
-    ap.add_argument("--repeat", type=int, default=1, help="best of this many runs")
+    ap.add_argument("--engine", default=None, help="engine of tables 1 and 3 (default: the "
+                    "package default)")
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--scaling-cells", type=int, nargs="+",
+                    default=[100, 300, 1000, 3000, 10000])
+    ap.add_argument("--scaling-t-end", type=float, default=0.05)
+    ap.add_argument("--accuracy-cells", type=int, default=200)
+    ap.add_argument("--skip", default="", help="comma-separated: parts,scaling,accuracy")
     args = ap.parse_args()
-    prm = Parameters.paper()
-    print(f"paper case to t = {args.t_end} s, coupling = {args.coupling}, "
-          f"dS_max = {args.dS_max}")
-    print(f"{'cells':>6} {'wall [s]':>9} {'steps':>6} {'newton':>7} {'us/step/cell':>13} "
-          f"{'t_bt [s]':>9} {'peak P_inj [kPa]':>17}")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", ModelValidityWarning)
-        simulate(prm, Numerics(cells=20, t_end=0.1))  # warm-up (imports, caches)
-    for N in args.cells:
-        num = Numerics(cells=N, t_end=args.t_end, dS_max=args.dS_max, coupling=args.coupling)
-        best = None
-        for _ in range(args.repeat):
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", ModelValidityWarning)
-                t0 = time.perf_counter()
-                ds = simulate(prm, num)
-                wall = time.perf_counter() - t0
-            best = wall if best is None else min(best, wall)
-        steps = ds.attrs["steps"]
-        print(f"{N:>6} {best:>9.3f} {steps:>6} {ds.attrs['newton_iterations']:>7} "
-              f"{1e6 * best / steps / N:>13.2f} {ds.attrs['breakthrough_time_s']:>9.4f} "
-              f"{ds.attrs['peak_P_inj_Pa'] / 1e3:>17.2f}", flush=True)
+    skip = set(filter(None, args.skip.split(",")))
+    import photoporo
+
+    print(f"photoporo {photoporo.__version__} from {os.path.dirname(photoporo.__file__)}; "
+          f"engines: {'numpy, numba' if has_engine() else 'numpy only (before the kernel)'}")
+    if "parts" not in skip:
+        table_parts(args.engine, args.repeat)
+    if "scaling" not in skip:
+        engines = ["numpy", "numba"] if has_engine() else [None]
+        table_scaling(engines, args.scaling_cells, args.scaling_t_end)
+    if "accuracy" not in skip:
+        table_accuracy(args.engine, args.accuracy_cells)
 
 
 if __name__ == "__main__":

@@ -43,6 +43,7 @@ ML_PER_MIN = 1e-6 / 60.0  # [m^3/s] in one mL/min
 INJECTION_MOBILITIES = ("water", "cell")
 COUPLINGS = ("implicit", "sequential")
 WATER_STORAGE_FORMS = ("conservative", "paper")
+ENGINES = ("numba", "numpy")
 
 
 def _check_finite(name: str, value: Any) -> float:
@@ -237,6 +238,17 @@ class Numerics:
     water_storage: str = _field_doc(
         "paper", "", "water storage term: 'paper' (eq. 19 as printed) or 'conservative'")
     strain_warning: float = _field_doc(0.1, "1", "strain magnitude above which to warn")
+    # time loop engine and run guards (photoporo.model.time_loop)
+    engine: str = _field_doc(
+        "numba", "", "'numba' (compiled implicit step loop) or 'numpy' (the reference)")
+    max_steps: int = _field_doc(
+        1_000_000, "1", "step budget (accepted + rejected); also sets the crawl floor "
+        "(t_end - t) / max_steps for the mean step")
+    max_wall_s: float | None = _field_doc(None, "s", "give up after this wall time")
+    strain_limit: float = _field_doc(
+        5.0, "1", "stop when a strain magnitude exceeds this (the model left its range)")
+    pore_volume_limit: float = _field_doc(
+        -2.0, "1", "stop when the Biot pore volume phi + b eps_kk + p/M falls below this")
 
     def __post_init__(self) -> None:
         if isinstance(self.cells, bool) or not isinstance(self.cells, int | np.integer):
@@ -272,12 +284,26 @@ class Numerics:
             msg = (f"water_storage = {self.water_storage!r} is not valid; "
                    f"choose one of {', '.join(WATER_STORAGE_FORMS)}.")
             raise ValueError(msg)
+        self._check_guards()
         if self.output_times is not None:
             times = tuple(float(t) for t in self.output_times)
             for t in times:
                 _check_range("output_times", t, 0.0, self.t_end, lo_open=False, hi_open=False,
                              unit="s")
             object.__setattr__(self, "output_times", tuple(sorted(set(times))))
+
+    def _check_guards(self) -> None:
+        if self.engine not in ENGINES:
+            msg = f"engine = {self.engine!r} is not valid; choose one of {', '.join(ENGINES)}."
+            raise ValueError(msg)
+        v = self.max_steps
+        if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < 1:
+            msg = f"max_steps = {v!r} is out of range; valid range is integers >= 1."
+            raise ValueError(msg)
+        if self.max_wall_s is not None:
+            _check_range("max_wall_s", self.max_wall_s, 0.0, None, unit="s")
+        _check_range("strain_limit", self.strain_limit, 0.0, None)
+        _check_range("pore_volume_limit", self.pore_volume_limit, None, 0.0)
 
     def times(self) -> np.ndarray:
         """The output times [s], sorted, always including 0 and t_end."""

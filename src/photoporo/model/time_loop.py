@@ -33,6 +33,7 @@ from .flow_mechanics import FlowMechanics
 from .transport import RelativePermeability, Transport
 
 EVENT_TIME_TOL = 1.0e-4  # [s] breakthrough located to within this
+CRAWL_WINDOW = 500  # accepted steps over which the mean step is compared with the crawl floor
 
 
 @dataclass
@@ -46,6 +47,7 @@ class State:
     V_w_produced: float = 0.0  # [m^3]
     V_o_produced: float = 0.0  # [m^3]
     V_w_stored: float = 0.0  # water gained by the pack, as its water equation counts it [m^3]
+    V_o_system: float = 0.0  # oil that flowed back into the injection system and stays there [m^3]
 
 
 @dataclass
@@ -63,6 +65,7 @@ class RunRecord:
     out_Vwp: list = field(default_factory=list)
     out_Vop: list = field(default_factory=list)
     out_Vst: list = field(default_factory=list)
+    out_Vos: list = field(default_factory=list)
     series_t: list = field(default_factory=list)
     series_P: list = field(default_factory=list)
     series_hoop: list = field(default_factory=list)
@@ -194,6 +197,7 @@ class Simulator:
         stored = two_pi_h * float(np.sum(self.grid.volume * (phi_star * (S - st.S) + S * dzeta)))
         return State(t=st.t + dt, P=P, p=p, u=u, S=S, eps=eps,
                      V_w_stored=st.V_w_stored + stored,
+                     V_o_system=st.V_o_system + dt * two_pi_h * (Fw[0] - F[0]),
                      V_w_produced=st.V_w_produced + dt * two_pi_h * Fw[-1],
                      V_o_produced=st.V_o_produced + dt * two_pi_h * (F[-1] - Fw[-1]))
 
@@ -266,11 +270,23 @@ class Simulator:
         return float(hoop_stress_at_port(st.eps[0], st.p[0], st.P, prm.lam, prm.G, prm.b))
 
     def run(self, progress=None) -> RunRecord:
+        """Run the case to t_end; ``progress(t)`` is called as the run advances.
+
+        ``Numerics.engine = "numba"`` with the implicit coupling runs the compiled copy of this
+        loop (:mod:`.loop_numba`); everything else runs the loop below (the reference).
+        """
         num, prm, grid = self.num, self.params, self.grid
         N = grid.cells
         wall0 = _time.perf_counter()
         rec = RunRecord(params=prm, numerics=num, grid=grid)
         self._prev = None
+        compiled = compiled_loop() if num.engine == "numba" and num.coupling == "implicit" \
+            else None
+        if compiled is not None:
+            compiled(self, rec, progress, wall0)
+            rec.wall_time = _time.perf_counter() - wall0
+            self._warn_validity(rec)
+            return rec
         S0 = np.full(N, prm.S_wi)
         st = State(t=0.0, P=0.0, p=np.zeros(N), u=np.zeros(N + 1), S=S0, eps=np.zeros(N))
         out_times = num.times()
@@ -282,6 +298,8 @@ class Simulator:
         k_out = 1
         broke = prm.S_wi > prm.S_wc  # water mobile from the start: no breakthrough event
         last_residual = math.nan
+        t_end = float(out_times[-1])
+        t_window = 0.0  # time at the start of the current crawl window
         while k_out < len(out_times):
             t_target = out_times[k_out]
             dt_prop = min(dt_prop, num.dt_max)
@@ -292,7 +310,13 @@ class Simulator:
                 if dt < num.dt_min:
                     msg = (f"time step {dt:.3g} s fell below dt_min = {num.dt_min:.3g} s at "
                            f"t = {st.t:.6g} s; last residual {last_residual:.3g}")
-                    raise ConvergenceError(msg, time=st.t, residual=last_residual)
+                    raise self.gave_up(msg, rec, st.t, last_residual)
+                if rec.steps + rec.rejected_steps >= num.max_steps:
+                    msg = f"passed the step budget max_steps = {num.max_steps}"
+                    raise self.gave_up(msg, rec, st.t, last_residual)
+                if num.max_wall_s is not None and _time.perf_counter() - wall0 > num.max_wall_s:
+                    msg = f"passed the wall-time budget max_wall_s = {num.max_wall_s:g} s"
+                    raise self.gave_up(msg, rec, st.t, last_residual)
                 new, new_sign, k_it, n_newton, split = self.step(st, dt, sign)
                 # step-size control
                 dS = float(np.max(np.abs(new.S - st.S)))
@@ -327,6 +351,15 @@ class Simulator:
                 st.t = float(t_target)
             P_max_seen = max(P_max_seen, abs(st.P))
             self._check_validity(rec, st)
+            if rec.steps % CRAWL_WINDOW == 0:
+                floor = (t_end - st.t) / num.max_steps
+                if st.t - t_window < CRAWL_WINDOW * floor:
+                    mean = (st.t - t_window) / CRAWL_WINDOW
+                    msg = (f"crawling: the mean step of the last {CRAWL_WINDOW} steps, "
+                           f"{mean:.3g} s, is below the floor (t_end - t)/max_steps = "
+                           f"{floor:.3g} s")
+                    raise self.gave_up(msg, rec, st.t, last_residual)
+                t_window = st.t
             self._record_series(rec, st, dt)
             if progress is not None:
                 progress(st.t)
@@ -351,6 +384,7 @@ class Simulator:
         rec.out_Vwp.append(st.V_w_produced)
         rec.out_Vop.append(st.V_o_produced)
         rec.out_Vst.append(st.V_w_stored)
+        rec.out_Vos.append(st.V_o_system)
 
     def _record_series(self, rec: RunRecord, st: State, dt: float) -> None:
         rec.series_t.append(st.t)
@@ -371,6 +405,14 @@ class Simulator:
         if a[j] > rec.max_abs_strain:
             rec.max_abs_strain = float(a[j])
             rec.max_abs_strain_where = (st.t, float(self.grid.r[j]))
+        if a[j] > self.num.strain_limit or phi_eff[i] < self.num.pore_volume_limit:
+            raise out_of_range(self.num, st.t, rec.steps, float(a[j]), float(self.grid.r[j]),
+                               float(phi_eff[i]), float(self.grid.r[i]))
+
+    def gave_up(self, reason: str, rec: RunRecord, t: float, residual: float):
+        """The ConvergenceError of a run that cannot finish, with its likely cause."""
+        return gave_up(reason, self.num, t, rec.steps, residual, rec.max_abs_strain,
+                       rec.min_phi_eff)
 
     def _warn_validity(self, rec: RunRecord) -> None:
         for msg in validity_messages(rec.min_phi_eff, rec.min_phi_eff_where, rec.max_abs_strain,
@@ -391,3 +433,56 @@ def validity_messages(min_phi_eff: float, phi_where, max_strain: float, strain_w
                     f" s, r = {strain_where[1]:.3g} m), above {strain_warning:g}: outside the "
                     "small-strain range of the model")
     return msgs
+
+
+def likely_cause(num: Numerics, max_strain: float, min_phi_eff: float) -> str:
+    """A short guess at why a run could not go on (for the one-line error)."""
+    if max_strain > 1.0:
+        return (f"strain {max_strain:.3g}: the model left its range (a unit mistake in K, Q, "
+                "k0 or a viscosity?)")
+    if min_phi_eff < 0.0:
+        return f"the Biot pore volume fell to {min_phi_eff:.3g}: the model left its range"
+    if num.coupling == "sequential":
+        return (f"coupling_tol = {num.coupling_tol:g} needs tiny steps (the split's error is "
+                "O(dt)); use coupling='implicit' or a larger coupling_tol")
+    return "the step control (dS_max, dP_rel_max) or Newton needs steps this small"
+
+
+def gave_up(reason: str, num: Numerics, t: float, step: int, residual: float,
+            max_strain: float, min_phi_eff: float) -> ConvergenceError:
+    """One-line ConvergenceError: what happened, time, step, residual, likely cause."""
+    msg = (f"gave up at t = {t:.6g} s, step {step}: {reason}; last residual {residual:.3g}; "
+           f"likely cause: {likely_cause(num, max_strain, min_phi_eff)}")
+    return ConvergenceError(msg, time=t, residual=residual, step=step)
+
+
+def out_of_range(num: Numerics, t: float, step: int, strain: float, r_strain: float,
+                 phi_eff: float, r_phi: float) -> ModelValidityError:
+    """One-line ModelValidityError: the run left the model's range by a wide margin."""
+    if strain > num.strain_limit:
+        what = (f"strain {strain:.3g} at r = {r_strain:.4g} m exceeds strain_limit = "
+                f"{num.strain_limit:g}")
+    else:
+        what = (f"the Biot pore volume phi + b eps_kk + p/M = {phi_eff:.3g} at r = {r_phi:.4g} m "
+                f"is below pore_volume_limit = {num.pore_volume_limit:g}")
+    return ModelValidityError(
+        f"stopped at t = {t:.6g} s, step {step}: {what}; the linear small-strain model left "
+        "its range by a wide margin (a unit mistake in K, Q, k0 or a viscosity?)")
+
+
+_NUMBA_MISSING_WARNED = False
+
+
+def compiled_loop():
+    """:func:`.loop_numba.run_compiled`, or None (one warning) if numba cannot be imported."""
+    global _NUMBA_MISSING_WARNED
+    try:
+        from .loop_numba import run_compiled, warm_up_note
+    except ImportError as exc:
+        if not _NUMBA_MISSING_WARNED:
+            warnings.warn(f"numba is unavailable ({exc}); engine='numba' runs as engine='numpy'",
+                          RuntimeWarning, stacklevel=3)
+            _NUMBA_MISSING_WARNED = True
+        return None
+    warm_up_note()
+    return run_compiled
