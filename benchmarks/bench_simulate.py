@@ -35,7 +35,8 @@ import tempfile
 import time
 import warnings
 
-CASE = "from photoporo import Parameters, Numerics\n"
+# the `photoporo` console script, as a module call (older versions have no __main__)
+CLI = [sys.executable, "-c", "import sys; from photoporo.cli import main; sys.exit(main())"]
 
 PART_SCRIPTS = {
     "import photoporo.cli + build_parser": (
@@ -131,10 +132,10 @@ def table_parts(engine: str | None, repeat: int) -> None:
         extra = ["--set", f"engine={engine}"]
     with tempfile.TemporaryDirectory() as d:
         whole = statistics.median(
-            child_cpu([sys.executable, "-m", "photoporo", "simulate", "--quiet", "--out",
+            child_cpu([*CLI, "simulate", "--quiet", "--out",
                        os.path.join(d, f"run{k}"), *extra]) for k in range(repeat))
         helpt = statistics.median(
-            child_cpu([sys.executable, "-m", "photoporo", "--help"]) for _ in range(repeat))
+            child_cpu([*CLI, "--help"]) for _ in range(repeat))
     rows.append(("whole process `photoporo simulate --out DIR`", whole))
     rows.append(("`photoporo --help`", helpt))
     print("| part | CPU [s] |\n|---|---|")

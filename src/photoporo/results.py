@@ -51,7 +51,10 @@ def to_dataset(rec: RunRecord) -> xr.Dataset:
     V_w_pore = two_pi_h * (V * phi_eff * S).sum(axis=1)
     V_w_pack = V_w_pack0 + np.array(rec.out_Vst)
     V_inj = prm.Q * t
-    V_sys = prm.c_sys * prm.V_sys * P
+    # the injection system holds c_sys V_sys P_inj of extra fluid; the oil that flowed back
+    # into it through the port (backflow, upwind: the first cell's oil) stays there
+    V_os = np.array(rec.out_Vos) if len(rec.out_Vos) == len(t) else np.zeros_like(t)
+    V_sys = prm.c_sys * prm.V_sys * P - V_os
     V_wp = np.array(rec.out_Vwp)
     V_op = np.array(rec.out_Vop)
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -78,7 +81,10 @@ def to_dataset(rec: RunRecord) -> xr.Dataset:
                                   "hoop effective stress at the injection port r0"),
         "V_w_injected": _var(("t",), V_inj, "m3", "cumulative water volume pumped (Q t)"),
         "V_w_system": _var(("t",), V_sys, "m3",
-                           "water volume stored by the injection system c_sys V_sys P_inj"),
+                           "water volume stored by the injection system, c_sys V_sys P_inj "
+                           "less the oil that flowed back into it (V_o_system)"),
+        "V_o_system": _var(("t",), V_os, "m3",
+                           "oil volume that flowed back into the injection system through r0"),
         "V_w_pack": _var(("t",), V_w_pack, "m3",
                          "water volume in the pack, as the model's water equation counts it"),
         "V_w_pore": _var(("t",), V_w_pore, "m3",
@@ -161,9 +167,17 @@ def summary(ds: xr.Dataset) -> dict[str, Any]:
     return {k: (v.item() if isinstance(v, np.generic) else v) for k, v in out.items()}
 
 
+BALANCE_WARNING = 1e-8  # relative water-balance error above which the summary warns
+
+
 def validity_warnings(ds: xr.Dataset) -> list[str]:
+    """One-line warnings of a run: outside the model's range, or a water balance that fails."""
     num = numerics_of(ds)
-    return validity_messages(
+    err = ds.attrs["water_balance_relative_error"]
+    balance = [] if not err > BALANCE_WARNING else [
+        f"WATER BALANCE FAILS: relative error {err:.3g} > {BALANCE_WARNING:g}; the water "
+        "volumes of this run are not to be trusted (please report it)"]
+    return balance + validity_messages(
         ds.attrs["min_phi_eff"], (ds.attrs["min_phi_eff_time_s"], ds.attrs["min_phi_eff_r_m"]),
         ds.attrs["max_abs_strain"],
         (ds.attrs["max_abs_strain_time_s"], ds.attrs["max_abs_strain_r_m"]),

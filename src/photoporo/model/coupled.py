@@ -9,7 +9,8 @@ near-critical saturations at the outlet) below tolerance, which this solver does
 
 Unknowns are interleaved as x = [P_inj, u_0, p_0, S_0, u_1, p_1, S_1, ..., p_{N-1}, S_{N-1}]
 (u_N = 0), which makes the Jacobian banded with 4 sub- and 4 super-diagonals; each Newton
-iteration is one LAPACK banded LU solve, O(N).
+iteration is one LAPACK banded LU solve, O(N) (the band is assembled in Fortran order, so
+LAPACK takes it without a copy).
 
 Phase fluxes at a face k are F_alpha = (r_k / d_k) lambda_alpha(S_up) (p_left - p_right), with
 the upwind cell S_up chosen by the sign of the pressure difference (the total and water fluxes
@@ -29,6 +30,7 @@ from .transport import RelativePermeability
 
 KL = KU = 4
 DIAG_ROW = KL + KU  # a[i, j] -> ab[DIAG_ROW + i - j, j]
+NB = 2 * KL + KU + 1  # rows of LAPACK's band storage (KL of them for the LU's fill-in)
 
 
 @dataclass
@@ -225,12 +227,13 @@ class CoupledNewton:
             cols += [left_p_of_right, ip, iS[:-1], iS]
         rows = np.concatenate(rows)
         cols = np.concatenate(cols)
-        self._flat = (DIAG_ROW + rows - cols) * self.n + cols
+        # flat index into the Fortran-ordered band (the layout LAPACK takes without a copy)
+        self._flat = cols * NB + (DIAG_ROW + rows - cols)
         self._inner = inner
         self._cells = np.arange(N)
         # the static mechanics rows as a band
         mr, mc, mv = self._mech
-        ab = np.zeros((2 * KL + KU + 1, self.n))
+        ab = np.zeros((NB, self.n), order="F")
         np.add.at(ab, (DIAG_ROW + mr - mc, mc), mv)
         self._ab_static = ab
 
@@ -259,4 +262,4 @@ class CoupledNewton:
                      -coef[:N] * w, coef[:N] * w, -dl[:-1] * w[1:], -dr * w]
         vals = np.concatenate(vals)
         ab = np.bincount(self._flat, weights=vals, minlength=self._ab_static.size)
-        return ab.reshape(self._ab_static.shape) + self._ab_static
+        return ab.reshape(self.n, NB).T + self._ab_static  # Fortran order: no copy in gbsv

@@ -131,7 +131,7 @@ class FlowMechanics:
         N, V, rn, b, M = self.N, self.V, self.rn, self.params.b, self.params.M
         T = rn * mobility_faces / self.dist  # face transmissibilities / (2 pi h) [m^2/(Pa s)]
         # LAPACK gbsv layout: a[i, j] -> ab[2 + 2 + i - j, j]; rows 0-1 are LU workspace
-        ab = self._mech_band_lapack.copy()
+        ab = np.array(self._mech_band_lapack, order="F")  # Fortran order: no copy in gbsv
         rhs = np.zeros(self.n)
         # injection row 0: dt T_0 (P - p_1) + c (P - P_old) = dt Q_hat, scaled by its diagonal
         d0 = dt * T[0] + self.c_sys_hat

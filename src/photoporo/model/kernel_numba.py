@@ -1,10 +1,20 @@
-"""Compiled (numba) Newton iteration of the fully implicit step: residual, Jacobian, banded LU.
+"""All the compiled (numba) code of ``engine="numba"``: banded LU, Newton step, step loop.
 
-The same discrete equations, unknown ordering, scaling, safeguards and convergence test as
-:mod:`.coupled` (the numpy reference, ``engine="numpy"``), written as loops so that numba
+The Newton iteration of the fully implicit step (residual, Jacobian, banded LU) solves the same
+discrete equations, with the same unknown ordering, scaling, safeguards and convergence test,
+as :mod:`.coupled` (the numpy reference, ``engine="numpy"``), written as loops so that numba
 compiles them (``@njit(cache=True)``: compiled once per machine, then loaded from the cache).
-The Jacobian is assembled straight into the transposed (Fortran-ordered) band of
-:mod:`.banded`. Constants are passed in one float array, indexed by the names below.
+:func:`advance` is a line-by-line transcription of :meth:`.time_loop.Simulator.run` for
+``coupling="implicit"``. The Python side (constants, records, errors) is :mod:`.engine_numba`.
+
+Everything compiled lives in this one module on purpose: numba's cache is invalidated by a
+change of the file that holds the cached function only, so a caller cached in another module
+would keep running the old code of an edited callee.
+
+The Jacobian goes straight into the transposed ("Fortran-ordered") band: ``abT[j, KL + KU + i
+- j]`` holds a[i, j], with KL extra leading entries per column for the fill-in of row
+interchanges, so each column is contiguous. The LU is LAPACK's unblocked dgbtf2 (same pivots,
+same operations) and costs O(n KL (KL + KU)), linear in n.
 """
 
 from __future__ import annotations
@@ -14,8 +24,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .banded import gbsv
-
+PAUSE_STEPS = 2000  # attempts between returns to Python (progress, wall-time budget)
 KL = KU = 4
 KV = KL + KU  # a[i, j] -> abT[j, KV + i - j]
 NB = 2 * KL + KU + 1
@@ -27,23 +36,48 @@ NB = 2 * KL + KU + 1
 EPS = float(np.finfo(np.float64).eps)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
+def _pow(x, a):
+    """x**a, by multiplication for the small whole exponents of the usual Corey laws."""
+    if a == 0.0:
+        return 1.0
+    if a == 1.0:
+        return x
+    if a == 2.0:
+        return x * x
+    if a == 3.0:
+        return x * x * x
+    if a == 4.0:
+        x2 = x * x
+        return x2 * x2
+    return x**a
+
+
+@njit(cache=True, error_model="numpy")
 def mobilities(S, c):
     """lambda_w, lambda_o and their derivatives at one saturation (Corey, as constitutive.py)."""
     S_wc, S_ro, a_w, a_o = c[C_SWC], c[C_SRO], c[C_AW], c[C_AO]
     s = (S - S_wc) / (1.0 - S_wc)
-    sc = min(max(s, 0.0), 1.0)
-    krw = sc**a_w
-    dkrw = a_w * sc ** (a_w - 1.0) / (1.0 - S_wc) if 0.0 < s < 1.0 else 0.0
+    if s >= 1.0:
+        krw, dkrw = 1.0, 0.0
+    elif s > 0.0:
+        t = _pow(s, a_w - 1.0)
+        krw, dkrw = t * s, a_w * t / (1.0 - S_wc)
+    else:
+        krw, dkrw = 0.0, 0.0
     s = 1.0 - S / (1.0 - S_ro)
-    sc = min(max(s, 0.0), 1.0)
-    kro = sc**a_o
-    dkro = -a_o * sc ** (a_o - 1.0) / (1.0 - S_ro) if 0.0 < s < 1.0 else 0.0
+    if s >= 1.0:
+        kro, dkro = 1.0, 0.0
+    elif s > 0.0:
+        t = _pow(s, a_o - 1.0)
+        kro, dkro = t * s, -a_o * t / (1.0 - S_ro)
+    else:
+        kro, dkro = 0.0, 0.0
     cw, co = c[C_CW], c[C_CO]
     return cw * krw, co * kro, cw * dkrw, co * dkro
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def faces(P, p, S, c, Gf, dp, up, lt, dlt, lw, dlw, F, Fw, p_abs):
     """Face pressure drops, upwind cells, mobilities, fluxes (as CoupledNewton._faces)."""
     N = p.size
@@ -83,12 +117,12 @@ def faces(P, p, S, c, Gf, dp, up, lt, dlt, lw, dlw, F, Fw, p_abs):
     p_abs[N] = abs(p[N - 1])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _add(abT, i, j, v):
     abT[j, KV + i - j] += v
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def newton(dt, P_old, u_old, p_old, S_old, eps_old, phi_star, P, u, p, S, c, V, rn, Gf,
            ab_static, mech_scale, F, Fw):
     """One backward-Euler step by Newton's method, from the iterate (P, u, p, S), in place.
@@ -176,7 +210,7 @@ def newton(dt, P_old, u_old, p_old, S_old, eps_old, phi_star, P, u, p, S, c, V, 
     return P, it, res, False
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _jacobian(abT, ab_static, dt, S, dz, phi_star, c, V, rn, Gf, dp, up, lt, dlt, lw, dlw,
               inj_scale, wscale, cell_option):
     """The Jacobian of the scaled residual, as CoupledNewton._jacobian, into the band abT."""
@@ -226,3 +260,265 @@ def _jacobian(abT, ab_static, dt, S, dz, phi_star, c, V, rn, Gf, dp, up, lt, dlt
                     _add(abT, r, 3 + 3 * k, -der * w)
                 elif k >= 1 and up[k] == k - 1:
                     _add(abT, r, 3 + 3 * (k - 1), -der * w)
+
+
+# ---- banded LU (LAPACK dgbtf2 / dgbtrs) --------------------------------------------------
+@njit(cache=True, error_model="numpy")
+def gbtrf(abT, kl, ku, ipiv):
+    """LU-factorise the band in place; returns 0, or j + 1 if U[j, j] is exactly zero."""
+    n = abT.shape[0]
+    kv = ku + kl
+    info = 0
+    ju = 0  # the fill-in entries abT[:, :kl] must hold zeros on entry
+    for j in range(n):
+        km = min(kl, n - 1 - j)
+        # pivot: the largest |a[j + i, j]|, i = 0..km (first one on ties, like idamax)
+        jp = 0
+        amax = abs(abT[j, kv])
+        for i in range(1, km + 1):
+            v = abs(abT[j, kv + i])
+            if v > amax:
+                amax = v
+                jp = i
+        ipiv[j] = j + jp
+        if abT[j, kv + jp] != 0.0:
+            ju = max(ju, min(j + ku + jp, n - 1))
+            if jp != 0:  # swap rows j and j + jp over columns j..ju
+                for c in range(j, ju + 1):
+                    a = abT[c, kv + j - c]
+                    abT[c, kv + j - c] = abT[c, kv + j + jp - c]
+                    abT[c, kv + j + jp - c] = a
+            piv = abT[j, kv]
+            if km == 4:  # the interior of the kl = 4 band, unrolled
+                rp = 1.0 / piv
+                l1 = abT[j, kv + 1] * rp
+                l2 = abT[j, kv + 2] * rp
+                l3 = abT[j, kv + 3] * rp
+                l4 = abT[j, kv + 4] * rp
+                abT[j, kv + 1], abT[j, kv + 2], abT[j, kv + 3], abT[j, kv + 4] = l1, l2, l3, l4
+                for c in range(j + 1, ju + 1):
+                    d = kv + j - c
+                    a = abT[c, d]
+                    if a != 0.0:
+                        abT[c, d + 1] -= l1 * a
+                        abT[c, d + 2] -= l2 * a
+                        abT[c, d + 3] -= l3 * a
+                        abT[c, d + 4] -= l4 * a
+            elif km > 0:
+                rp = 1.0 / piv
+                for i in range(1, km + 1):
+                    abT[j, kv + i] *= rp
+                for c in range(j + 1, ju + 1):
+                    a = abT[c, kv + j - c]
+                    if a != 0.0:
+                        for i in range(1, km + 1):
+                            abT[c, kv + j + i - c] -= abT[j, kv + i] * a
+        elif info == 0:
+            info = j + 1
+    return info
+
+
+@njit(cache=True, error_model="numpy")
+def gbtrs(abT, kl, ku, ipiv, b):
+    """Solve A x = b in place with the factors of :func:`gbtrf`."""
+    n = abT.shape[0]
+    kv = ku + kl
+    # L: row interchanges and the unit lower factor
+    for j in range(n - 1):
+        km = min(kl, n - 1 - j)
+        jp = ipiv[j]
+        if jp != j:
+            t = b[j]
+            b[j] = b[jp]
+            b[jp] = t
+        bj = b[j]
+        for i in range(1, km + 1):
+            b[j + i] -= abT[j, kv + i] * bj
+    # U: back substitution, bandwidth kv
+    for j in range(n - 1, -1, -1):
+        b[j] /= abT[j, kv]
+        bj = b[j]
+        for i in range(1, min(kv, j) + 1):
+            b[j - i] -= abT[j, kv - i] * bj
+
+
+@njit(cache=True, error_model="numpy")
+def gbsv(abT, kl, ku, b):
+    """Factorise and solve in place (LAPACK dgbsv); returns LAPACK's info (0: solved)."""
+    ipiv = np.empty(abT.shape[0], dtype=np.int64)
+    info = gbtrf(abT, kl, ku, ipiv)
+    if info == 0:
+        gbtrs(abT, kl, ku, ipiv, b)
+    return info
+
+
+# ---- the step loop ----------------------------------------------------------------------
+# status codes of advance()
+LANDED, PAUSED, BELOW_DT_MIN, STEP_BUDGET, CRAWLING, OUT_OF_RANGE, STORAGE = range(7)
+# float state slots
+(T, P, VWP, VOP, VST, VOS, PREV_T, PREV_P, DT_PROP, P_MAX, LAST_RES, T_BT, MIN_PHI,
+ MIN_PHI_T, MIN_PHI_R, MAX_STRAIN, MAX_STRAIN_T, MAX_STRAIN_R, T_WINDOW, ERR_A, ERR_B, ERR_C,
+ ERR_D, N_SC) = range(24)
+# integer state slots
+STEPS, REJECTED, NEWTON_ITS, BROKE, HAS_PREV, N_SERIES, N_IC = range(7)
+# loop constants
+(L_DT_MIN, L_DT_MAX, L_GROWTH, L_DS_MAX, L_DP_MAX, L_P_FLOOR, L_S_WC, L_EVENT, L_MAX_STEPS,
+ L_STRAIN_LIM, L_PV_LIM, L_T_END, L_CONSERVATIVE, L_G, L_TWO_PI_H, L_WINDOW, N_L) = range(17)
+
+
+@njit(cache=True, error_model="numpy")
+def advance(t_target, sc, ic, p, u, S, eps, pu, pp, pS, c, lc, V, rn, r, dr, Gf, ab_static,
+            mech_scale, ser_t, ser_P, ser_hoop, ser_dt):
+    """Step towards ``t_target``; returns a status code (module constants)."""
+    N = p.size
+    b, M, phi, lam = c[C_B], c[C_M], c[C_PHI], c[C_LAM]
+    G = lc[L_G]
+    two_pi_h = lc[L_TWO_PI_H]
+    window = int(lc[L_WINDOW])
+    nu = np.empty(N + 1)
+    npr = np.empty(N)
+    nS = np.empty(N)
+    neps = np.empty(N)
+    phi_star = np.empty(N)
+    F = np.empty(N + 1)
+    Fw = np.empty(N + 1)
+    attempts = 0
+    while True:
+        if attempts >= PAUSE_STEPS or ic[N_SERIES] >= ser_t.size:
+            return PAUSED
+        attempts += 1
+        t = sc[T]
+        dt_prop = min(sc[DT_PROP], lc[L_DT_MAX])
+        sc[DT_PROP] = dt_prop
+        remaining = t_target - t
+        landing = dt_prop >= remaining or remaining - dt_prop < 1e-3 * dt_prop
+        dt = remaining if landing else dt_prop
+        if dt < lc[L_DT_MIN]:
+            sc[ERR_A] = dt
+            return BELOW_DT_MIN
+        if ic[STEPS] + ic[REJECTED] >= lc[L_MAX_STEPS]:
+            return STEP_BUDGET
+        # ---- one implicit step (Simulator.step_implicit) ----
+        for i in range(N):
+            phi_star[i] = phi + b * eps[i] + p[i] / M if lc[L_CONSERVATIVE] > 0 else phi
+        Pg = sc[P]
+        if ic[HAS_PREV] == 1 and sc[PREV_T] < t:
+            w = dt / (t - sc[PREV_T])
+            Pg = sc[P] + w * (sc[P] - sc[PREV_P])
+            for i in range(N + 1):
+                nu[i] = u[i] + w * (u[i] - pu[i])
+            for i in range(N):
+                npr[i] = p[i] + w * (p[i] - pp[i])
+                nS[i] = min(max(S[i] + w * (S[i] - pS[i]), 0.0), 1.0)
+        else:
+            nu[:] = u
+            npr[:] = p
+            nS[:] = S
+        Pn, its, res, ok = newton(dt, sc[P], u, p, S, eps, phi_star, Pg, nu, npr, nS, c, V, rn,
+                                  Gf, ab_static, mech_scale, F, Fw)
+        reject_res = 0.0
+        factor = 0.0
+        ratio = 0.0
+        if not ok:
+            reject_res, factor = res, 0.25
+        else:
+            cmin = math.inf
+            imin = 0
+            for i in range(N):
+                neps[i] = (rn[i + 1] * nu[i + 1] - rn[i] * nu[i]) / V[i]
+                dzeta = b * (neps[i] - eps[i]) + (npr[i] - p[i]) / M
+                cc = phi_star[i] + dzeta
+                if cc < cmin:
+                    cmin, imin = cc, i
+            if not cmin > 0.0:
+                if lc[L_CONSERVATIVE] > 0:
+                    sc[ERR_A], sc[ERR_B], sc[ERR_C] = cmin, r[imin], t + dt
+                    return STORAGE
+                reject_res, factor = cmin, 0.5
+            else:
+                dS = 0.0
+                for i in range(N):
+                    dS = max(dS, abs(nS[i] - S[i]))
+                P_floor = max(1e-3 * sc[P_MAX], lc[L_P_FLOOR])
+                dP = 0.0
+                if ic[STEPS] > 0:
+                    dP = abs(Pn - sc[P]) / max(abs(Pn), abs(sc[P]), P_floor)
+                ratio = max(dS / lc[L_DS_MAX], dP / lc[L_DP_MAX], 0.0)
+                if ratio > 2.0:
+                    reject_res, factor = ratio, max(0.1, 0.8 / ratio)
+                elif ic[BROKE] == 0 and nS[N - 1] > lc[L_S_WC]:
+                    if dt > lc[L_EVENT]:
+                        reject_res, factor = ratio, 0.5
+                    else:
+                        s0, s1 = S[N - 1], nS[N - 1]
+                        frac = (lc[L_S_WC] - s0) / (s1 - s0) if s1 > s0 else 1.0
+                        sc[T_BT] = t + frac * dt
+                        ic[BROKE] = 1
+        if factor > 0.0:
+            ic[REJECTED] += 1
+            sc[LAST_RES] = reject_res
+            sc[DT_PROP] = dt * factor
+            continue
+        # ---- accept ----
+        stored = 0.0
+        for i in range(N):
+            dzeta = b * (neps[i] - eps[i]) + (npr[i] - p[i]) / M
+            stored += V[i] * (phi_star[i] * (nS[i] - S[i]) + nS[i] * dzeta)
+        ic[STEPS] += 1
+        ic[NEWTON_ITS] += its
+        sc[VST] += two_pi_h * stored
+        sc[VWP] += dt * two_pi_h * Fw[N]
+        sc[VOP] += dt * two_pi_h * (F[N] - Fw[N])
+        sc[VOS] += dt * two_pi_h * (Fw[0] - F[0])
+        sc[PREV_T], sc[PREV_P] = t, sc[P]
+        ic[HAS_PREV] = 1
+        pu[:] = u
+        pp[:] = p
+        pS[:] = S
+        u[:] = nu
+        p[:] = npr
+        S[:] = nS
+        eps[:] = neps
+        sc[P] = Pn
+        sc[T] = t_target if landing else t + dt
+        t = sc[T]
+        sc[P_MAX] = max(sc[P_MAX], abs(Pn))
+        # validity (Simulator._check_validity)
+        phi_min = math.inf
+        i_phi = 0
+        a_max = -1.0
+        j_a = 0
+        for i in range(N):
+            pe = phi + b * eps[i] + p[i] / M
+            if pe < phi_min:
+                phi_min, i_phi = pe, i
+            err = (u[i + 1] - u[i]) / dr[i]
+            ett = 0.5 * (u[i + 1] + u[i]) / r[i]
+            a = max(max(abs(err), abs(ett)), abs(eps[i]))
+            if a > a_max:
+                a_max, j_a = a, i
+        if phi_min < sc[MIN_PHI]:
+            sc[MIN_PHI], sc[MIN_PHI_T], sc[MIN_PHI_R] = phi_min, t, r[i_phi]
+        if a_max > sc[MAX_STRAIN]:
+            sc[MAX_STRAIN], sc[MAX_STRAIN_T], sc[MAX_STRAIN_R] = a_max, t, r[j_a]
+        if a_max > lc[L_STRAIN_LIM] or phi_min < lc[L_PV_LIM]:
+            sc[ERR_A], sc[ERR_B], sc[ERR_C], sc[ERR_D] = a_max, r[j_a], phi_min, r[i_phi]
+            return OUT_OF_RANGE
+        if ic[STEPS] % window == 0:
+            floor = (lc[L_T_END] - t) / lc[L_MAX_STEPS]
+            if t - sc[T_WINDOW] < window * floor:
+                sc[ERR_A], sc[ERR_B] = (t - sc[T_WINDOW]) / window, floor
+                return CRAWLING
+            sc[T_WINDOW] = t
+        k = ic[N_SERIES]
+        eps0 = eps[0] + b * (Pn - p[0]) / (lam + 2.0 * G)
+        ser_t[k], ser_P[k], ser_dt[k] = t, Pn, dt
+        ser_hoop[k] = 2.0 * (lam + G) * eps0 + (1.0 - b) * Pn
+        ic[N_SERIES] = k + 1
+        growth = lc[L_GROWTH] if ratio <= 0 else min(lc[L_GROWTH], 0.9 / ratio)
+        next_dt = dt * growth
+        if landing and ratio <= 1.0:
+            next_dt = max(next_dt, dt_prop)
+        sc[DT_PROP] = next_dt
+        if landing:
+            return LANDED

@@ -273,7 +273,7 @@ class Simulator:
         """Run the case to t_end; ``progress(t)`` is called as the run advances.
 
         ``Numerics.engine = "numba"`` with the implicit coupling runs the compiled copy of this
-        loop (:mod:`.loop_numba`); everything else runs the loop below (the reference).
+        loop (:mod:`.engine_numba`); everything else runs the loop below (the reference).
         """
         num, prm, grid = self.num, self.params, self.grid
         N = grid.cells
@@ -477,7 +477,7 @@ def compiled_loop():
     """:func:`.loop_numba.run_compiled`, or None (one warning) if numba cannot be imported."""
     global _NUMBA_MISSING_WARNED
     try:
-        from .loop_numba import run_compiled, warm_up_note
+        from .engine_numba import run_compiled, warm_up_note
     except ImportError as exc:
         if not _NUMBA_MISSING_WARNED:
             warnings.warn(f"numba is unavailable ({exc}); engine='numba' runs as engine='numpy'",
