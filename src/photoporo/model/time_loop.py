@@ -463,7 +463,7 @@ def out_of_range(num: Numerics, t: float, step: int, strain: float, r_strain: fl
         what = (f"strain {strain:.3g} at r = {r_strain:.4g} m exceeds strain_limit = "
                 f"{num.strain_limit:g}")
     else:
-        what = (f"the Biot pore volume phi + b eps_kk + p/M = {phi_eff:.3g} at r = {r_phi:.4g} m "
+        what = (f"the Biot pore volume phi + b eps_kk + p/M = {phi_eff:.4g} at r = {r_phi:.4g} m "
                 f"is below pore_volume_limit = {num.pore_volume_limit:g}")
     return ModelValidityError(
         f"stopped at t = {t:.6g} s, step {step}: {what}; the linear small-strain model left "
