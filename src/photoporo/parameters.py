@@ -221,7 +221,9 @@ class Numerics:
     dt_min: float = _field_doc(1.0e-10, "s", "smallest time step before giving up")
     dt_max: float = _field_doc(0.05, "s", "largest time step")
     dt_growth: float = _field_doc(1.5, "1", "largest growth factor of the step between steps")
-    dS_max: float = _field_doc(0.05, "1", "target largest saturation change per step")
+    dS_max: float = _field_doc(
+        0.03, "1", "target largest saturation change per step (0.03: breakthrough and peak "
+        "P_inj within 1 % of the time-converged answer on the paper case)")
     dP_rel_max: float = _field_doc(0.05, "1", "target largest relative change of P_inj per step")
     coupling: str = _field_doc(
         "implicit", "", "'implicit' (one Newton solve of all unknowns per step) or "

@@ -21,6 +21,7 @@ def add_commands(sub) -> None:
                    help="set a parameter or numerical setting (SI units), repeatable")
     p.add_argument("--cells", type=int, help="number of cells")
     p.add_argument("--t-end", type=float, help="end time [s]")
+    p.add_argument("--max-wall-s", type=float, help="give up after this wall time [s]")
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
@@ -63,6 +64,8 @@ def case_from_args(args: argparse.Namespace):
         n_changes["cells"] = args.cells
     if args.t_end is not None:
         n_changes["t_end"] = args.t_end
+    if getattr(args, "max_wall_s", None) is not None:
+        n_changes["max_wall_s"] = args.max_wall_s
     return params.replace(**p_changes), numerics.replace(**n_changes)
 
 
