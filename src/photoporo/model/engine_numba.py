@@ -67,7 +67,8 @@ def run_compiled(sim, rec, progress=None, wall0: float = 0.0):
     import time as _time
 
     from .errors import ModelValidityError
-    from .time_loop import State, gave_up, out_of_range
+    from .guards import gave_up, out_of_range
+    from .time_loop import State
 
     num, prm, grid = sim.num, sim.params, sim.grid
     N = grid.cells

@@ -11,10 +11,12 @@ Everything compiled lives in this one module on purpose: numba's cache is invali
 change of the file that holds the cached function only, so a caller cached in another module
 would keep running the old code of an edited callee.
 
-The Jacobian goes straight into the transposed ("Fortran-ordered") band: ``abT[j, KL + KU + i
-- j]`` holds a[i, j], with KL extra leading entries per column for the fill-in of row
-interchanges, so each column is contiguous. The LU is LAPACK's unblocked dgbtf2 (same pivots,
-same operations) and costs O(n KL (KL + KU)), linear in n.
+The Jacobian is assembled into the transposed ("Fortran-ordered") band of the numpy engine's
+layout, ``abT[j, KL + KU + i - j]`` = a[i, j], and solved as what it is, a block-tridiagonal
+matrix of 3 x 3 blocks (u_i, p_i, S_i) bordered by P_inj (:func:`btsolve`, block Thomas with
+partial pivoting inside the blocks): O(N) and a third of the work of a banded LU. The numpy
+engine solves the same matrix with LAPACK's banded LU (partial pivoting across the band);
+the two agree to round-off (tests/model/test_engines.py).
 """
 
 from __future__ import annotations
@@ -149,6 +151,8 @@ def newton(dt, P_old, u_old, p_old, S_old, eps_old, phi_star, P, u, p, S, c, V, 
     p_abs = np.empty(N + 1)
     rhs = np.empty(n)
     abT = np.empty((n, NB))
+    Xw = np.empty((N, 3, 3))
+    yw = np.empty((N, 3))
     for i in range(N):
         wscale[i] = V[i] * max(phi_star[i], 1e-3)
     res = math.inf
@@ -195,7 +199,7 @@ def newton(dt, P_old, u_old, p_old, S_old, eps_old, phi_star, P, u, p, S, c, V, 
             rhs[3 + 3 * i] = -(Rw[i] / wscale[i])
         _jacobian(abT, ab_static, dt, S, dz, phi_star, c, V, rn, Gf, dp, up, lt, dlt, lw, dlw,
                   inj_scale, wscale, cell_option)
-        if gbsv(abT, KL, KU, rhs) != 0:
+        if btsolve(abT, rhs, N, Xw, yw) != 0:
             break
         P = P + rhs[0]
         for i in range(N):
@@ -260,96 +264,6 @@ def _jacobian(abT, ab_static, dt, S, dz, phi_star, c, V, rn, Gf, dp, up, lt, dlt
                     _add(abT, r, 3 + 3 * k, -der * w)
                 elif k >= 1 and up[k] == k - 1:
                     _add(abT, r, 3 + 3 * (k - 1), -der * w)
-
-
-# ---- banded LU (LAPACK dgbtf2 / dgbtrs) --------------------------------------------------
-@njit(cache=True, error_model="numpy")
-def gbtrf(abT, kl, ku, ipiv):
-    """LU-factorise the band in place; returns 0, or j + 1 if U[j, j] is exactly zero."""
-    n = abT.shape[0]
-    kv = ku + kl
-    info = 0
-    ju = 0  # the fill-in entries abT[:, :kl] must hold zeros on entry
-    for j in range(n):
-        km = min(kl, n - 1 - j)
-        # pivot: the largest |a[j + i, j]|, i = 0..km (first one on ties, like idamax)
-        jp = 0
-        amax = abs(abT[j, kv])
-        for i in range(1, km + 1):
-            v = abs(abT[j, kv + i])
-            if v > amax:
-                amax = v
-                jp = i
-        ipiv[j] = j + jp
-        if abT[j, kv + jp] != 0.0:
-            ju = max(ju, min(j + ku + jp, n - 1))
-            if jp != 0:  # swap rows j and j + jp over columns j..ju
-                for c in range(j, ju + 1):
-                    a = abT[c, kv + j - c]
-                    abT[c, kv + j - c] = abT[c, kv + j + jp - c]
-                    abT[c, kv + j + jp - c] = a
-            piv = abT[j, kv]
-            if km == 4:  # the interior of the kl = 4 band, unrolled
-                rp = 1.0 / piv
-                l1 = abT[j, kv + 1] * rp
-                l2 = abT[j, kv + 2] * rp
-                l3 = abT[j, kv + 3] * rp
-                l4 = abT[j, kv + 4] * rp
-                abT[j, kv + 1], abT[j, kv + 2], abT[j, kv + 3], abT[j, kv + 4] = l1, l2, l3, l4
-                for c in range(j + 1, ju + 1):
-                    d = kv + j - c
-                    a = abT[c, d]
-                    if a != 0.0:
-                        abT[c, d + 1] -= l1 * a
-                        abT[c, d + 2] -= l2 * a
-                        abT[c, d + 3] -= l3 * a
-                        abT[c, d + 4] -= l4 * a
-            elif km > 0:
-                rp = 1.0 / piv
-                for i in range(1, km + 1):
-                    abT[j, kv + i] *= rp
-                for c in range(j + 1, ju + 1):
-                    a = abT[c, kv + j - c]
-                    if a != 0.0:
-                        for i in range(1, km + 1):
-                            abT[c, kv + j + i - c] -= abT[j, kv + i] * a
-        elif info == 0:
-            info = j + 1
-    return info
-
-
-@njit(cache=True, error_model="numpy")
-def gbtrs(abT, kl, ku, ipiv, b):
-    """Solve A x = b in place with the factors of :func:`gbtrf`."""
-    n = abT.shape[0]
-    kv = ku + kl
-    # L: row interchanges and the unit lower factor
-    for j in range(n - 1):
-        km = min(kl, n - 1 - j)
-        jp = ipiv[j]
-        if jp != j:
-            t = b[j]
-            b[j] = b[jp]
-            b[jp] = t
-        bj = b[j]
-        for i in range(1, km + 1):
-            b[j + i] -= abT[j, kv + i] * bj
-    # U: back substitution, bandwidth kv
-    for j in range(n - 1, -1, -1):
-        b[j] /= abT[j, kv]
-        bj = b[j]
-        for i in range(1, min(kv, j) + 1):
-            b[j - i] -= abT[j, kv - i] * bj
-
-
-@njit(cache=True, error_model="numpy")
-def gbsv(abT, kl, ku, b):
-    """Factorise and solve in place (LAPACK dgbsv); returns LAPACK's info (0: solved)."""
-    ipiv = np.empty(abT.shape[0], dtype=np.int64)
-    info = gbtrf(abT, kl, ku, ipiv)
-    if info == 0:
-        gbtrs(abT, kl, ku, ipiv, b)
-    return info
 
 
 # ---- the step loop ----------------------------------------------------------------------
@@ -522,3 +436,91 @@ def advance(t_target, sc, ic, p, u, S, eps, pu, pp, pS, c, lc, V, rn, r, dr, Gf,
         sc[DT_PROP] = next_dt
         if landing:
             return LANDED
+
+
+# ---- block-tridiagonal LU (3 x 3 blocks of one cell's u, p, S) -------------------------------
+@njit(cache=True, error_model="numpy")
+def _band(abT, i, j):
+    d = KV + i - j
+    if d < KL or d >= NB:  # outside the band (rows 0..KL-1 hold the LU's fill-in)
+        return 0.0
+    return abT[j, d]
+
+
+@njit(cache=True, error_model="numpy")
+def btsolve(abT, b, N, X, y):
+    """Solve the Newton system (band abT, right-hand side b, overwritten by the solution).
+
+    The unknowns are P_inj and one block (u_i, p_i, S_i) per cell; the Jacobian is block
+    tridiagonal with 3 x 3 blocks once P_inj, which couples only to the first cell, is
+    eliminated (its row is scaled to a unit diagonal). Block Thomas algorithm with partial
+    pivoting inside each diagonal block: ~100 flops per cell, a third of the band LU's.
+    ``X`` (N, 3, 3) and ``y`` (N, 3) are work arrays. Returns 0, or k + 1 if the diagonal block
+    of cell k is singular.
+    """
+    a00 = abT[0, KV]
+    if a00 == 0.0:
+        return -1
+    b0 = b[0]
+    aug = np.empty((3, 7))
+    for k in range(N):
+        c0 = 1 + 3 * k
+        for i in range(3):  # diagonal block | upper block | rhs
+            for j in range(3):
+                aug[i, j] = _band(abT, c0 + i, c0 + j)
+                aug[i, 3 + j] = _band(abT, c0 + i, c0 + 3 + j) if k + 1 < N else 0.0
+            aug[i, 6] = b[c0 + i]
+        if k == 0:  # eliminate P_inj (column 0) with its own row
+            for i in range(3):
+                ci = _band(abT, 1 + i, 0) / a00
+                if ci != 0.0:
+                    for j in range(3):
+                        aug[i, j] -= ci * _band(abT, 0, 1 + j)
+                    aug[i, 6] -= ci * b0
+        else:  # subtract L_k [X_{k-1} | y_{k-1}]
+            for i in range(3):
+                for m in range(3):
+                    lm = _band(abT, c0 + i, c0 - 3 + m)
+                    if lm != 0.0:
+                        for j in range(3):
+                            aug[i, j] -= lm * X[k - 1, m, j]
+                        aug[i, 6] -= lm * y[k - 1, m]
+        # Gaussian elimination with partial pivoting on the 3 x 3 block, all columns along
+        for col in range(3):
+            piv = col
+            amax = abs(aug[col, col])
+            for i in range(col + 1, 3):
+                if abs(aug[i, col]) > amax:
+                    amax, piv = abs(aug[i, col]), i
+            if amax == 0.0:
+                return k + 1
+            if piv != col:
+                for j in range(7):
+                    t = aug[col, j]
+                    aug[col, j] = aug[piv, j]
+                    aug[piv, j] = t
+            for i in range(col + 1, 3):
+                f = aug[i, col] / aug[col, col]
+                if f != 0.0:
+                    for j in range(col + 1, 7):
+                        aug[i, j] -= f * aug[col, j]
+        for j in range(3, 7):  # back substitution: X_k = D^-1 U_k, y_k = D^-1 (...)
+            x2 = aug[2, j] / aug[2, 2]
+            x1 = (aug[1, j] - aug[1, 2] * x2) / aug[1, 1]
+            x0 = (aug[0, j] - aug[0, 1] * x1 - aug[0, 2] * x2) / aug[0, 0]
+            if j < 6:
+                X[k, 0, j - 3], X[k, 1, j - 3], X[k, 2, j - 3] = x0, x1, x2
+            else:
+                y[k, 0], y[k, 1], y[k, 2] = x0, x1, x2
+    for k in range(N - 1, -1, -1):
+        for i in range(3):
+            v = y[k, i]
+            if k + 1 < N:
+                for j in range(3):
+                    v -= X[k, i, j] * b[1 + 3 * (k + 1) + j]
+            b[1 + 3 * k + i] = v
+    s = b0
+    for j in range(3):
+        s -= _band(abT, 0, 1 + j) * b[1 + j]
+    b[0] = s / a00
+    return 0

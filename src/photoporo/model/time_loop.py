@@ -27,13 +27,14 @@ import numpy as np
 from ..constitutive import hoop_stress_at_port
 from ..grid import RadialGrid
 from ..parameters import Numerics, Parameters
+from .anderson import Anderson
 from .coupled import CoupledNewton
-from .errors import ConvergenceError, ModelValidityError, ModelValidityWarning
+from .errors import ModelValidityError, ModelValidityWarning
 from .flow_mechanics import FlowMechanics
+from .guards import CRAWL_WINDOW, gave_up, out_of_range, validity_messages
 from .transport import RelativePermeability, Transport
 
 EVENT_TIME_TOL = 1.0e-4  # [s] breakthrough located to within this
-CRAWL_WINDOW = 500  # accepted steps over which the mean step is compared with the crawl floor
 
 
 @dataclass
@@ -88,35 +89,6 @@ class _Rejected(Exception):
         self.reason = reason
         self.residual = residual
         self.factor = factor
-
-
-class Anderson:
-    """Anderson acceleration of the fixed-point iteration S -> transport(pressure(S)).
-
-    The split flow-transport iteration converges linearly, slower for larger steps; mixing the
-    last ``depth`` iterates (Walker & Ni 2011) makes it converge in a few iterations. Iterates
-    are clipped to [0, 1].
-    """
-
-    def __init__(self, depth: int = 2) -> None:
-        self.depth = depth
-        self.xs: list[np.ndarray] = []
-        self.gs: list[np.ndarray] = []
-
-    def update(self, x: np.ndarray, gx: np.ndarray) -> np.ndarray:
-        self.xs.append(x)
-        self.gs.append(gx)
-        if len(self.xs) > self.depth + 1:
-            self.xs.pop(0)
-            self.gs.pop(0)
-        m = len(self.xs) - 1
-        if m == 0:
-            return gx
-        f = [g - x for g, x in zip(self.gs, self.xs, strict=True)]
-        dF = np.stack([f[i + 1] - f[i] for i in range(m)], axis=1)
-        dG = np.stack([self.gs[i + 1] - self.gs[i] for i in range(m)], axis=1)
-        gamma, *_ = np.linalg.lstsq(dF, f[-1], rcond=None)
-        return np.clip(gx - dG @ gamma, 0.0, 1.0)
 
 
 class Simulator:
@@ -418,56 +390,6 @@ class Simulator:
         for msg in validity_messages(rec.min_phi_eff, rec.min_phi_eff_where, rec.max_abs_strain,
                                      rec.max_abs_strain_where, self.num.strain_warning):
             warnings.warn(msg, ModelValidityWarning, stacklevel=3)
-
-
-def validity_messages(min_phi_eff: float, phi_where, max_strain: float, strain_where,
-                      strain_warning: float) -> list[str]:
-    """One-line messages for each way the run left the linear small-strain model's range."""
-    msgs = []
-    if min_phi_eff <= 0.0:
-        msgs.append(f"the Biot pore volume phi + b eps_kk + p/M fell to {min_phi_eff:.3g} <= 0 "
-                    f"(t = {phi_where[0]:.3g} s, r = {phi_where[1]:.3g} m): compaction exceeds "
-                    "the pore space, outside the linear small-strain model")
-    if max_strain > strain_warning:
-        msgs.append(f"the largest strain magnitude is {max_strain:.3g} (t = {strain_where[0]:.3g}"
-                    f" s, r = {strain_where[1]:.3g} m), above {strain_warning:g}: outside the "
-                    "small-strain range of the model")
-    return msgs
-
-
-def likely_cause(num: Numerics, max_strain: float, min_phi_eff: float) -> str:
-    """A short guess at why a run could not go on (for the one-line error)."""
-    if max_strain > 1.0:
-        return (f"strain {max_strain:.3g}: the model left its range (a unit mistake in K, Q, "
-                "k0 or a viscosity?)")
-    if min_phi_eff < 0.0:
-        return f"the Biot pore volume fell to {min_phi_eff:.3g}: the model left its range"
-    if num.coupling == "sequential":
-        return (f"coupling_tol = {num.coupling_tol:g} needs tiny steps (the split's error is "
-                "O(dt)); use coupling='implicit' or a larger coupling_tol")
-    return "the step control (dS_max, dP_rel_max) or Newton needs steps this small"
-
-
-def gave_up(reason: str, num: Numerics, t: float, step: int, residual: float,
-            max_strain: float, min_phi_eff: float) -> ConvergenceError:
-    """One-line ConvergenceError: what happened, time, step, residual, likely cause."""
-    msg = (f"gave up at t = {t:.6g} s, step {step}: {reason}; last residual {residual:.3g}; "
-           f"likely cause: {likely_cause(num, max_strain, min_phi_eff)}")
-    return ConvergenceError(msg, time=t, residual=residual, step=step)
-
-
-def out_of_range(num: Numerics, t: float, step: int, strain: float, r_strain: float,
-                 phi_eff: float, r_phi: float) -> ModelValidityError:
-    """One-line ModelValidityError: the run left the model's range by a wide margin."""
-    if strain > num.strain_limit:
-        what = (f"strain {strain:.3g} at r = {r_strain:.4g} m exceeds strain_limit = "
-                f"{num.strain_limit:g}")
-    else:
-        what = (f"the Biot pore volume phi + b eps_kk + p/M = {phi_eff:.4g} at r = {r_phi:.4g} m "
-                f"is below pore_volume_limit = {num.pore_volume_limit:g}")
-    return ModelValidityError(
-        f"stopped at t = {t:.6g} s, step {step}: {what}; the linear small-strain model left "
-        "its range by a wide margin (a unit mistake in K, Q, k0 or a viscosity?)")
 
 
 _NUMBA_MISSING_WARNED = False
