@@ -295,6 +295,10 @@ class Numerics:
             object.__setattr__(self, "output_times", tuple(sorted(set(times))))
 
     def _check_guards(self) -> None:
+        if self.t_end < self.dt_min:  # a run that could not take a single step
+            msg = (f"t_end = {self.t_end:g} s is out of range; valid range is [dt_min, inf) = "
+                   f"[{self.dt_min:g}, inf) s.")
+            raise ValueError(msg)
         if self.engine not in ENGINES:
             msg = f"engine = {self.engine!r} is not valid; choose one of {', '.join(ENGINES)}."
             raise ValueError(msg)

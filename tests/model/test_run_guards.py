@@ -62,8 +62,8 @@ def test_wall_time_budget(engine):
 @pytest.mark.parametrize("engine", ENGINES)
 def test_pore_volume_limit(engine):
     """The paper case's pore volume reaches -0.26 at the drained wall: a limit of -0.1 stops
-    it, with the pore volume named, and the numbers agree between the engines."""
-    num = Numerics(engine=engine, pore_volume_limit=-0.1)
+    it (here at 100 cells), with the pore volume and the place named."""
+    num = Numerics(engine=engine, pore_volume_limit=-0.1, cells=100)
     with pytest.raises(ModelValidityError, match="pore_volume_limit = -0.1") as exc:
         Simulator(Parameters.paper(), num).run()
     assert "r = 0.05" in str(exc.value)  # the last cell, at the drained wall R = 0.053 m
@@ -78,3 +78,9 @@ def test_range_limits_are_validated():
         Numerics(max_wall_s=-1.0)
     with pytest.raises(ValueError, match="engine"):
         Numerics(engine="fortran")
+
+
+def test_an_end_time_below_the_smallest_step_is_an_input_error():
+    """--t-end 1e-13 used to exit 0 with no step and a summary of zeros."""
+    with pytest.raises(ValueError, match=r"t_end = 1e-13 s is out of range"):
+        Numerics(t_end=1e-13)
