@@ -62,8 +62,8 @@ def test_wall_time_budget(engine):
 @pytest.mark.parametrize("engine", ENGINES)
 def test_pore_volume_limit(engine):
     """The paper case's pore volume reaches -0.26 at the drained wall: a limit of -0.1 stops
-    it (here at 100 cells), with the pore volume and the place named."""
-    num = Numerics(engine=engine, pore_volume_limit=-0.1, cells=100)
+    it, with the pore volume and the place named."""
+    num = Numerics(engine=engine, pore_volume_limit=-0.1)
     with pytest.raises(ModelValidityError, match="pore_volume_limit = -0.1") as exc:
         Simulator(Parameters.paper(), num).run()
     assert "r = 0.05" in str(exc.value)  # the last cell, at the drained wall R = 0.053 m
