@@ -71,3 +71,20 @@ def test_engines_agree_on_the_other_options(changes, options):
     prm = Parameters.paper(S_wc=0.1, S_ro=0.3, a_w=3.0, a_o=2.5, **changes)
     a, b = _both(prm, cells=60, t_end=1.0, **options)
     _assert_same(a, b)
+
+
+def test_without_numba_the_numba_engine_falls_back_to_numpy(monkeypatch):
+    """If the compiled engine cannot be imported, one RuntimeWarning and the numpy loop."""
+    import sys
+
+    from photoporo.model import time_loop
+
+    monkeypatch.setitem(sys.modules, "photoporo.model.engine_numba", None)
+    monkeypatch.setattr(time_loop, "_NUMBA_MISSING_WARNED", False)
+    prm = Parameters.paper()
+    with pytest.warns(RuntimeWarning, match="numba is unavailable") as record:
+        a = Simulator(prm, Numerics(engine="numba", cells=40, t_end=0.2)).run()
+        Simulator(prm, Numerics(engine="numba", cells=40, t_end=0.2)).run()
+    assert len([w for w in record if "numba" in str(w.message)]) == 1
+    b = Simulator(prm, Numerics(engine="numpy", cells=40, t_end=0.2)).run()
+    assert a.steps == b.steps and np.array_equal(np.array(a.out_p), np.array(b.out_p))
