@@ -137,6 +137,19 @@ def table_parts(engine: str | None, repeat: int) -> None:
         helpt = statistics.median(
             child_cpu([*CLI, "--help"]) for _ in range(repeat))
     rows.append(("whole process `photoporo simulate --out DIR`", whole))
+    if has_engine() and (engine or "numba") == "numba":
+        with tempfile.TemporaryDirectory() as cache:  # an empty numba cache: a cold compile
+            src = ("import time, warnings; warnings.simplefilter('ignore'); "
+                   "t0 = time.process_time()\n"
+                   "from photoporo import Parameters, Numerics\n"
+                   "from photoporo.model.time_loop import Simulator\n"
+                   "Simulator(Parameters.paper(), Numerics(t_end=0.01)).run()\n"
+                   "print(time.process_time() - t0)\n")
+            env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+            out = subprocess.run([sys.executable, "-c", src], check=True, capture_output=True,
+                                 text=True, env=env)
+            rows.append(("first run on a machine: numba compiles (empty cache, once)",
+                         float(out.stdout.split()[-1])))
     rows.append(("`photoporo --help`", helpt))
     print("| part | CPU [s] |\n|---|---|")
     for name, v in rows:
