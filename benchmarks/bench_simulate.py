@@ -191,8 +191,12 @@ def table_accuracy(engine: str | None, cells: int) -> None:
 
     default = Numerics().dS_max
     print(f"\n## 3. Accuracy per cost (paper case, {cells} cells, engine {engine or 'default'})\n")
+    with warnings.catch_warnings():  # warm-up: imports, the numba cache
+        warnings.simplefilter("ignore", ModelValidityWarning)
+        Simulator(Parameters.paper(), Numerics(cells=cells, t_end=0.01, **engine_kw(engine))).run()
     runs = {}
-    for dS in (0.1, 0.05, 0.025, 0.0125, 0.00625):
+    levels = sorted({0.1, 0.05, 0.025, 0.0125, 0.00625, default}, reverse=True)
+    for dS in levels:
         num = Numerics(cells=cells, dS_max=dS, **engine_kw(engine))
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ModelValidityWarning)
@@ -208,7 +212,7 @@ def table_accuracy(engine: str | None, cells: int) -> None:
           f"{100 * abs(runs[0.00625][1] / ref_P - 1):.3f} % (peak P)\n")
     print("| dS_max | steps | t_bt [s] | t_bt error | peak P_inj [kPa] | peak error | CPU [s] "
           "| wall [s] |\n|---|---|---|---|---|---|---|---|")
-    for dS in (0.1, 0.05, 0.025, 0.0125, 0.00625):
+    for dS in levels:
         bt, P, steps, cpu, wall = runs[dS]
         name = f"{dS:g}" + (" (default)" if dS == default else "")
         print(f"| {name} | {steps} | {bt:.4f} | {100 * (bt / ref_bt - 1):+.2f} % | "
