@@ -126,8 +126,7 @@ def run_compiled(sim, rec, progress=None, wall0: float = 0.0):
                                           V_o_system=float(sc[kn.VOS])))
             k_out += 1
         elif status == kn.BELOW_DT_MIN:
-            msg = (f"time step {sc[kn.ERR_A]:.3g} s fell below dt_min = {num.dt_min:.3g} s at "
-                   f"t = {t:.6g} s; last residual {res:.3g}")
+            msg = (f"time step {sc[kn.ERR_A]:.3g} s fell below dt_min = {num.dt_min:.3g} s")
             raise sim.gave_up(msg, rec, t, res)
         elif status == kn.STEP_BUDGET:
             raise sim.gave_up(f"passed the step budget max_steps = {num.max_steps}", rec, t, res)

@@ -280,8 +280,7 @@ class Simulator:
             dt = remaining if landing else dt_prop
             try:
                 if dt < num.dt_min:
-                    msg = (f"time step {dt:.3g} s fell below dt_min = {num.dt_min:.3g} s at "
-                           f"t = {st.t:.6g} s; last residual {last_residual:.3g}")
+                    msg = (f"time step {dt:.3g} s fell below dt_min = {num.dt_min:.3g} s")
                     raise self.gave_up(msg, rec, st.t, last_residual)
                 if rec.steps + rec.rejected_steps >= num.max_steps:
                     msg = f"passed the step budget max_steps = {num.max_steps}"
