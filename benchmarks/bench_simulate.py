@@ -13,7 +13,8 @@ CPU time rather than wall time because the machine is shared):
    defaults and dS_max = 0.1, 0.05, 0.025 (same grid: the error is the time discretisation's).
    The reference is the first-order Richardson extrapolation of dS_max = 0.0125 and 0.00625
    (backward Euler: error proportional to dS_max); its own uncertainty is printed, as the
-   difference between the extrapolation and the finest run.
+   difference between the extrapolation and the finest run;
+4. (with ``--error-control TOL ...``) an error-controlled step side by side with dS_max.
 
 Run:  python benchmarks/bench_simulate.py [--engine numba] [--skip parts,scaling,accuracy]
 (with ``PYTHONPATH=src`` from a checkout). Works on older versions of the package too
@@ -218,6 +219,52 @@ def table_accuracy(engine: str | None, cells: int) -> None:
         print(f"| {name} | {steps} | {bt:.4f} | {100 * (bt / ref_bt - 1):+.2f} % | "
               f"{P / 1e3:.3f} | {100 * (P / ref_P - 1):+.2f} % | {cpu:.2f} | {wall:.2f} |")
     print(json.dumps({"reference_breakthrough_s": ref_bt, "reference_peak_P_inj_Pa": ref_P}))
+    global REFERENCE
+    REFERENCE = (ref_bt, ref_P)
+
+
+def table_error_control(cells: int, tols: list[float]) -> None:
+    """An error-controlled step, side by side with the dS_max rule (numpy engine).
+
+    The classical predictor-corrector estimate of backward Euler's local error,
+    |S - S_pred| dt / (dt + dt_prev) with S_pred the linear extrapolation of the last two
+    states (Newton's first iterate), is fed to the step controller through the splitting-error
+    slot (``coupling_tol`` as its tolerance) with dS_max = 1 (no saturation rule). Not part of
+    the package: it did not pay (more steps for the same error than the dS_max rule).
+    """
+    import numpy as np
+
+    from photoporo import ModelValidityWarning, Numerics, Parameters
+    from photoporo.model.time_loop import Simulator
+
+    class ErrorControlled(Simulator):
+        def step_implicit(self, st, dt, sign):
+            new, sg, k, its, _ = super().step_implicit(st, dt, sign)
+            prev = self._prev
+            if prev is None or prev.t >= st.t:
+                return new, sg, k, its, 0.0
+            w = dt / (st.t - prev.t)
+            S_pred = np.clip(st.S + w * (st.S - prev.S), 0.0, 1.0)
+            est = float(np.max(np.abs(new.S - S_pred))) * dt / (dt + st.t - prev.t)
+            return new, sg, k, its, est
+
+    print(f"\n## 4. Error-controlled step against the dS_max rule (paper case, {cells} cells, "
+          "numpy engine; errors against table 3's reference)\n")
+    print("| control | steps | Newton it. | t_bt error | peak error |\n|---|---|---|---|---|")
+    ref_bt, ref_P = REFERENCE
+    runs = [(f"dS_max = {d:g}", Simulator, dict(dS_max=d)) for d in (0.05, 0.03)]
+    runs += [(f"local error <= {t:g}", ErrorControlled, dict(dS_max=1.0, coupling_tol=t))
+             for t in tols]
+    for name, cls, kw in runs:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ModelValidityWarning)
+            rec = cls(Parameters.paper(), Numerics(cells=cells, engine="numpy", **kw)).run()
+        print(f"| {name} | {rec.steps} | {rec.newton_iterations} | "
+              f"{100 * (rec.breakthrough_time / ref_bt - 1):+.2f} % | "
+              f"{100 * (max(rec.series_P) / ref_P - 1):+.2f} % |", flush=True)
+
+
+REFERENCE = (float("nan"), float("nan"))  # set by table 3
 
 
 def main() -> None:
@@ -230,6 +277,9 @@ def main() -> None:
     ap.add_argument("--scaling-t-end", type=float, default=0.05)
     ap.add_argument("--accuracy-cells", type=int, default=200)
     ap.add_argument("--skip", default="", help="comma-separated: parts,scaling,accuracy")
+    ap.add_argument("--error-control", type=float, nargs="*", default=None, metavar="TOL",
+                    help="also table 4, an error-controlled step at these local-error "
+                    "tolerances (e.g. 0.01 0.005 0.0025); needs table 3")
     args = ap.parse_args()
     skip = set(filter(None, args.skip.split(",")))
     import photoporo
@@ -243,6 +293,8 @@ def main() -> None:
         table_scaling(engines, args.scaling_cells, args.scaling_t_end)
     if "accuracy" not in skip:
         table_accuracy(args.engine, args.accuracy_cells)
+        if args.error_control:
+            table_error_control(args.accuracy_cells, args.error_control)
 
 
 if __name__ == "__main__":
