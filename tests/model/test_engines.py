@@ -88,3 +88,17 @@ def test_without_numba_the_numba_engine_falls_back_to_numpy(monkeypatch):
     assert len([w for w in record if "numba" in str(w.message)]) == 1
     b = Simulator(prm, Numerics(engine="numpy", cells=40, t_end=0.2)).run()
     assert a.steps == b.steps and np.array_equal(np.array(a.out_p), np.array(b.out_p))
+
+
+def test_a_subclass_with_its_own_step_runs_the_python_loop():
+    """The Python loop is the generic driver: a model that overrides a step method is never
+    replaced by the compiled linear loop, whatever Numerics.engine says."""
+    calls = []
+
+    class Other(Simulator):
+        def step_implicit(self, st, dt, sign):
+            calls.append(dt)
+            return super().step_implicit(st, dt, sign)
+
+    rec = Other(Parameters.paper(), Numerics(engine="numba", cells=20, t_end=0.05)).run()
+    assert len(calls) == rec.steps + rec.rejected_steps > 0

@@ -245,15 +245,17 @@ class Simulator:
         """Run the case to t_end; ``progress(t)`` is called as the run advances.
 
         ``Numerics.engine = "numba"`` with the implicit coupling runs the compiled copy of this
-        loop (:mod:`.engine_numba`); everything else runs the loop below (the reference).
+        loop (:mod:`.engine_numba`); everything else runs the loop below (the reference), which
+        is also the generic driver: a subclass that overrides a step method (another model)
+        always runs here, whatever the engine.
         """
         num, prm, grid = self.num, self.params, self.grid
         N = grid.cells
         wall0 = _time.perf_counter()
         rec = RunRecord(params=prm, numerics=num, grid=grid)
         self._prev = None
-        compiled = compiled_loop() if num.engine == "numba" and num.coupling == "implicit" \
-            else None
+        compiled = compiled_loop() if (num.engine == "numba" and num.coupling == "implicit"
+                                       and self._is_the_linear_model()) else None
         if compiled is not None:
             compiled(self, rec, progress, wall0)
             rec.wall_time = _time.perf_counter() - wall0
@@ -345,6 +347,13 @@ class Simulator:
         rec.wall_time = _time.perf_counter() - wall0
         self._warn_validity(rec)
         return rec
+
+    _COMPILED_METHODS = ("step", "step_implicit", "_phi_star", "_check_storage", "_new_state",
+                         "hoop_at_port", "_check_validity", "_record_series")
+
+    def _is_the_linear_model(self) -> bool:
+        """True unless a subclass changed what the compiled loop transcribes."""
+        return all(getattr(type(self), m) is getattr(Simulator, m) for m in self._COMPILED_METHODS)
 
     def _record_output(self, rec: RunRecord, st: State) -> None:
         rec.out_t.append(st.t)
