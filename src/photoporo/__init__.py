@@ -9,11 +9,12 @@ strain, photoelasticity; needs the ``images`` extra) is the subpackage
 
 __version__ = "0.1.0"
 
+from .casefile import load_toml, toml_template
 from .constitutive import delta_sigma_eff, effective_stresses, relperm_oil, relperm_water
 from .exact import pressurised_cylinder, steady_radial_displacement, steady_radial_pressure
 from .grid import RadialGrid
 from .model import ConvergenceError, ModelValidityError, ModelValidityWarning, simulate
-from .parameters import ML_PER_MIN, Numerics, Parameters, load_toml, toml_template
+from .parameters import ML_PER_MIN, Numerics, Parameters
 from .phase_diagram import (
     capillary_number,
     classify,

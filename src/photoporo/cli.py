@@ -26,7 +26,8 @@ def _add_simulate(sub) -> None:
     p = sub.add_parser("simulate", help="run the two-phase poroelastic injection model")
     p.add_argument("--config", help="TOML case file ([parameters] and [numerics] tables)")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                   help="set a parameter or numerical setting (SI units), repeatable")
+                   help="set a parameter or numerical setting, repeatable: a bare number is SI, "
+                   "or give a unit: --set Q=\"100 mL/min\" --set K=\"200 kPa\"")
     p.add_argument("--cells", type=int, help="number of cells")
     p.add_argument("--t-end", type=float, help="end time [s]")
     p.add_argument("--out", required=True, help="output folder")
@@ -67,10 +68,13 @@ def case_from_args(args):
         elif name in n_names:
             n_changes[name] = parse_value(Numerics, name, text)
         else:
+            from .units import with_hint
+
             msg = (f"unknown name {name} in --set; valid names are "
                    f"{', '.join(sorted(p_names))} (parameters) and "
                    f"{', '.join(sorted(n_names))} (numerics).")
-            raise ValueError(msg)
+            raise ValueError(with_hint(msg, [name], [*Parameters.__dataclass_fields__,
+                                                     *Numerics.__dataclass_fields__]))
     if args.cells is not None:
         n_changes["cells"] = args.cells
     if args.t_end is not None:

@@ -22,20 +22,24 @@ cohesive wet granular media: a photoporomechanics study", Table 1):
 ``a_w``    Corey exponent of water [-]
 ``a_o``    Corey exponent of oil [-]
 
-Both dataclasses validate every field on construction and raise :class:`ValueError` with one
-sentence naming the field, its value and the valid range.
+Every field takes a bare number in its SI unit, or a quantity with a unit (a string such as
+``"100 mL/min"`` or a pint Quantity), converted once to SI on construction
+(:mod:`photoporo.units`; the unit in each field's metadata declares its dimension). Both
+dataclasses then validate every field and raise :class:`ValueError` with one sentence naming
+the field, its value and the valid range. Reading and writing case files is
+:mod:`photoporo.casefile`; the pre-run plausibility check is :mod:`photoporo.plausibility`.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-import tomllib
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from .units import convert_fields, to_si, unknown_name_message
 
 ML_PER_MIN = 1e-6 / 60.0  # [m^3/s] in one mL/min
 
@@ -129,6 +133,7 @@ class Parameters:
     S_wi: float = _field_doc(0.0, "1", "initial water saturation of the pack")
 
     def __post_init__(self) -> None:
+        convert_fields(self)
         for name in ("Q", "eta_w", "eta_o", "k0", "K", "M", "r0", "R", "h", "a_w", "a_o"):
             _check_range(name, getattr(self, name), 0.0, None, unit=_unit(type(self), name))
         for name in ("c_sys", "V_sys"):
@@ -151,9 +156,13 @@ class Parameters:
 
     # ---- presets -------------------------------------------------------------------------
     @classmethod
-    def paper(cls, **changes: float) -> Parameters:
-        """The paper's Table 1: Q = 100 mL/min, eta_o = 291.3 Pa s (300 kcSt), C = 1.2 %."""
-        return cls(**changes)
+    def paper(cls, **changes: Any) -> Parameters:
+        """The paper's Table 1: Q = 100 mL/min, eta_o = 291.3 Pa s (300 kcSt), C = 1.2 %.
+
+        ``changes`` are bare SI numbers or quantities with units, e.g.
+        ``Parameters.paper(Q="50 mL/min")``; misspelt names get a did-you-mean.
+        """
+        return from_mapping(cls, changes)
 
     # ---- derived quantities --------------------------------------------------------------
     @property
@@ -239,6 +248,7 @@ class Numerics:
     strain_warning: float = _field_doc(0.1, "1", "strain magnitude above which to warn")
 
     def __post_init__(self) -> None:
+        convert_fields(self)
         if isinstance(self.cells, bool) or not isinstance(self.cells, int | np.integer):
             msg = f"cells = {self.cells!r} is not an integer; valid range is [4, 10^6]."
             raise ValueError(msg)
@@ -310,104 +320,44 @@ def field_names(cls: type) -> list[str]:
     return [f.name for f in dataclasses.fields(cls)]
 
 
-def from_mapping(cls: type, values: dict[str, Any]):
-    """Build ``cls`` from a mapping, rejecting unknown names with the list of valid ones."""
+def from_mapping(cls: type, values: dict[str, Any], *, where: str = ""):
+    """Build ``cls`` from a mapping, rejecting unknown names with a did-you-mean."""
     names = field_names(cls)
     unknown = sorted(set(values) - set(names))
     if unknown:
-        msg = (f"unknown {cls.__name__} name(s) {', '.join(unknown)}; "
-               f"valid names are {', '.join(names)}.")
-        raise ValueError(msg)
+        raise ValueError(unknown_name_message(cls.__name__, unknown, names, where))
     return cls(**values)
 
 
 def parse_value(cls: type, name: str, text: str) -> Any:
-    """Convert the text of ``NAME=VALUE`` to the type of field ``name`` of ``cls``."""
+    """Convert the text of ``NAME=VALUE`` to the type of field ``name`` of ``cls``.
+
+    A float field takes a bare SI number or a quantity with a unit (``"100 mL/min"``),
+    converted to SI here (:func:`photoporo.units.to_si`).
+    """
     names = field_names(cls)
     if name not in names:
-        msg = (f"unknown {cls.__name__} name {name}; valid names are {', '.join(names)}.")
-        raise ValueError(msg)
+        raise ValueError(unknown_name_message(cls.__name__, [name], names, single=True))
     f = next(f for f in dataclasses.fields(cls) if f.name == name)
     default = f.default
+    unit = f.metadata.get("unit", "")
     try:
         if isinstance(default, bool):
             return text.strip().lower() in ("1", "true", "yes")
         if isinstance(default, int):
             return int(text)
-        if isinstance(default, float) or default is None and name != "output_times":
-            return float(text)
         if name == "output_times":
-            return tuple(float(x) for x in text.split(",") if x.strip())
+            return tuple(to_si(name, x, unit) for x in text.split(",") if x.strip())
+        if isinstance(default, float) or default is None:
+            return to_si(name, text.strip().strip("'\""), unit)
         return text.strip().strip("'\"")
-    except ValueError:
+    except ValueError as exc:
+        if isinstance(default, float | None) and "wrong dimension" in str(exc):
+            raise
         msg = f"{name} = {text!r} is not a valid {type(default).__name__}."
+        if isinstance(default, float | None):
+            msg = msg[:-1] + " or a quantity with a unit" + str(exc)[str(exc).find(";"):]
         raise ValueError(msg) from None
-
-
-def read_toml_file(path: str | Path, what: str) -> dict[str, Any]:
-    """The tables of a TOML file; a missing or malformed file is a one-line ValueError."""
-    path = Path(path)
-    try:
-        return tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        msg = f"config = {str(path)!r} does not exist; give the path of {what}."
-        raise ValueError(msg) from None
-    except tomllib.TOMLDecodeError as exc:
-        msg = f"config = {str(path)!r} is not valid TOML: {exc}."
-        raise ValueError(msg) from None
-
-
-def load_toml(path: str | Path) -> tuple[Parameters, Numerics]:
-    """Read a case file with optional ``[parameters]`` and ``[numerics]`` tables.
-
-    Top-level keys are taken as parameters. Unknown names are rejected.
-    """
-    path = Path(path)
-    data = read_toml_file(path, "a TOML case file")
-    params = dict(data.pop("parameters", {}))
-    numerics = dict(data.pop("numerics", {}))
-    for key, value in data.items():
-        if isinstance(value, dict):
-            msg = (f"unknown table [{key}] in {path}; valid tables are [parameters] and "
-                   "[numerics].")
-            raise ValueError(msg)
-        params[key] = value
-    if "output_times" in numerics:
-        numerics["output_times"] = tuple(numerics["output_times"])
-    return from_mapping(Parameters, params), from_mapping(Numerics, numerics)
-
-
-def toml_template(params: Parameters | None = None, numerics: Numerics | None = None) -> str:
-    """A TOML case file listing every parameter and numerical setting with its unit."""
-    params = params or Parameters.paper()
-    numerics = numerics or Numerics()
-    lines = ["# photoporo case file: SI units throughout", "", "[parameters]"]
-    for f in dataclasses.fields(Parameters):
-        unit = f.metadata.get("unit", "")
-        lines.append(f"{f.name} = {_toml_value(getattr(params, f.name))}"
-                     f"  # [{unit}] {f.metadata.get('doc', '')}")
-    lines += ["", "[numerics]"]
-    for f in dataclasses.fields(Numerics):
-        value = getattr(numerics, f.name)
-        unit = f.metadata.get("unit", "")
-        doc = f.metadata.get("doc", "")
-        if value is None:
-            lines.append(f"# {f.name} = [0.0, 1.0]  # [{unit}] {doc}")
-        else:
-            lines.append(f"{f.name} = {_toml_value(value)}  # [{unit}] {doc}")
-    return "\n".join(lines) + "\n"
-
-
-def _toml_value(value: Any) -> str:
-    if isinstance(value, str):
-        return f'"{value}"'
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, tuple | list):
-        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
-    return repr(float(value))
 
 
 def _document_fields(cls: type) -> None:
@@ -421,3 +371,16 @@ def _document_fields(cls: type) -> None:
 
 _document_fields(Parameters)
 _document_fields(Numerics)
+
+
+_MOVED = {"load_toml", "read_toml_file", "toml_template"}
+
+
+def __getattr__(name: str) -> Any:
+    """The case-file functions moved to :mod:`photoporo.casefile`; still importable from here."""
+    if name in _MOVED:
+        from . import casefile
+
+        return getattr(casefile, name)
+    msg = f"module {__name__!r} has no attribute {name!r}"
+    raise AttributeError(msg)

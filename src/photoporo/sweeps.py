@@ -207,10 +207,12 @@ def case_id(params: Parameters, numerics: Numerics, runner: str) -> str:
 def _split_changes(changes: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
     unknown = sorted(set(changes) - set(VARIABLE_NAMES))
     if unknown:
+        from .units import with_hint
+
         msg = (f"unknown sweep name(s) {', '.join(unknown)}; valid names are the parameters "
                f"{', '.join(PARAMETER_NAMES)} and the numerical settings "
                f"{', '.join(NUMERICS_NAMES)}.")
-        raise ValueError(msg)
+        raise ValueError(with_hint(msg, unknown, VARIABLE_NAMES))
     p = {k: v for k, v in changes.items() if k in PARAMETER_NAMES}
     n = {k: v for k, v in changes.items() if k in NUMERICS_NAMES}
     if "output_times" in n and n["output_times"] is not None:
@@ -691,9 +693,6 @@ def read_results(out_dir: str | Path) -> pd.DataFrame:
 
 
 # ---- sweep configuration files -----------------------------------------------------------
-ALIASES = {"Q_mL_min": ("Q", 1.0e-6 / 60.0)}
-"""Unit-suffixed names accepted in sweep files, converted to SI: ``Q_mL_min`` -> ``Q``."""
-
 _RUNNERS = ("simulate", "demo")
 _SWEEP_KEYS = ("base", "mode", "runner", "keep_datasets", "demo_delay_s")
 _TABLES = ("sweep", "parameters", "numerics", "vary", "cases")
@@ -715,15 +714,6 @@ class SweepConfig:
         if self.runner == "demo":
             return DemoRunner(delay_s=self.demo_delay_s)
         return simulate_summary
-
-
-def _alias(name: str, value: Any) -> tuple[str, Any]:
-    if name in ALIASES:
-        si, factor = ALIASES[name]
-        if isinstance(value, list):
-            return si, [float(v) * factor for v in value]
-        return si, float(value) * factor
-    return name, value
 
 
 def _values(name: str, spec: Any) -> list[Any]:
@@ -766,7 +756,8 @@ def _values(name: str, spec: Any) -> list[Any]:
 def load_sweep_config(path: str | Path) -> SweepConfig:
     """Read a sweep TOML file.
 
-    Format (all values SI, except the alias ``Q_mL_min`` [mL/min])::
+    Format (a bare number is SI; a quoted quantity with a unit is converted to SI, also in
+    ranges; the old ``Q_mL_min = ...`` still works, deprecated)::
 
         [sweep]
         base = "paper"          # "paper" (Table 1), or a case TOML file relative to this one
@@ -783,12 +774,14 @@ def load_sweep_config(path: str | Path) -> SweepConfig:
 
         [vary]                  # a list, or a range table
         eta_o = [29.13, 97.1, 291.3]
-        Q_mL_min = { logspace = [5.0, 220.0], num = 8 }
+        Q = { logspace = ["5 mL/min", "220 mL/min"], num = 8 }
 
     Instead of ``[vary]``, ``[[cases]]`` tables list the cases one by one. Unknown tables,
     keys and names are rejected with the list of valid ones.
     """
-    from photoporo.parameters import from_mapping, load_toml, read_toml_file
+    from photoporo.casefile import load_toml, read_toml_file
+    from photoporo.parameters import from_mapping
+    from photoporo.units import sweep_entry
 
     path = Path(path)
     data = read_toml_file(path, "a sweep TOML file")
@@ -809,8 +802,8 @@ def load_sweep_config(path: str | Path) -> SweepConfig:
     else:
         base_path = (path.parent / str(base_name))
         base, base_num = load_toml(base_path)
-    p_changes = dict(_alias(k, v) for k, v in data.get("parameters", {}).items())
-    n_changes = dict(data.get("numerics", {}))
+    p_changes = dict(sweep_entry(k, v) for k, v in data.get("parameters", {}).items())
+    n_changes = dict(sweep_entry(k, v) for k, v in data.get("numerics", {}).items())
     if "output_times" in n_changes:
         n_changes["output_times"] = tuple(n_changes["output_times"])
     base = from_mapping(Parameters, {**base.to_dict(), **p_changes})
@@ -828,12 +821,12 @@ def load_sweep_config(path: str | Path) -> SweepConfig:
         if not isinstance(data["cases"], list):
             msg = "cases must be an array of tables ([[cases]])."
             raise ValueError(msg)
-        vary = [dict(_alias(k, v) for k, v in c.items()) for c in data["cases"]]
+        vary = [dict(sweep_entry(k, v) for k, v in c.items()) for c in data["cases"]]
     else:
         vary = {}
         for name, spec in data.get("vary", {}).items():
-            si, values = _alias(name, _values(name, spec))
-            vary[si] = values
+            si, spec_si = sweep_entry(name, spec)  # units to SI (photoporo.units)
+            vary[si] = _values(si, spec_si)
     # validate names and values now, before anything runs
     expand_cases(base, vary, numerics=numerics, runner="check", mode=mode)
     delay = sw.get("demo_delay_s", 0.0)

@@ -1,0 +1,87 @@
+"""Case files: reading and writing the TOML form of Parameters and Numerics.
+
+A case file has ``[parameters]`` and ``[numerics]`` tables (top-level keys are parameters).
+Values are bare SI numbers or quoted quantities with a unit (``Q = "100 mL/min"``), converted
+to SI by :mod:`photoporo.units` when the dataclasses are built.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from .parameters import Numerics, Parameters, from_mapping
+from .units import with_hint
+
+_TABLES = ("parameters", "numerics")
+
+
+def read_toml_file(path: str | Path, what: str) -> dict[str, Any]:
+    """The tables of a TOML file; a missing or malformed file is a one-line ValueError."""
+    path = Path(path)
+    try:
+        return tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        msg = f"config = {str(path)!r} does not exist; give the path of {what}."
+        raise ValueError(msg) from None
+    except tomllib.TOMLDecodeError as exc:
+        msg = f"config = {str(path)!r} is not valid TOML: {exc}."
+        raise ValueError(msg) from None
+
+
+def load_toml(path: str | Path) -> tuple[Parameters, Numerics]:
+    """Read a case file with optional ``[parameters]`` and ``[numerics]`` tables.
+
+    Top-level keys are taken as parameters. Unknown names are rejected with a did-you-mean.
+    """
+    path = Path(path)
+    data = read_toml_file(path, "a TOML case file")
+    params = dict(data.pop("parameters", {}))
+    numerics = dict(data.pop("numerics", {}))
+    for key, value in data.items():
+        if isinstance(value, dict):
+            msg = (f"unknown table [{key}] in {path}; valid tables are [parameters] and "
+                   "[numerics].")
+            raise ValueError(with_hint(msg, [key], _TABLES))
+        params[key] = value
+    if "output_times" in numerics:
+        numerics["output_times"] = tuple(numerics["output_times"])
+    return (from_mapping(Parameters, params, where=path.name),
+            from_mapping(Numerics, numerics, where=path.name))
+
+
+def toml_template(params: Parameters | None = None, numerics: Numerics | None = None) -> str:
+    """A TOML case file listing every parameter and numerical setting with its unit."""
+    params = params or Parameters.paper()
+    numerics = numerics or Numerics()
+    lines = ["# photoporo case file. A bare number is in the SI unit shown in brackets; a quoted",
+             '# quantity with a unit is converted to SI, e.g. Q = "100 mL/min", K = "200 kPa".',
+             "", "[parameters]"]
+    for f in dataclasses.fields(Parameters):
+        unit = f.metadata.get("unit", "")
+        lines.append(f"{f.name} = {_toml_value(getattr(params, f.name))}"
+                     f"  # [{unit}] {f.metadata.get('doc', '')}")
+    lines += ["", "[numerics]"]
+    for f in dataclasses.fields(Numerics):
+        value = getattr(numerics, f.name)
+        unit = f.metadata.get("unit", "")
+        doc = f.metadata.get("doc", "")
+        if value is None:
+            lines.append(f"# {f.name} = [0.0, 1.0]  # [{unit}] {doc}")
+        else:
+            lines.append(f"{f.name} = {_toml_value(value)}  # [{unit}] {doc}")
+    return "\n".join(lines) + "\n"
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, str):
+        return f'"{value}"'
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, tuple | list):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    return repr(float(value))

@@ -1,0 +1,240 @@
+"""Units at the input boundary: quantities with units (pint) converted once to each field's SI unit.
+
+Every place a user types a number (``--set Q="100 mL/min"``, a case or sweep TOML file, the
+Python API ``Parameters(Q="100 mL/min")`` or ``Parameters(Q=ureg.Quantity(100, "mL/min"))``)
+goes through :func:`to_si`; a bare number is taken as already SI. The dimension of each field is
+declared once, by the SI unit in its dataclass metadata (``field(metadata={"unit": "m^3/s"})``),
+so a quantity of the wrong dimension is a one-line :class:`ValueError` naming the field, the
+value and the expected unit. Inside the package everything is SI floats.
+
+The same module holds the "did you mean ...?" suggestion for misspelt names
+(:func:`unknown_name_message`) and the hook the sweep-file reader calls
+(:func:`sweep_entry`), which also maps the deprecated ``Q_mL_min`` spelling.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+import warnings
+from collections.abc import Iterable
+from fractions import Fraction
+from typing import Any
+
+import pint
+
+ureg = pint.UnitRegistry(non_int_type=Fraction)
+"""The one unit registry of the package (pass quantities from it, or from any pint registry).
+
+Its conversion factors are exact fractions, so a conversion is rounded once: ``"100 mL/min"``
+gives the same float as ``100 * 1e-6 / 60`` (a float registry is a few ulp off, which would
+change sweep case ids between spellings).
+"""
+Quantity = ureg.Quantity
+
+DEPRECATED_ALIASES = {"Q_mL_min": ("Q", "mL/min")}
+"""Unit-suffixed names still accepted in sweep files (deprecated): name -> (field, unit)."""
+
+
+def field_unit(cls: type, name: str) -> str:
+    """The SI unit declared in the metadata of field ``name`` of dataclass ``cls`` ('' if none)."""
+    for f in dataclasses.fields(cls):
+        if f.name == name:
+            return f.metadata.get("unit", "")
+    return ""
+
+
+def _is_physical(unit: str) -> bool:
+    return unit not in ("",)
+
+
+def _quantity(name: str, value: Any, unit: str) -> Any:
+    """``value`` as a Quantity of the package registry, or a plain number (SI)."""
+    if isinstance(value, pint.Quantity):
+        mag = value.magnitude
+        if isinstance(mag, float) and math.isfinite(mag):
+            mag = Fraction(mag)  # exact, so the conversion rounds once
+        # re-made in the package registry (also accepts a quantity of another registry)
+        return Quantity(mag, str(value.units))
+    if isinstance(value, str):
+        text = value.strip()
+        try:
+            return float(text)
+        except ValueError:
+            pass
+        try:
+            q = ureg.Quantity(text)
+        except Exception:  # pint raises several types (UndefinedUnitError, DefinitionSyntax...)
+            msg = (f"{name} = {value!r} is not a number or a quantity with a unit; give a bare "
+                   f"number in {unit or 'SI units'} or a quantity such as "
+                   f"{name}=\"{_example(unit)}\".")
+            raise ValueError(msg) from None
+        return q
+    return value
+
+
+def _example(unit: str) -> str:
+    return {"m^3/s": "100 mL/min", "Pa": "200 kPa", "Pa s": "291.3 Pa s", "m": "4 mm",
+            "m^2": "1e-10 m^2", "m^3": "30 mL", "1/Pa": "6e-8 1/Pa", "s": "6 s",
+            "1": "40 %"}.get(unit, f"1 {unit}")
+
+
+def to_si(name: str, value: Any, unit: str) -> Any:
+    """``value`` converted to the SI ``unit`` of field ``name``.
+
+    Args:
+        name: the field's name (for the error message).
+        value: a bare number (already SI, returned unchanged), a string (a number, or a number
+            with a unit: ``"100 mL/min"``), or a pint Quantity.
+        unit: the field's SI unit as a pint expression (``"m^3/s"``, ``"Pa s"``, ``"1"``).
+
+    Returns:
+        A float in ``unit`` for a string or a quantity; any other value unchanged (the
+        dataclass validation then judges it).
+
+    Raises:
+        ValueError: one line naming the field, the value and the expected unit, for a string
+            that is not a quantity or a quantity of the wrong dimension.
+    """
+    if not isinstance(value, str | pint.Quantity):
+        return value
+    q = _quantity(name, value, unit)
+    if not isinstance(q, pint.Quantity):
+        return float(q) if isinstance(q, int | float) else q
+    target = ureg.parse_units(unit) if unit not in ("", "1") else ureg.dimensionless
+    if q.unitless and target != ureg.dimensionless:
+        return float(q.magnitude)  # "1e-6" or Quantity(1e-6): a bare number, SI
+    if not math.isfinite(float(q.magnitude)):
+        return float(q.magnitude)  # nan or inf: the dataclass validation names it
+    try:
+        si = q.to(target).magnitude
+    except pint.DimensionalityError:
+        given = f"{float(q.magnitude):g} {_units_text(q.units)}" if isinstance(
+            value, pint.Quantity) else value
+        msg = (f"{name} = {given!r} has the wrong dimension ({_dims_text(q.dimensionality)}); "
+               f"expected a quantity in {unit} ({_dims_text(target.dimensionality)}), e.g. "
+               f"{name}=\"{_example(unit)}\", or a bare number in {unit}.")
+        raise ValueError(msg) from None
+    return float(si)
+
+
+def _power_text(items: Iterable[tuple[str, Any]]) -> str:
+    parts = []
+    for key, power in items:
+        p = Fraction(power)
+        parts.append(key if p == 1 else f"{key}^{p}")
+    return " ".join(parts) or "dimensionless"
+
+
+def _dims_text(dims: Any) -> str:
+    """``[length]^3 [time]^-1`` (pint's own formatting fails on the fraction registry)."""
+    return _power_text(sorted(dict(dims).items()))
+
+
+def _units_text(units: Any) -> str:
+    return _power_text(dict(units._units).items())  # noqa: SLF001 - the unit container
+
+
+def convert_fields(obj: Any) -> None:
+    """Convert, in place, every string or quantity given for a float field of a frozen dataclass.
+
+    Called first in ``__post_init__`` of :class:`~photoporo.parameters.Parameters` and
+    :class:`~photoporo.parameters.Numerics`: this is the one place input is converted to SI.
+    Fields without a unit (text choices) and integer fields are left alone.
+    """
+    for f in dataclasses.fields(obj):
+        unit = f.metadata.get("unit", "")
+        if not _is_physical(unit) or isinstance(f.default, bool | int | str):
+            continue
+        value = getattr(obj, f.name)
+        if isinstance(value, str | pint.Quantity):
+            object.__setattr__(obj, f.name, to_si(f.name, value, unit))
+        elif (isinstance(value, list | tuple) and f.default is None
+              and any(isinstance(v, str | pint.Quantity) for v in value)):
+            object.__setattr__(obj, f.name, tuple(to_si(f.name, v, unit) for v in value))
+
+
+def did_you_mean(name: str, names: Iterable[str]) -> str:
+    """``"did you mean eta_o?"`` for the valid name closest to ``name`` (difflib), or ``""``."""
+    names = list(names)
+    if name in DEPRECATED_ALIASES and DEPRECATED_ALIASES[name][0] in names:
+        si, unit = DEPRECATED_ALIASES[name]
+        return f"did you mean {si}? (give {si}=\"100 {unit}\")"
+
+    def norm(n: str) -> str:  # case and the 0/o, 1/l look-alikes
+        return n.lower().replace("0", "o").replace("1", "l").replace("-", "_")
+
+    normed = {norm(n): n for n in names}
+    if norm(name) in normed:
+        close = [normed[norm(name)]]
+    else:
+        close = [normed[c] for c in difflib.get_close_matches(norm(name), list(normed), n=1,
+                                                              cutoff=0.6)]
+    return f"did you mean {close[0]}?" if close else ""
+
+
+def with_hint(message: str, unknown: Iterable[str], names: Iterable[str]) -> str:
+    """``message`` (one sentence ending in '.') followed by a did-you-mean for each unknown name.
+
+    The hint goes last so that the message still starts with the unknown name and the list of
+    valid ones: ``"unknown name etao; valid names are Q, ... Did you mean eta_o?"``.
+    """
+    names = list(names)
+    hints = [h for h in (did_you_mean(u, names) for u in unknown) if h]
+    if not hints:
+        return message
+    return message + " " + " ".join(h[0].upper() + h[1:] for h in hints)
+
+
+def unknown_name_message(what: str, unknown: Iterable[str], names: Iterable[str],
+                         where: str = "", *, single: bool = False) -> str:
+    """One line: the unknown name(s), the valid names and a did-you-mean for each unknown."""
+    names = list(names)
+    unknown = sorted(unknown)
+    where = f" in {where}" if where else ""
+    msg = (f"unknown {what} name{'' if single else '(s)'} {', '.join(unknown)}{where}; "
+           f"valid names are {', '.join(names)}.")
+    return with_hint(msg, unknown, names)
+
+
+def _convert_spec(name: str, spec: Any, unit: str) -> Any:
+    if isinstance(spec, list):
+        return [to_si(name, v, unit) for v in spec]
+    if isinstance(spec, dict):
+        return {k: (_convert_spec(name, v, unit) if k != "num" else v) for k, v in spec.items()}
+    return to_si(name, spec, unit)
+
+
+def sweep_entry(name: str, spec: Any) -> tuple[str, Any]:
+    """The hook of the sweep-file reader: ``(field name, spec in SI)`` for one ``name = spec``.
+
+    ``spec`` is a value, a list of values or a range table (``{ logspace = [a, b], num = N }``);
+    every value may be a bare SI number or a string with a unit (``"50 mL/min"``). The
+    deprecated ``Q_mL_min = 50`` maps to ``Q = "50 mL/min"`` (same conversion) with a
+    FutureWarning. Names that are not fields are returned unchanged (the reader rejects them).
+    """
+    from .parameters import Numerics, Parameters
+
+    if name in DEPRECATED_ALIASES:
+        si, unit = DEPRECATED_ALIASES[name]
+        warnings.warn(f"{name} is deprecated in sweep files; write {si} = \"... {unit}\" "
+                      f"(a quantity with its unit) instead.", FutureWarning, stacklevel=3)
+        return si, _convert_spec(si, _with_unit(spec, unit), field_unit(Parameters, si))
+    for cls in (Parameters, Numerics):
+        unit = field_unit(cls, name)
+        f = next((f for f in dataclasses.fields(cls) if f.name == name), None)
+        if f is not None and _is_physical(unit) and not isinstance(f.default, bool | int | str):
+            return name, _convert_spec(name, spec, unit)
+    return name, spec
+
+
+def _with_unit(spec: Any, unit: str) -> Any:
+    """Attach ``unit`` to every bare number of a sweep spec (for the deprecated aliases)."""
+    if isinstance(spec, list):
+        return [_with_unit(v, unit) for v in spec]
+    if isinstance(spec, dict):
+        return {k: (_with_unit(v, unit) if k != "num" else v) for k, v in spec.items()}
+    if isinstance(spec, int | float) and not isinstance(spec, bool) and math.isfinite(spec):
+        return Quantity(float(spec), unit)
+    return spec
