@@ -15,6 +15,7 @@ import warnings
 import numpy as np
 
 from photoporo import ModelValidityError, ModelValidityWarning, Numerics, Parameters, simulate
+from photoporo.profiles import describe_saturation_shape
 
 warnings.simplefilter("ignore", ModelValidityWarning)
 PRM = Parameters.paper()
@@ -82,7 +83,6 @@ def claims():
     print("## The paper's claims at the reference resolution (400 cells, dS_max = 0.025)\n")
     ds = run(cells=400, dS_max=0.025, dP_rel_max=0.025)
     h = headline(ds)
-    t = ds.t.values
     bt = h["bt"]
     P = ds.P_inj
     print(f"- breakthrough: {bt:.3f} s (paper 2.6 s)")
@@ -92,14 +92,8 @@ def claims():
           + f" kPa; peak {h['peak']:.1f} kPa at {ds.attrs['peak_P_inj_time_s']:.2f} s; "
           f"final {h['P6']:.1f} kPa")
     print(f"- P_inj within 2 % of its final value from t = {h['t_steady']:.2f} s on")
-    # non-monotonic S_w after breakthrough: an interior maximum of S_w(r)
-    after = [x for x in t if x > bt + 0.2]
-    nonmono = []
-    for x in after:
-        s = ds.S_w.sel(t=x, method="nearest").values
-        nonmono.append(bool(np.any(np.diff(s) > 1e-4)))
-    print(f"- S_w(r) increases somewhere in r after breakthrough at {sum(nonmono)} of "
-          f"{len(after)} output times")
+    # the paper's non-monotonic S_w after breakthrough: one definition (photoporo.profiles)
+    print(f"- {describe_saturation_shape(ds)}")
     # stresses behind and ahead of the front before breakthrough
     for x in (0.2, 1.2):
         sel = ds.sel(t=x, method="nearest")

@@ -26,6 +26,7 @@ from .phase_diagram import (
     q_tilde,
     read_pressure_trace,
 )
+from .plausibility import PlausibilityWarning, plausibility
 from .results import read_run, summary, write_run
 from .sweeps import sweep
 
@@ -36,6 +37,7 @@ __all__ = [
     "ModelValidityWarning",
     "Numerics",
     "Parameters",
+    "PlausibilityWarning",
     "RadialGrid",
     "capillary_number",
     "classify",
@@ -50,6 +52,7 @@ __all__ = [
     "delta_sigma_eff",
     "effective_stresses",
     "load_toml",
+    "plausibility",
     "pressurised_cylinder",
     "read_run",
     "relperm_oil",

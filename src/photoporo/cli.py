@@ -84,11 +84,14 @@ def case_from_args(args):
 
 def cmd_simulate(args) -> int:
     from .model import ModelValidityWarning, simulate
+    from .plausibility import PlausibilityWarning, plausibility
     from .plotting import write_run_figures
     from .progress import progress_bar
     from .results import summary, write_run, write_summary
 
     params, numerics = case_from_args(args)
+    for w in plausibility(params):  # before the run: a likely unit mistake
+        print(f"photoporo: warning: {w}", file=sys.stderr)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     with progress_bar(total=numerics.t_end, desc="simulate", quiet=args.quiet,
@@ -100,6 +103,7 @@ def cmd_simulate(args) -> int:
 
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ModelValidityWarning)
+            warnings.simplefilter("ignore", PlausibilityWarning)  # printed above
             ds = simulate(params, numerics, progress=progress)
     write_run(ds, out / "run.nc")
     write_summary(ds, out / "summary.json")
@@ -109,25 +113,42 @@ def cmd_simulate(args) -> int:
     for w in s["validity_warnings"]:
         print(f"photoporo: warning: {w}", file=sys.stderr)
     if not args.quiet:
-        print(format_summary(s, out))
+        from .paper import paper_values
+
+        print(format_summary(s, out, figures=not args.no_figures, paper=paper_values(params)))
     return 0
 
 
-def format_summary(s: dict, out: Path | None = None) -> str:
+def format_summary(s: dict, out: Path | None = None, *, figures: bool = True,
+                   paper: dict | None = None) -> str:
+    """The terminal summary; ``paper`` (:func:`photoporo.paper.paper_values`) adds the paper's
+    value beside each headline number for Table 1's case."""
     bt = s["breakthrough_time_s"]
+    ratio = s["max_hoop_effective_stress_over_K"]
+    bt_paper = hoop_paper = ""
+    if paper:
+        bt_paper = (f"   (paper's model {paper['breakthrough_time_s']:.2g} s, its experiment "
+                    f"~{paper['breakthrough_experiment_s']:.2g} s)")
+        hoop_paper = (f"   (paper's law 0.73 q~^0.17 = "
+                      f"{paper['max_hoop_effective_stress_over_K']:.3g})")
     lines = [
-        f"breakthrough time        {bt:.4g} s" if bt is not None and math.isfinite(bt)
+        f"breakthrough time        {bt:.4g} s{bt_paper}" if bt is not None and math.isfinite(bt)
         else "breakthrough time        none before t_end",
         f"peak injection pressure  {s['peak_P_inj_Pa'] / 1e3:.4g} kPa at "
         f"{s['peak_P_inj_time_s']:.3g} s",
         f"max hoop stress at port  {s['max_hoop_effective_stress_Pa'] / 1e3:.4g} kPa "
-        f"(sigma'_t,max / K = {s['max_hoop_effective_stress_over_K']:.4g})",
+        f"(sigma'_t,max / K = {ratio:.4g}){hoop_paper}",
         f"q~ = eta_o Q/(2 pi k0 M R) {s['q_tilde']:.4g}",
         f"water balance error      {s['water_balance_relative_error']:.2e}",
         f"cells {s['cells']}, steps {s['steps']}, wall time {s['wall_time_s']:.2f} s",
     ]
+    if paper:
+        lines.append("the paper's numbers differ from this model's: see docs/reproduction.md "
+                     "(the accuracy quoted there is numerical convergence, not agreement)")
     if out is not None:
-        lines.append(f"wrote {out / 'run.nc'}, {out / 'summary.json'} and figures")
+        what = [str(out / "run.nc"), str(out / "summary.json")]
+        lines.append(f"wrote {', '.join(what)} and figures" if figures
+                     else f"wrote {' and '.join(what)}")
     return "\n".join(lines)
 
 

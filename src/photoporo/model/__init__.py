@@ -23,12 +23,18 @@ def simulate(params: Parameters, numerics: Numerics | None = None, *,
     Returns:
         The run as an xarray Dataset (see :func:`photoporo.results.to_dataset`).
 
+    Warns:
+        PlausibilityWarning: the case is far outside any granular-pack experiment (most likely
+            a unit mistake; see :func:`photoporo.plausibility.plausibility`).
+
     Raises:
         ConvergenceError: a step failed even at ``numerics.dt_min``.
         ModelValidityError: the Biot pore volume became <= 0 (conservative storage form).
     """
+    from ..plausibility import warn_if_implausible
     from ..results import to_dataset
 
+    warn_if_implausible(params)  # PlausibilityWarning: a likely unit mistake, before the run
     numerics = numerics or Numerics()
     rec = Simulator(params, numerics).run(progress=progress)
     return to_dataset(rec)
