@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
@@ -12,7 +13,7 @@ import xarray as xr
 
 from . import __version__
 from .constitutive import delta_sigma_eff, effective_stresses, hoop_stress_at_port
-from .files import write_json_atomic, write_netcdf_atomic
+from .files import write_atomic, write_json_atomic
 from .model.time_loop import RunRecord, validity_messages
 from .parameters import Numerics, Parameters, from_mapping
 
@@ -95,19 +96,25 @@ def to_dataset(rec: RunRecord) -> xr.Dataset:
         "dt_series": _var(("t_series",), rec.series_dt, "s", "accepted time step"),
     }
     coords = {
-        "t": ("t", t, {"units": "s", "long_name": "time"}),
+        "t": ("t", t, {"units": "s", "long_name": "time", "standard_name": "time", "axis": "T"}),
         "r": ("r", rc, {"units": "m", "long_name": "radius of cell centres"}),
         "r_node": ("r_node", rn, {"units": "m", "long_name": "radius of nodes"}),
-        "t_series": ("t_series", ts, {"units": "s", "long_name": "time of accepted steps"}),
+        "t_series": ("t_series", ts, {"units": "s", "long_name": "time of accepted steps",
+                                      "standard_name": "time"}),
     }
     ds = xr.Dataset(data_vars, coords=coords)
     i_peak = int(np.argmax(rec.series_P))
     i_hoop = int(np.argmax(rec.series_hoop))
     attrs: dict[str, Any] = {
+        **_cf_global_attrs(),
         "title": "photoporo radial two-phase poroelastic injection run",
         "photoporo_version": __version__,
         "parameters": json.dumps(prm.to_dict()),
         "numerics": json.dumps(rec.numerics.to_dict()),
+        "parameter_units": json.dumps({n: udunits(_field_unit(Parameters, n))
+                                       for n in prm.to_dict()}),
+        "numerics_units": json.dumps({n: udunits(_field_unit(Numerics, n))
+                                      for n in rec.numerics.to_dict()}),
         "breakthrough_time_s": rec.breakthrough_time,
         "peak_P_inj_Pa": float(rec.series_P[i_peak]),
         "peak_P_inj_time_s": float(ts[i_peak]),
@@ -131,8 +138,49 @@ def to_dataset(rec: RunRecord) -> xr.Dataset:
     }
     for name, value in prm.to_dict().items():
         attrs[name] = value
+        attrs[f"{name}_units"] = udunits(_field_unit(Parameters, name))
     ds.attrs.update(attrs)
+    warn = validity_warnings(ds)
+    ds.attrs["validity_warnings"] = "\n".join(warn)  # one message a line; "" if none
+    ds.attrs["validity_warning_count"] = len(warn)
     return ds
+
+
+def _field_unit(cls: type, name: str) -> str:
+    from .units import field_unit
+
+    return field_unit(cls, name)
+
+
+_UDUNITS = {"m^3/s": "m3 s-1", "m^2": "m2", "m^3": "m3", "1/Pa": "Pa-1", "Pa s": "Pa s",
+}
+
+
+def udunits(unit: str) -> str:
+    """A field's unit as a CF (UDUNITS) string: ``"m^3/s"`` -> ``"m3 s-1"``."""
+    return _UDUNITS.get(unit, unit)
+
+
+def _cf_global_attrs() -> dict[str, str]:
+    """The CF-1.10 global attributes: Conventions, history, source, references."""
+    now = datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
+    return {
+        "Conventions": "CF-1.10",
+        "history": f"{now} created by photoporo {__version__} (photoporo.simulate)",
+        "source": f"photoporo {__version__}: radial two-phase poroelastic continuum model "
+                  "(finite volumes, backward Euler)",
+        "references": "Meng, Li & Juanes, Crossover from viscous fingering to fracturing in "
+                      "cohesive wet granular media: a photoporomechanics study, Soft Matter",
+    }
+
+
+NETCDF_COMPRESSION = {"zlib": True, "complevel": 4}
+"""The compression of every data variable in run files (lossless zlib, level 4)."""
+
+
+def netcdf_encoding(ds: xr.Dataset) -> dict[str, dict[str, Any]]:
+    """The netCDF encoding of :func:`write_run`: zlib on every data variable."""
+    return {name: dict(NETCDF_COMPRESSION) for name in ds.data_vars}
 
 
 def parameters_of(ds: xr.Dataset) -> Parameters:
@@ -171,12 +219,13 @@ def validity_warnings(ds: xr.Dataset) -> list[str]:
 
 
 def write_run(ds: xr.Dataset, path: str | Path) -> Path:
-    """Write a run to netCDF atomically, refusing NaN in any field."""
+    """Write a run to netCDF atomically (zlib-compressed), refusing NaN in any field."""
     for name, var in ds.data_vars.items():
         if not np.all(np.isfinite(var.values)):
             msg = f"refusing to write {path}: variable {name} holds NaN or infinity"
             raise ValueError(msg)
-    return write_netcdf_atomic(ds, path)
+    encoding = netcdf_encoding(ds)
+    return write_atomic(path, lambda p: ds.to_netcdf(p, encoding=encoding))
 
 
 def read_run(path: str | Path) -> xr.Dataset:
