@@ -23,7 +23,7 @@ def paper_values(params: Any) -> dict[str, float] | None:
         ``max_hoop_effective_stress_over_K`` (0.73 q~^0.17 at this q~, Fig. 9b's law).
     """
     from .parameters import Parameters
-    from .phase_diagram import PAPER_POWER_A, PAPER_POWER_B
+    from .phase import PAPER_POWER_A, PAPER_POWER_B
 
     if params != Parameters.paper():
         return None

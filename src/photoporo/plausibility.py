@@ -27,7 +27,7 @@ import math
 import warnings
 from dataclasses import dataclass
 
-from .units import Quantity
+from .units import registry
 
 ML_PER_MIN = 1e-6 / 60.0
 MARGIN = 100.0
@@ -75,7 +75,7 @@ RANGES: dict[str, Range] = {
 
 
 def _convert(value: float, unit: str, to: str) -> float:
-    return float(Quantity(value, unit).to(to).magnitude)
+    return float(registry().Quantity(value, unit).to(to).magnitude)
 
 
 def _fmt(x: float) -> str:

@@ -16,22 +16,43 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import functools
 import math
+import sys
 import warnings
 from collections.abc import Iterable
 from fractions import Fraction
 from typing import Any
 
-import pint
 
-ureg = pint.UnitRegistry(non_int_type=Fraction)
-"""The one unit registry of the package (pass quantities from it, or from any pint registry).
+@functools.cache
+def registry():
+    """The one pint UnitRegistry of the package (also ``photoporo.units.ureg``).
 
-Its conversion factors are exact fractions, so a conversion is rounded once: ``"100 mL/min"``
-gives the same float as ``100 * 1e-6 / 60`` (a float registry is a few ulp off, which would
-change sweep case ids between spellings).
-"""
-Quantity = ureg.Quantity
+    Its conversion factors are exact fractions, so a conversion is rounded once:
+    ``"100 mL/min"`` gives the same float as ``100 * 1e-6 / 60`` (a float registry is a few ulp
+    off, which would change sweep case ids between spellings). Built on first use: pint (which
+    probes for dask on import) is imported only when a unit is actually given.
+    """
+    import pint
+
+    return pint.UnitRegistry(non_int_type=Fraction)
+
+
+def __getattr__(name: str) -> Any:
+    """``ureg`` and ``Quantity``: the package registry and its Quantity class, on first use."""
+    if name == "ureg":
+        return registry()
+    if name == "Quantity":
+        return registry().Quantity
+    msg = f"module {__name__!r} has no attribute {name!r}"
+    raise AttributeError(msg)
+
+
+def _is_quantity(value: Any) -> bool:
+    """A pint Quantity (of any registry); False without importing pint if nobody has."""
+    pint = sys.modules.get("pint")
+    return pint is not None and isinstance(value, pint.Quantity)
 
 DEPRECATED_ALIASES = {"Q_mL_min": ("Q", "mL/min")}
 """Unit-suffixed names still accepted in sweep files (deprecated): name -> (field, unit)."""
@@ -51,12 +72,13 @@ def _is_physical(unit: str) -> bool:
 
 def _quantity(name: str, value: Any, unit: str) -> Any:
     """``value`` as a Quantity of the package registry, or a plain number (SI)."""
-    if isinstance(value, pint.Quantity):
+    ureg = registry()
+    if _is_quantity(value):
         mag = value.magnitude
         if isinstance(mag, float) and math.isfinite(mag):
             mag = Fraction(mag)  # exact, so the conversion rounds once
         # re-made in the package registry (also accepts a quantity of another registry)
-        return Quantity(mag, str(value.units))
+        return ureg.Quantity(mag, str(value.units))
     if isinstance(value, str):
         text = value.strip()
         try:
@@ -97,11 +119,12 @@ def to_si(name: str, value: Any, unit: str) -> Any:
         ValueError: one line naming the field, the value and the expected unit, for a string
             that is not a quantity or a quantity of the wrong dimension.
     """
-    if not isinstance(value, str | pint.Quantity):
+    if not (isinstance(value, str) or _is_quantity(value)):
         return value
     q = _quantity(name, value, unit)
-    if not isinstance(q, pint.Quantity):
+    if not _is_quantity(q):
         return float(q) if isinstance(q, int | float) else q
+    ureg = registry()
     target = ureg.parse_units(unit) if unit not in ("", "1") else ureg.dimensionless
     if q.unitless and target != ureg.dimensionless:
         return float(q.magnitude)  # "1e-6" or Quantity(1e-6): a bare number, SI
@@ -109,9 +132,9 @@ def to_si(name: str, value: Any, unit: str) -> Any:
         return float(q.magnitude)  # nan or inf: the dataclass validation names it
     try:
         si = q.to(target).magnitude
-    except pint.DimensionalityError:
-        given = f"{float(q.magnitude):g} {_units_text(q.units)}" if isinstance(
-            value, pint.Quantity) else value
+    except sys.modules["pint"].DimensionalityError:
+        given = (f"{float(q.magnitude):g} {_units_text(q.units)}" if _is_quantity(value)
+                 else value)
         msg = (f"{name} = {given!r} has the wrong dimension ({_dims_text(q.dimensionality)}); "
                f"expected a quantity in {unit} ({_dims_text(target.dimensionality)}), e.g. "
                f"{name}=\"{_example(unit)}\", or a bare number in {unit}.")
@@ -148,10 +171,10 @@ def convert_fields(obj: Any) -> None:
         if not _is_physical(unit) or isinstance(f.default, bool | int | str):
             continue
         value = getattr(obj, f.name)
-        if isinstance(value, str | pint.Quantity):
+        if isinstance(value, str) or _is_quantity(value):
             object.__setattr__(obj, f.name, to_si(f.name, value, unit))
         elif (isinstance(value, list | tuple) and f.default is None
-              and any(isinstance(v, str | pint.Quantity) for v in value)):
+              and any(isinstance(v, str) or _is_quantity(v) for v in value)):
             object.__setattr__(obj, f.name, tuple(to_si(f.name, v, unit) for v in value))
 
 
@@ -236,5 +259,5 @@ def _with_unit(spec: Any, unit: str) -> Any:
     if isinstance(spec, dict):
         return {k: (_with_unit(v, unit) if k != "num" else v) for k, v in spec.items()}
     if isinstance(spec, int | float) and not isinstance(spec, bool) and math.isfinite(spec):
-        return Quantity(float(spec), unit)
+        return registry().Quantity(float(spec), unit)
     return spec

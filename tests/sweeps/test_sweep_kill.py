@@ -14,7 +14,7 @@ import pytest
 from photoporo import sweeps as sw
 
 sys.path.insert(0, str(Path(__file__).parent))
-from phase_support import CountingRunner  # noqa: E402
+from sweep_support import CountingRunner  # noqa: E402
 
 N_CASES = 12
 TOML = """
@@ -60,7 +60,7 @@ def _check_no_corrupt_file(out: Path) -> dict[str, dict]:
 
 def _run_cli_sweep(config: Path, out: Path, *extra: str) -> subprocess.Popen:
     return subprocess.Popen(
-        [sys.executable, "-m", "photoporo.commands_phase", "sweep", "--config", str(config),
+        [sys.executable, "-m", "photoporo.cli", "sweep", "--config", str(config),
          "--out", str(out), "--quiet", *extra],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
 
@@ -99,7 +99,7 @@ def test_sigkill_serial_cli_sweep_then_resume(tmp_path):
 KILL_SCRIPT = """
 import sys
 sys.path.insert(0, {support!r})
-from phase_support import CountingRunner
+from sweep_support import CountingRunner
 from photoporo import sweeps as sw
 from photoporo.parameters import Numerics, Parameters
 if __name__ == "__main__":
