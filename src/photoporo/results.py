@@ -225,7 +225,7 @@ def write_run(ds: xr.Dataset, path: str | Path) -> Path:
             msg = f"refusing to write {path}: variable {name} holds NaN or infinity"
             raise ValueError(msg)
     encoding = netcdf_encoding(ds)
-    return write_atomic(path, lambda p: ds.to_netcdf(p, encoding=encoding))
+    return write_atomic(path, lambda p: ds.to_netcdf(p, engine="netcdf4", encoding=encoding))
 
 
 def read_run(path: str | Path) -> xr.Dataset:
