@@ -1,6 +1,6 @@
 """Regenerate the numbers of docs/reproduction.md: the paper's model claims against this package.
 
-Run:  python examples/reproduce_paper.py [convergence] [claims] [choices] [sensitivity]
+Run:  python examples/reproduce_paper.py [convergence] [claims] [saturation] [choices] [sensitivity]
 (about 3 minutes on 2 cores)
 
 Prints Markdown tables: convergence in cells and in the time step, the claims at the reference
@@ -15,7 +15,7 @@ import warnings
 import numpy as np
 
 from photoporo import ModelValidityError, ModelValidityWarning, Numerics, Parameters, simulate
-from photoporo.profiles import describe_saturation_shape
+from photoporo.profiles import describe_saturation_shape, saturation_maxima
 
 warnings.simplefilter("ignore", ModelValidityWarning)
 PRM = Parameters.paper()
@@ -114,6 +114,22 @@ def claims():
     print()
 
 
+def saturation():
+    print("## The saturation profile after breakthrough, by resolution (dS_max = 0.025)\n")
+    rows = []
+    for N in (100, 200, 400, 800):
+        m = saturation_maxima(run(cells=N, dS_max=0.025, dP_rel_max=0.025))
+        cells = sorted({c for rc in m.rise_cells if rc for c in rc.split(",")}, key=int)
+        rows.append({"N": N, "n": len(m), "interior": int(m.interior_maximum.sum()),
+                     "first": int(m.peak_in_first_cell.sum()),
+                     "rises": ", ".join(cells) or "none", "largest": m.largest_rise.max()})
+    table(rows, ["N", "n", "interior", "first", "rises", "largest"],
+          ["{}", "{}", "{}", "{}", "{}", "{:.2g}"])
+    print("\nn: output times after breakthrough; interior: with an interior maximum; first: with "
+          "the largest S_w in the first cell; rises: cell indices i with S_w[i+1] > S_w[i]; "
+          "largest: the largest S_w[i+1] - S_w[i] (negative: S_w decreases everywhere).\n")
+
+
 def choices():
     print("## Effect of each choice where the paper is ambiguous (200 cells, dS_max = 0.05)\n")
     rows = []
@@ -160,7 +176,7 @@ def sensitivity():
 if __name__ == "__main__":
     import sys
 
-    sections = sys.argv[1:] or ["convergence", "claims", "choices", "sensitivity"]
+    sections = sys.argv[1:] or ["convergence", "claims", "saturation", "choices", "sensitivity"]
     for name in sections:
-        {"convergence": convergence, "claims": claims, "choices": choices,
-         "sensitivity": sensitivity}[name]()
+        {"convergence": convergence, "claims": claims, "saturation": saturation,
+         "choices": choices, "sensitivity": sensitivity}[name]()

@@ -38,8 +38,9 @@ def saturation_maxima(ds: xr.Dataset, *, after: float | None = None,
         One row per output time: ``t`` [s], ``r_max`` [m] (where S_w is largest), ``S_max``,
         ``S_first`` (S_w in the first cell), ``rises`` (number of cell-to-cell increases
         > ``rise_tol``), ``rise_cells`` (the indices i with S_w[i+1] - S_w[i] > ``rise_tol``,
-        as a string), ``largest_rise``, ``interior_maximum`` (the paper's non-monotonic
-        profile, definition above).
+        as a string), ``largest_rise`` (the largest S_w[i+1] - S_w[i]; negative if S_w
+        decreases everywhere), ``peak_in_first_cell``, ``interior_maximum`` (the paper's
+        non-monotonic profile, definition above).
     """
     if after is None:
         bt = float(ds.attrs.get("breakthrough_time_s", np.nan))
@@ -54,11 +55,11 @@ def saturation_maxima(ds: xr.Dataset, *, after: float | None = None,
         rows.append({
             "t": float(t), "r_max": float(r[i]), "S_max": float(s[i]), "S_first": float(s[0]),
             "rises": len(up), "rise_cells": ",".join(str(k) for k in up),
-            "largest_rise": float(d.max()) if d.size else 0.0,
+            "largest_rise": float(d.max()) if d.size else 0.0, "peak_in_first_cell": i == 0,
             "interior_maximum": bool(i > 0 and s[i] - s[0] > tol),
         })
     return pd.DataFrame(rows, columns=["t", "r_max", "S_max", "S_first", "rises", "rise_cells",
-                                       "largest_rise", "interior_maximum"])
+                                       "largest_rise", "peak_in_first_cell", "interior_maximum"])
 
 
 def describe_saturation_shape(ds: xr.Dataset, *, tol: float = 1e-3) -> str:
@@ -66,12 +67,12 @@ def describe_saturation_shape(ds: xr.Dataset, *, tol: float = 1e-3) -> str:
     m = saturation_maxima(ds, tol=tol)
     if m.empty:
         return "no output time after breakthrough"
-    r0 = float(ds.r.values[0])
+    r0 = float(ds.r.values[0])  # for the message
     cells = sorted({c for rc in m.rise_cells if rc for c in rc.split(",")}, key=int)
     sent = (f"S_w(r) has an interior maximum (largest away from the first cell and above it by "
             f"> {tol:g}) at {int(m.interior_maximum.sum())} of {len(m)} output times after "
             f"breakthrough; the largest S_w is in the first cell (r = {r0 * 1e3:.2f} mm) at "
-            f"{int((m.r_max == r0).sum())} of them")
+            f"{int(m.peak_in_first_cell.sum())} of them")
     if cells:
         sent += (f"; S_w rises from cell to cell only at cell index {', '.join(cells)} "
                  f"(at {int((m.rises > 0).sum())} times, by at most {m.largest_rise.max():.2g})")
