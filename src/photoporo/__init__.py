@@ -29,7 +29,7 @@ _EXPORTS: dict[str, str] = {
                      "simulate"), ".model"),
     **dict.fromkeys(("ML_PER_MIN", "Numerics", "Parameters"), ".parameters"),
     **dict.fromkeys(("load_toml", "toml_template"), ".casefile"),
-    **dict.fromkeys(("PlausibilityWarning", "plausibility"), ".plausibility"),
+    **dict.fromkeys(("PlausibilityWarning", "plausibility"), ".precheck"),
     **dict.fromkeys(("capillary_number", "classify", "collapse_test", "crossover",
                      "detect_fracture_onset", "fit_linear", "fit_power_law", "q_tilde",
                      "read_pressure_trace"), ".phase"),

@@ -27,7 +27,7 @@ Every field takes a bare number in its SI unit, or a quantity with a unit (a str
 (:mod:`photoporo.units`; the unit in each field's metadata declares its dimension). Both
 dataclasses then validate every field and raise :class:`ValueError` with one sentence naming
 the field, its value and the valid range. Reading and writing case files is
-:mod:`photoporo.casefile`; the pre-run plausibility check is :mod:`photoporo.plausibility`.
+:mod:`photoporo.casefile`; the pre-run plausibility check is :mod:`photoporo.precheck`.
 """
 
 from __future__ import annotations

@@ -73,7 +73,7 @@ def case_from_args(args: argparse.Namespace):
 def cmd_simulate(args: argparse.Namespace) -> int:
     """``photoporo simulate``: run one case, write run.nc, summary.json and the figures."""
     from ..model import ModelValidityWarning, simulate
-    from ..plausibility import PlausibilityWarning, plausibility
+    from ..precheck import PlausibilityWarning, plausibility
     from ..progress import progress_bar
     from ..results import summary, write_run, write_summary
 

@@ -25,13 +25,13 @@ def simulate(params: Parameters, numerics: Numerics | None = None, *,
 
     Warns:
         PlausibilityWarning: the case is far outside any granular-pack experiment (most likely
-            a unit mistake; see :func:`photoporo.plausibility.plausibility`).
+            a unit mistake; see :func:`photoporo.precheck.plausibility`).
 
     Raises:
         ConvergenceError: a step failed even at ``numerics.dt_min``.
         ModelValidityError: the Biot pore volume became <= 0 (conservative storage form).
     """
-    from ..plausibility import warn_if_implausible
+    from ..precheck import warn_if_implausible
     from ..results import to_dataset
 
     warn_if_implausible(params)  # PlausibilityWarning: a likely unit mistake, before the run
