@@ -66,3 +66,11 @@ def test_zlib_compression_is_lossless_and_smaller(tmp_path):
         np.testing.assert_array_equal(back[name].values, run[name].values)
     assert set(netcdf_encoding(run)) == set(run.data_vars)
     xr.testing.assert_identical(back.drop_attrs(), run.drop_attrs())
+
+
+def test_no_validity_warnings_is_an_empty_attribute(tmp_path):
+    """A stiff pack at a low rate stays in the small-strain range: "" and a count of 0."""
+    ds = simulate(Parameters.paper(Q="5 mL/min", K="20 MPa", M="100 MPa"),
+                  Numerics(cells=10, t_end=0.1))
+    assert ds.attrs["validity_warnings"] == "" and ds.attrs["validity_warning_count"] == 0
+    assert read_run(write_run(ds, tmp_path / "run.nc")).attrs["validity_warnings"] == ""
