@@ -43,8 +43,8 @@ def add_dask_options(p: argparse.ArgumentParser) -> None:
 def add_param_option(p: argparse.ArgumentParser) -> None:
     """``--param NAME=VALUE`` (repeatable): a change to the paper's Table 1."""
     p.add_argument("--param", action="append", metavar="NAME=VALUE",
-                   help="change a parameter of the paper's Table 1 (SI; Q_mL_min accepted); "
-                        "repeatable")
+                   help="change a parameter of the paper's Table 1, repeatable: a bare number "
+                        "is SI, or give a unit: --param Q=\"50 mL/min\"")
 
 
 def params_from(pairs: list[str] | None, base: Any = None):
@@ -55,11 +55,11 @@ def params_from(pairs: list[str] | None, base: Any = None):
     changes: dict[str, Any] = {}
     for pair in pairs or []:
         if "=" not in pair:
-            msg = f"--param {pair!r} is not valid; give NAME=VALUE, e.g. --param Q_mL_min=50."
+            msg = f"--param {pair!r} is not valid; give NAME=VALUE, e.g. --param Q=\"50 mL/min\"."
             raise ValueError(msg)
         name, text = (s.strip() for s in pair.split("=", 1))
-        if name == "Q_mL_min":
-            changes["Q"] = float(parse_value(Parameters, "Q", text)) * 1.0e-6 / 60.0
+        if name == "Q_mL_min":  # deprecated spelling: the same conversion as Q="... mL/min"
+            changes["Q"] = parse_value(Parameters, "Q", f"{text} mL/min")
         else:
             changes[name] = parse_value(Parameters, name, text)
     return base.replace(**changes) if changes else base
