@@ -69,3 +69,13 @@ def test_bad_unit_or_name_is_one_line(tmp_path, text, match):
 def test_the_api_sweep_names_get_did_you_mean():
     with pytest.raises(ValueError, match=r"Did you mean cells\?$"):
         sw.expand_cases(Parameters.paper(), {"cels": [10]}, numerics=Numerics(), runner="r")
+
+
+def test_the_api_sweep_converts_values_with_units_and_dedupes_spellings():
+    cases = sw.expand_cases(Parameters.paper(), {"Q": ["50 mL/min", 50e-6 / 60]},
+                            numerics=Numerics(), runner="r")
+    assert len(cases) == 1  # the two spellings of one value: one case
+    assert cases[0].varied == {"Q": 50e-6 / 60}  # the table shows SI
+    cases = sw.expand_cases(Parameters.paper(), [{"K": "100 kPa"}], numerics=Numerics(),
+                            runner="r")
+    assert cases[0].params.K == 1e5 and cases[0].varied == {"K": 1e5}
