@@ -108,6 +108,8 @@ class Parameters:
     """Physical parameters of the radial two-phase poroelastic injection model, SI units.
 
     Defaults are the paper's Table 1 (the fracturing case, Q = 100 mL/min, 300 kcSt oil).
+    Each field takes a bare number in its SI unit (listed below) or a quantity with a unit,
+    ``Parameters.paper(Q="50 mL/min", K="200 kPa")``, stored as an SI float.
     ``S_wi`` (initial water saturation) is not in the paper, which starts from S_w = 0; setting
     it to 1 gives single-phase water flow, used by the verification tests.
     """
@@ -217,8 +219,9 @@ class Parameters:
 class Numerics:
     """Numerical settings of :func:`photoporo.simulate`.
 
-    Times are in seconds. ``output_times`` defaults to every ``output_interval`` from 0 to
-    ``t_end``; the time loop lands exactly on each of them.
+    Times are in seconds (or quantities with a unit: ``t_end="2 min"``). ``output_times``
+    defaults to every ``output_interval`` from 0 to ``t_end``; the time loop lands exactly on
+    each of them.
     """
 
     cells: int = _field_doc(200, "1", "number of finite-volume cells on [r0, R]")
