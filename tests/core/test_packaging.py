@@ -55,7 +55,8 @@ def _imported_third_party() -> set[str]:
 
 
 def test_every_imported_module_is_declared():
-    declared = _declared() | _declared("images") | _declared("distributed")
+    extras = set(PYPROJECT["project"]["optional-dependencies"]) - {"dev"}
+    declared = _declared().union(*(_declared(e) for e in extras))
     missing = _imported_third_party() - declared
     assert not missing, f"imported by src/ but not declared in pyproject: {sorted(missing)}"
 
