@@ -61,8 +61,9 @@ def toml_template(params: Parameters | None = None, numerics: Numerics | None = 
              "", "[parameters]"]
     for f in dataclasses.fields(Parameters):
         unit = f.metadata.get("unit", "")
-        lines.append(f"{f.name} = {_toml_value(getattr(params, f.name))}"
-                     f"  # [{unit}] {f.metadata.get('doc', '')}")
+        value = getattr(params, f.name)
+        lines.append(f"{f.name} = {_toml_value(value)}"
+                     f"  # [{unit}] {f.metadata.get('doc', '')}{_usual_unit(f.name, value)}")
     lines += ["", "[numerics]"]
     for f in dataclasses.fields(Numerics):
         value = getattr(numerics, f.name)
@@ -73,6 +74,18 @@ def toml_template(params: Parameters | None = None, numerics: Numerics | None = 
         else:
             lines.append(f"{f.name} = {_toml_value(value)}  # [{unit}] {doc}")
     return "\n".join(lines) + "\n"
+
+
+def _usual_unit(name: str, value: float) -> str:
+    """``' (= "100 mL/min")'`` where the field is usually quoted in another unit, else ''."""
+    from .precheck import RANGES
+    from .units import registry
+
+    r = RANGES.get(name)
+    if r is None or r.show == r.si:
+        return ""
+    shown = float(registry().Quantity(value, r.si).to(r.show).magnitude)
+    return f' (= "{shown:.6g} {r.show}")'
 
 
 def _toml_value(value: Any) -> str:

@@ -154,3 +154,15 @@ def test_to_si_leaves_non_text_values_to_the_validation():
         Parameters.paper(Q="nan")
     with pytest.raises(ValueError, match="Q = 'nan mL/min' is not a number or a quantity"):
         Parameters.paper(Q="nan mL/min")
+
+
+def test_the_template_shows_the_usual_unit_and_loads_back(tmp_path):
+    from photoporo.casefile import toml_template
+
+    text = toml_template()
+    assert ('Q = 1.6666666666666667e-06  # [m^3/s] water injection flow rate '
+            '(= "100 mL/min")') in text
+    assert '(= "200 kPa")' in text and '(= "30 mL")' in text
+    path = tmp_path / "case.toml"
+    path.write_text(text)
+    assert load_toml(path) == (Parameters.paper(), Numerics())
