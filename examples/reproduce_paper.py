@@ -1,6 +1,6 @@
 """Regenerate the numbers of docs/reproduction.md: the paper's model claims against this package.
 
-Run:  python examples/reproduce_paper.py [convergence] [claims] [choices] [sensitivity]
+Run:  python examples/reproduce_paper.py [convergence] [claims] [saturation] [choices] [sensitivity]
 (about 3 minutes on 2 cores)
 
 Prints Markdown tables: convergence in cells and in the time step, the claims at the reference
@@ -15,6 +15,7 @@ import warnings
 import numpy as np
 
 from photoporo import ModelValidityError, ModelValidityWarning, Numerics, Parameters, simulate
+from photoporo.profiles import describe_saturation_shape, saturation_maxima
 
 warnings.simplefilter("ignore", ModelValidityWarning)
 PRM = Parameters.paper()
@@ -82,7 +83,6 @@ def claims():
     print("## The paper's claims at the reference resolution (400 cells, dS_max = 0.025)\n")
     ds = run(cells=400, dS_max=0.025, dP_rel_max=0.025)
     h = headline(ds)
-    t = ds.t.values
     bt = h["bt"]
     P = ds.P_inj
     print(f"- breakthrough: {bt:.3f} s (paper 2.6 s)")
@@ -92,14 +92,8 @@ def claims():
           + f" kPa; peak {h['peak']:.1f} kPa at {ds.attrs['peak_P_inj_time_s']:.2f} s; "
           f"final {h['P6']:.1f} kPa")
     print(f"- P_inj within 2 % of its final value from t = {h['t_steady']:.2f} s on")
-    # non-monotonic S_w after breakthrough: an interior maximum of S_w(r)
-    after = [x for x in t if x > bt + 0.2]
-    nonmono = []
-    for x in after:
-        s = ds.S_w.sel(t=x, method="nearest").values
-        nonmono.append(bool(np.any(np.diff(s) > 1e-4)))
-    print(f"- S_w(r) increases somewhere in r after breakthrough at {sum(nonmono)} of "
-          f"{len(after)} output times")
+    # the paper's non-monotonic S_w after breakthrough: one definition (photoporo.profiles)
+    print(f"- {describe_saturation_shape(ds)}")
     # stresses behind and ahead of the front before breakthrough
     for x in (0.2, 1.2):
         sel = ds.sel(t=x, method="nearest")
@@ -118,6 +112,22 @@ def claims():
           f"r = {ds.attrs['min_phi_eff_r_m'] * 1e3:.1f} mm; largest strain "
           f"{ds.attrs['max_abs_strain']:.2f} at r = {ds.attrs['max_abs_strain_r_m'] * 1e3:.2f} mm")
     print()
+
+
+def saturation():
+    print("## The saturation profile after breakthrough, by resolution (dS_max = 0.025)\n")
+    rows = []
+    for N in (100, 200, 400, 800):
+        m = saturation_maxima(run(cells=N, dS_max=0.025, dP_rel_max=0.025))
+        cells = sorted({c for rc in m.rise_cells if rc for c in rc.split(",")}, key=int)
+        rows.append({"N": N, "n": len(m), "interior": int(m.interior_maximum.sum()),
+                     "first": int(m.peak_in_first_cell.sum()),
+                     "rises": ", ".join(cells) or "none", "largest": m.largest_rise.max()})
+    table(rows, ["N", "n", "interior", "first", "rises", "largest"],
+          ["{}", "{}", "{}", "{}", "{}", "{:.2g}"])
+    print("\nn: output times after breakthrough; interior: with an interior maximum; first: with "
+          "the largest S_w in the first cell; rises: cell indices i with S_w[i+1] > S_w[i]; "
+          "largest: the largest S_w[i+1] - S_w[i] (negative: S_w decreases everywhere).\n")
 
 
 def choices():
@@ -166,7 +176,7 @@ def sensitivity():
 if __name__ == "__main__":
     import sys
 
-    sections = sys.argv[1:] or ["convergence", "claims", "choices", "sensitivity"]
+    sections = sys.argv[1:] or ["convergence", "claims", "saturation", "choices", "sensitivity"]
     for name in sections:
-        {"convergence": convergence, "claims": claims, "choices": choices,
-         "sensitivity": sensitivity}[name]()
+        {"convergence": convergence, "claims": claims, "saturation": saturation,
+         "choices": choices, "sensitivity": sensitivity}[name]()

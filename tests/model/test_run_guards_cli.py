@@ -28,7 +28,8 @@ def test_crawling_cases_stop_with_one_line(capsys, tmp_path, sets):
     rc, err, cpu = _run(capsys, tmp_path, *args)
     assert cpu < 30.0
     assert rc == 1
-    lines = err.strip().splitlines()
+    # plausibility warnings may come first (issue 13); the failure itself is one line
+    lines = [ln for ln in err.strip().splitlines() if not ln.startswith("photoporo: warning:")]
     assert len(lines) == 1 and "Traceback" not in err, err
     assert ("left its range" in lines[0]) or ("crawling" in lines[0])
 
