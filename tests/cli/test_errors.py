@@ -160,22 +160,19 @@ def test_out_the_current_folder_is_refused(tmp_path, capsys, monkeypatch):
 
 def test_os_errors_are_one_line_exit_1(tmp_path, capsys, monkeypatch):
     """A write failure deep inside (here ENOSPC from the netCDF writer) is exit 1, one line."""
-    import photoporo.files as files
-
-    def full(ds, path):
+    def full(path, writer):
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(files, "write_netcdf_atomic", full)
-    monkeypatch.setattr("photoporo.results.write_netcdf_atomic", full)
+    monkeypatch.setattr("photoporo.results.write_atomic", full)
     _fails(["simulate", *FAST, "--out", tmp_path / "o"], 1, "No space left on device", capsys)
     assert sorted(os.listdir(tmp_path)) == [".o.lock"]
 
 
 def test_netcdf_hdf_error_is_one_line_exit_1(tmp_path, capsys, monkeypatch):
-    def hdf(ds, path):
+    def hdf(path, writer):
         raise RuntimeError("NetCDF: HDF error")
 
-    monkeypatch.setattr("photoporo.results.write_netcdf_atomic", hdf)
+    monkeypatch.setattr("photoporo.results.write_atomic", hdf)
     _fails(["simulate", *FAST, "--out", tmp_path / "o"], 1, "NetCDF: HDF error; is the disk",
            capsys)
 
