@@ -204,6 +204,13 @@ class Parameters:
         return from_mapping(type(self), {**self.to_dict(), **changes})
 
 
+DT_MAX_FRACTION = 1.0 / 80.0
+"""Default largest time step as a fraction of the injection time V_pore / Q [-]
+(:meth:`Numerics.resolved`). Checked in tests/sweeps/test_sweep_dt_max.py: the Fig. 9b hoop
+stress, its fit and the breakthrough time move by less than 0.2 % against a small fixed
+step limit."""
+
+
 @dataclass(frozen=True, kw_only=True)
 class Numerics:
     """Numerical settings of :func:`photoporo.simulate`.
@@ -218,7 +225,8 @@ class Numerics:
     output_times: tuple[float, ...] | None = _field_doc(None, "s", "explicit output times")
     dt_initial: float = _field_doc(1.0e-4, "s", "first time step")
     dt_min: float = _field_doc(1.0e-10, "s", "smallest time step before giving up")
-    dt_max: float = _field_doc(0.05, "s", "largest time step")
+    dt_max: float | None = _field_doc(
+        None, "s", "largest time step (None: DT_MAX_FRACTION of the injection time V_pore / Q)")
     dt_growth: float = _field_doc(1.5, "1", "largest growth factor of the step between steps")
     dS_max: float = _field_doc(0.05, "1", "target largest saturation change per step")
     dP_rel_max: float = _field_doc(0.05, "1", "target largest relative change of P_inj per step")
@@ -247,13 +255,16 @@ class Numerics:
             raise ValueError(msg)
         for name in ("t_end", "output_interval", "dt_initial", "dt_min", "dt_max", "coupling_tol",
                      "newton_tol", "strain_warning"):
+            if name == "dt_max" and self.dt_max is None:
+                continue
             _check_range(name, getattr(self, name), 0.0, None, unit=_unit(type(self), name))
         _check_range("dt_growth", self.dt_growth, 1.0, 10.0, hi_open=False)
         _check_range("dS_max", self.dS_max, 0.0, 1.0, hi_open=False)
         _check_range("dP_rel_max", self.dP_rel_max, 0.0, None)
-        if self.dt_min > self.dt_initial or self.dt_initial > self.dt_max:
+        dt_hi = math.inf if self.dt_max is None else self.dt_max
+        if self.dt_min > self.dt_initial or self.dt_initial > dt_hi:
             msg = (f"dt_initial = {self.dt_initial:g} s is out of range; valid range is "
-                   f"[dt_min, dt_max] = [{self.dt_min:g}, {self.dt_max:g}] s.")
+                   f"[dt_min, dt_max] = [{self.dt_min:g}, {dt_hi:g}] s.")
             raise ValueError(msg)
         for name in ("max_coupling_iterations", "max_newton_iterations"):
             v = getattr(self, name)
@@ -278,6 +289,19 @@ class Numerics:
                 _check_range("output_times", t, 0.0, self.t_end, lo_open=False, hi_open=False,
                              unit="s")
             object.__setattr__(self, "output_times", tuple(sorted(set(times))))
+
+    def resolved(self, params: Parameters) -> Numerics:
+        """These settings with the defaults that depend on the case filled in.
+
+        ``dt_max = None`` becomes :data:`DT_MAX_FRACTION` x V_pore / Q, the time to inject that
+        fraction of the pack's pore volume (0.0505 s on Table 1, 1.0 s at 5 mL/min), and never
+        less than ``dt_initial``: the step limit scales with the case's own injection time
+        rather than being a fixed time.
+        """
+        if self.dt_max is not None:
+            return self
+        dt_max = max(DT_MAX_FRACTION * params.pore_volume / params.Q, self.dt_initial)
+        return dataclasses.replace(self, dt_max=dt_max)
 
     def times(self) -> np.ndarray:
         """The output times [s], sorted, always including 0 and t_end."""
@@ -392,7 +416,8 @@ def toml_template(params: Parameters | None = None, numerics: Numerics | None = 
         unit = f.metadata.get("unit", "")
         doc = f.metadata.get("doc", "")
         if value is None:
-            lines.append(f"# {f.name} = [0.0, 1.0]  # [{unit}] {doc}")
+            example = "[0.0, 1.0]" if f.name == "output_times" else "0.05"
+            lines.append(f"# {f.name} = {example}  # [{unit}] {doc}")
         else:
             lines.append(f"{f.name} = {_toml_value(value)}  # [{unit}] {doc}")
     return "\n".join(lines) + "\n"

@@ -121,7 +121,7 @@ class Simulator:
 
     def __init__(self, params: Parameters, numerics: Numerics) -> None:
         self.params = params
-        self.num = numerics
+        self.num = numerics = numerics.resolved(params)  # case-dependent defaults (dt_max)
         self.grid = RadialGrid(params.r0, params.R, numerics.cells)
         self.fm = FlowMechanics(self.grid, params)
         self.kr = RelativePermeability(params)

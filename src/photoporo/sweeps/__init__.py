@@ -5,11 +5,12 @@
 :func:`photoporo.results.summary`), and returns one tidy :class:`pandas.DataFrame`: a row per
 case with its inputs, its derived dimensionless groups and its scalar results.
 
-Execution: serially (``workers=1``), on local processes (:class:`ProcessPoolExecutor`, spawn
-context; the default), or on a Dask cluster (``client=`` a :class:`distributed.Client`, or
-``scheduler=`` an address ``tcp://HOST:PORT``, or ``scheduler="local"`` for a fresh
-:class:`distributed.LocalCluster`). Each case is deterministic, so all three give identical
-numbers (``wall_time_s`` aside).
+Execution: serially (``workers=1``), on local processes (``workers=N``: one pool for the whole
+sweep, see :mod:`~photoporo.sweeps.processes`), on whichever of the two is estimated faster
+(``workers=None``, the default: see :mod:`~photoporo.sweeps.executors`), or on a Dask cluster
+(``client=`` a :class:`distributed.Client`, or ``scheduler=`` an address ``tcp://HOST:PORT``,
+or ``scheduler="local"`` for a fresh :class:`distributed.LocalCluster`). Each case is
+deterministic, so all of them give identical numbers (``wall_time_s`` aside).
 
 A case id is the first 16 hex digits of the SHA-256 of the case's full inputs (all parameters,
 all numerical settings, the runner's name), so rerunning the same sweep skips every finished
@@ -51,10 +52,11 @@ from .executors import (
     SCHEDULER_TIMEOUT_S,
     dask_client,
     default_workers,
+    iter_auto,
     iter_dask,
-    iter_processes,
     iter_serial,
 )
+from .processes import iter_processes
 from .runners import DemoRunner, Runner, demo_runner, runner_name, simulate_summary
 from .store import (
     RESULT_COLUMNS,
@@ -172,6 +174,8 @@ def _sweep_locked(cases, out, rname, base, numerics, workers, client, scheduler,
             stream = None
         elif n_workers == 1 or len(todo) == 1:
             stream = iter_serial(todo, runner, keep_datasets)
+        elif workers is None:
+            stream = iter_auto(todo, runner, keep_datasets, n_workers)
         else:
             stream = iter_processes(todo, runner, keep_datasets, min(n_workers, len(todo)))
         if stream is None:

@@ -1,22 +1,42 @@
-"""Sweep executors: run cases serially, on local processes, or on a Dask cluster.
+"""Sweep executors: serial or Dask, and the plan that picks serial or local processes.
 
 Each executor yields ``(case, (record, dataset))`` as cases finish. A case whose worker died
 (not an error of the runner, which :func:`~photoporo.sweeps.worker.run_case` records) gets
-the record status "failed" and is not written, so that a rerun retries it.
+the record status "failed" and is not written, so that a rerun retries it. The local process
+pool is :mod:`photoporo.sweeps.processes`.
+
+When the number of processes is left to the sweep (``workers=None``), :func:`iter_auto` runs
+the first case here, measures it, and estimates the rest from a cost model
+(:func:`case_cost`); it starts a pool only when the estimated saving beats the estimated cost
+of starting one (:func:`pool_pays`), else it runs the rest here too.
 """
 
 from __future__ import annotations
 
-import concurrent.futures as cf
 import contextlib
-import multiprocessing
 import os
-from collections.abc import Iterator
+import sys
+import time
 
+from .processes import iter_processes, start_method
 from .worker import run_case
 
 SCHEDULER_TIMEOUT_S = 20.0
 """How long to try to reach a Dask scheduler given by address [s]."""
+WORKERS_NOTICE_S = 5.0
+"""After this long with no worker on a Dask cluster, say so on stderr [s]."""
+WORKERS_TIMEOUT_S = 120.0
+"""Give up (ValueError) when a Dask cluster still has no worker after this long [s]."""
+
+POOL_START_S = {"fork": 0.05, "forkserver": 1.0, "spawn": 1.5}
+"""Estimated wall time to start a pool of local processes and have it take its first case
+[s], by start method (spawn and forkserver import numpy, scipy, xarray and photoporo anew;
+measured on a 2-core machine under load)."""
+POOL_MIN_GAIN = 0.1
+"""A pool must be estimated to save at least this fraction of the serial time."""
+CELL_OVERHEAD = 450.0
+"""Cost model: the fixed cost of a Newton iteration, in cells (about 200 us against 0.45 us
+per cell in the numpy kernel)."""
 
 
 def default_workers() -> int:
@@ -33,46 +53,45 @@ def iter_serial(todo, runner, keep):
         yield case, run_case(case.params, case.numerics, runner, keep)
 
 
-_THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+def case_cost(case) -> float:
+    """Relative cost of a case: (CELL_OVERHEAD + N) per step x an estimate of the steps.
+
+    The steps: about 4 N + 100 while the front crosses the N cells (the saturation-change
+    control), plus t_end / dt_max where the step limit binds. Only ratios between cases are
+    used, so the units do not matter.
+    """
+    num = case.numerics.resolved(case.params)
+    n = num.cells
+    return (CELL_OVERHEAD + n) * (4.0 * n + 100.0 + num.t_end / num.dt_max)
 
 
-@contextlib.contextmanager
-def _single_threaded_children() -> Iterator[None]:
-    """Spawned workers inherit one BLAS/OpenMP thread each (as Dask's nannies do), so that
-    N processes do not oversubscribe the CPUs; variables the user set are kept."""
-    added = [v for v in _THREAD_VARIABLES if v not in os.environ]
-    for v in added:
-        os.environ[v] = "1"
-    try:
-        yield
-    finally:
-        for v in added:
-            os.environ.pop(v, None)
+def pool_pays(rest_s: float, cases: int, workers: int, method: str) -> bool:
+    """Whether ``workers`` processes beat this process on ``rest_s`` [s] of serial work in
+    ``cases`` cases, by at least ``POOL_MIN_GAIN``, after ``POOL_START_S[method]``."""
+    w = min(workers, cases)
+    if w < 2:
+        return False
+    parallel = POOL_START_S[method] + rest_s / w
+    return parallel < (1.0 - POOL_MIN_GAIN) * rest_s
 
 
-def iter_processes(todo, runner, keep, workers):
-    """Run the cases on ``workers`` local processes."""
-    ctx = multiprocessing.get_context("spawn")
-    with _single_threaded_children(), cf.ProcessPoolExecutor(max_workers=workers,
-                                                             mp_context=ctx) as pool:
-        futures = {pool.submit(run_case, c.params, c.numerics, runner, keep): c for c in todo}
-        try:
-            for fut in cf.as_completed(futures):
-                case = futures[fut]
-                yield case, _future_result(fut.result, fut.exception)
-        finally:
-            for fut in futures:
-                fut.cancel()
-
-
-def _future_result(result, exception):
-    exc = exception()
-    if exc is not None:
-        # The worker itself died (not an error of the runner): do not record it, so that a
-        # rerun retries the case.
-        return {"status": "failed", "error_type": type(exc).__name__,
-                "error_message": str(exc)}, None
-    return result()
+def iter_auto(todo, runner, keep, workers):
+    """Run the first case here; the rest here or on a pool, whichever is estimated faster."""
+    first, rest = todo[0], todo[1:]
+    t0 = time.perf_counter()
+    out = run_case(first.params, first.numerics, runner, keep)
+    first_s = time.perf_counter() - t0
+    yield first, out
+    if not rest:
+        return
+    costs = [case_cost(c) for c in rest]
+    rest_s = first_s * sum(costs) / case_cost(first)
+    method = start_method()
+    if pool_pays(rest_s, len(rest), workers, method):
+        yield from iter_processes(rest, runner, keep, min(workers, len(rest)), method=method,
+                                  mean_case_s=rest_s / len(rest))
+    else:
+        yield from iter_serial(rest, runner, keep)
 
 
 def iter_dask(todo, runner, keep, client):
@@ -103,6 +122,7 @@ def iter_dask(todo, runner, keep, client):
 def dask_client(client, scheduler, workers):
     """The given client, or one on a fresh LocalCluster (``"local"``), or on an address."""
     if client is not None:
+        wait_for_workers(client, str(client.scheduler.address))
         yield client
         return
     from distributed import Client, LocalCluster
@@ -124,6 +144,27 @@ def dask_client(client, scheduler, workers):
                "running Dask scheduler as tcp://HOST:PORT, or 'local'.")
         raise ValueError(msg) from None
     try:
+        wait_for_workers(cl, scheduler)
         yield cl
     finally:
         cl.close()
+
+
+def wait_for_workers(client, scheduler: str) -> None:
+    """Return once the cluster has a worker; say so after ``WORKERS_NOTICE_S`` without one,
+    and raise ValueError after ``WORKERS_TIMEOUT_S``."""
+    notice = min(WORKERS_NOTICE_S, WORKERS_TIMEOUT_S)
+    try:
+        client.wait_for_workers(1, timeout=notice)
+        return
+    except TimeoutError:
+        pass
+    print(f"photoporo: the Dask scheduler {scheduler} has no workers yet; waiting up to "
+          f"{WORKERS_TIMEOUT_S:g} s for one (start some with: dask worker {scheduler})",
+          file=sys.stderr, flush=True)
+    try:
+        client.wait_for_workers(1, timeout=max(WORKERS_TIMEOUT_S - notice, 1e-3))
+    except TimeoutError:
+        msg = (f"scheduler = {scheduler!r} has no workers after {WORKERS_TIMEOUT_S:g} s; start "
+               f"workers (dask worker {scheduler}) or use --scheduler local.")
+        raise ValueError(msg) from None

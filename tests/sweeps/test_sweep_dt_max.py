@@ -1,0 +1,58 @@
+"""The default step limit dt_max = None: a fraction of the case's injection time V_pore / Q.
+
+It replaces a fixed 0.05 s, which bound the slow (low-Q) runs of the Fig. 9b sweep to many more
+steps than the fast ones. The test runs a reduced Fig. 9b sweep (two oils x three rates over
+5-220 mL/min, 60 cells as in ``phase-diagram model``) both ways and asserts that the Fig. 9b
+quantity sigma'_t,max / K, its power-law fit A q~^B, and the breakthrough time at the paper's
+rates (Q >= 33 mL/min, where 0.05 s did not bind) move by less than 0.2 % (measured: 0.14 %,
+A 0.02 %, B 0.11 % on the full 24-case sweep). At 5 mL/min the breakthrough moves by 1.2 %
+(and sigma'_t,max by 0.55 % at 30 cells): there the fixed 0.05 s had resolved time 20 times
+finer than at the paper's rate; the saturation-change control dS_max, not dt_max, now sets the
+accuracy at every rate, as it already did at the paper's rate (against a time-converged run,
+dt_max = V_pore / Q / 4000, the default's breakthrough is 1.6 % late at every rate, with either
+rule; see docs/phase_diagram.md).
+"""
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+from photoporo import phase_diagram as pdg
+from photoporo import sweeps as sw
+from photoporo.parameters import DT_MAX_FRACTION, ML_PER_MIN, Numerics, Parameters
+
+
+def test_resolved_dt_max_is_the_fraction_of_the_injection_time():
+    p = Parameters.paper()
+    pore = math.pi * (p.R**2 - p.r0**2) * p.h * p.phi  # [m^3]
+    assert DT_MAX_FRACTION == 1 / 80
+    got = Numerics().resolved(p).dt_max
+    assert got == pytest.approx(pore / p.Q / 80, rel=1e-14)
+    assert 0.05 < got < 0.051  # about the former fixed default at Table 1's rate
+    assert Numerics(dt_max=0.01).resolved(p).dt_max == 0.01  # explicit values stay
+    fast = p.replace(Q=1.0)  # a step limit below dt_initial is raised to it
+    assert Numerics().resolved(fast).dt_max == Numerics().dt_initial
+    assert Numerics().dt_max is None and Numerics().resolved(p).resolved(p).dt_max == got
+
+
+def test_fig9b_quantity_and_breakthrough_do_not_move():
+    cases = pdg.model_cases(q_points=3, eta_o_Pa_s=(29.13, 291.3))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        new = sw.sweep(Parameters.paper(), cases, numerics=Numerics(cells=60), workers=1,
+                       quiet=True)
+        old = sw.sweep(Parameters.paper(), cases, numerics=Numerics(cells=60, dt_max=0.05),
+                       workers=1, quiet=True)
+    assert (new["status"] == "ok").all() and (old["status"] == "ok").all()
+    assert new["steps"].sum() < 0.75 * old["steps"].sum()  # the point of the change
+    np.testing.assert_allclose(new["sigma_tilde_t_max"], old["sigma_tilde_t_max"], rtol=2e-3)
+    fit_new = pdg.analyse_hoop_stress(new).fit
+    fit_old = pdg.analyse_hoop_stress(old).fit
+    assert fit_new.A == pytest.approx(fit_old.A, rel=2e-3)
+    assert fit_new.B == pytest.approx(fit_old.B, rel=2e-3)
+    paper_rates = new["Q"] >= 30 * ML_PER_MIN
+    assert paper_rates.sum() == 4
+    np.testing.assert_allclose(new.loc[paper_rates, "breakthrough_time_s"],
+                               old.loc[paper_rates, "breakthrough_time_s"], rtol=2e-3)
