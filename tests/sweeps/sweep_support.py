@@ -46,3 +46,13 @@ class CountingRunner:
         with open(self.log_path, "a") as fh:
             fh.write(f"{params.Q!r} {params.eta_o!r}\n")
         return demo_runner(params, numerics)
+
+
+class ExtraResultsRunner:
+    """The demo runner with two extra results, given in non-alphabetical order."""
+
+    case_key = "tests.sweep_support.ExtraResultsRunner"
+
+    def __call__(self, params, numerics):
+        summary = sw.demo_runner(params, numerics)[0]
+        return {"zeta_extra": params.eta_o, **summary, "alpha_extra": 2.0}

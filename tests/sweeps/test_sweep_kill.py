@@ -141,3 +141,79 @@ def test_sigkill_process_pool_sweep_then_resume(tmp_path):
     assert set(table.loc[table["from_cache"], "case_id"]) == set(before)
     assert len(log.read_text().splitlines()) == N_CASES - len(before)  # only the rest
     assert (table["status"] == "ok").all()
+
+
+ORPHAN_SCRIPT = """
+import sys
+from photoporo import sweeps as sw
+from photoporo.sweeps import processes
+from photoporo.parameters import Numerics, Parameters
+if __name__ == "__main__":
+    processes.start_method = lambda: {method!r}
+    sw.sweep(Parameters.paper(), {{"eta_o": [29.13 + i for i in range(40)]}},
+             numerics=Numerics(cells=20, t_end=0.5), runner=sw.DemoRunner(delay_s=0.5),
+             workers=2, out_dir={out!r}, quiet=True)
+"""
+
+
+def _descendants(pid: int) -> set[int]:
+    """Live descendants of ``pid`` (from /proc; zombies count as dead)."""
+    children: dict[int, list[int]] = {}
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = (entry / "stat").read_text()
+        except OSError:
+            continue
+        fields = stat.rsplit(")", 1)[1].split()
+        if fields[0] != "Z":
+            children.setdefault(int(fields[1]), []).append(int(entry.name))
+    out, todo = set(), [pid]
+    while todo:
+        for c in children.get(todo.pop(), []):
+            out.add(c)
+            todo.append(c)
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc (Linux)")
+@pytest.mark.parametrize("method", ["fork", "forkserver"])
+def test_sigkilled_parent_leaves_no_live_worker(tmp_path, method):
+    """Issue 12: a SIGKILLed sweep with 2 workers left them alive for > 90 s. Now each worker
+    dies with its parent (PR_SET_PDEATHSIG): none survives 5 s after the kill."""
+    out = tmp_path / "out"
+    script = tmp_path / "run_sweep.py"
+    script.write_text(ORPHAN_SCRIPT.format(method=method, out=str(out)))
+    proc = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    workers: set[int] = set()
+    try:
+        _wait_for_cases(out / "cases", 2, proc)
+        workers = _descendants(proc.pid)
+        assert len(workers) >= 2, workers  # the pool (and the fork server) are running
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=10)
+        deadline = time.monotonic() + 5.0
+        while time.monotonic() < deadline and any(_alive(p) for p in workers):
+            time.sleep(0.05)
+        survivors = [p for p in workers if _alive(p)]
+        assert not survivors, f"worker(s) {survivors} outlived their parent"
+    finally:
+        for p in workers:
+            try:
+                os.kill(p, signal.SIGKILL)
+            except (ProcessLookupError, PermissionError):
+                pass
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass

@@ -12,7 +12,7 @@ import pytest
 from photoporo import sweeps as sw
 
 sys.path.insert(0, str(Path(__file__).parent))
-from sweep_support import BASE, FAILING, NUM, VARY, CountingRunner, stable  # noqa: E402
+from sweep_support import BASE, FAILING, NUM, VARY, CountingRunner, ExtraResultsRunner, stable  # noqa: E402
 
 
 def test_resume_computes_only_new_cases_and_keeps_old_files(tmp_path):
@@ -93,3 +93,21 @@ def test_import_and_lock_do_not_need_fcntl(tmp_path):
             "quiet=True)\n")
     subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
     assert (tmp_path / "results.csv").exists()
+
+
+def test_results_csv_keeps_one_column_order_across_resumes(tmp_path):
+    """Fresh records keep the runner's key order, records read back are sorted: the table
+    must not depend on which rows came from an earlier run."""
+    runner = ExtraResultsRunner()
+    sw.sweep(BASE, {"eta_o": [29.13]}, numerics=NUM, runner=runner, workers=1, out_dir=tmp_path,
+             quiet=True)
+    first = (tmp_path / "results.csv").read_text().splitlines()[0]
+    df = sw.sweep(BASE, {"eta_o": [29.13, 97.1, 291.3]}, numerics=NUM, runner=runner, workers=1,
+                  out_dir=tmp_path, quiet=True)
+    assert list(df["from_cache"]) == [True, False, False]
+    assert (tmp_path / "results.csv").read_text().splitlines()[0] == first
+    cols = first.split(",")
+    assert cols[:3] == ["case_id", "status", "from_cache"]
+    assert cols[-6:] == ["alpha_extra", "zeta_extra", "error_type", "error_message", "warnings",
+                         "dataset_file"]
+    assert list(df["zeta_extra"]) == [29.13, 97.1, 291.3]

@@ -63,6 +63,7 @@ from .store import (
     dataset_for,
     folder_lock,
     load_finished,
+    make_table,
     read_results,
     table_row,
     write_case,
@@ -194,7 +195,7 @@ def _sweep_locked(cases, out, rname, base, numerics, workers, client, scheduler,
                       f"{failed[0]['error_message']}", RuntimeWarning, stacklevel=3)
     rows = [table_row(c, records[c.case_id][0], from_cache=records[c.case_id][1])
             for c in cases]
-    table = pd.DataFrame(rows)
+    table = make_table(rows)
     if out is not None:
         write_table(out, table)
     if keep_datasets:

@@ -5,8 +5,9 @@ One pool lives for the whole sweep. Its workers are started with ``fork`` where 
 (Linux, and no other Python thread running in this process: the workers then inherit the
 imported package and anything already compiled, at no cost), else ``forkserver`` (POSIX: one
 server process imports photoporo once and forks the workers from it), else ``spawn``. Each
-worker arranges to exit when its parent dies (``prctl(PR_SET_PDEATHSIG)`` on Linux, a thread
-that watches the parent id elsewhere), so a SIGKILLed sweep leaves no worker behind.
+worker arranges to exit when the sweep's process dies (``prctl(PR_SET_PDEATHSIG)`` when it is
+the worker's parent on Linux, else a thread that waits on that process), so a SIGKILLed sweep
+leaves no worker behind.
 """
 
 from __future__ import annotations
@@ -62,30 +63,51 @@ def start_method() -> str:
     return "spawn"
 
 
-def _die_with_parent(parent_pid: int | None) -> None:
-    """Worker initializer: exit when the parent process dies.
+def _watch_process(pid: int) -> None:
+    """Exit this process (from a daemon thread) as soon as process ``pid`` has ended."""
+    try:
+        fd = os.pidfd_open(pid)  # Linux >= 5.3: readable once the process ends
+    except (AttributeError, OSError):
+        fd = None
+
+    def watch() -> None:
+        if fd is not None:
+            import select
+
+            select.select([fd], [], [])
+        else:  # pragma: no cover - without pidfd
+            while True:
+                try:
+                    os.kill(pid, 0)
+                except ProcessLookupError:
+                    break
+                except PermissionError:
+                    pass
+                time.sleep(_PARENT_WATCH_S)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="photoporo-parent-watch", daemon=True).start()
+
+
+def _die_with_parent(parent_pid: int, direct: bool) -> None:
+    """Worker initializer: exit when the sweep's process dies.
 
     Args:
-        parent_pid: the pid the parent had when it started us (None with ``forkserver``,
-            whose server exits when the sweep's process dies).
+        parent_pid: the pid of the sweep's process.
+        direct: whether that process is our parent (``fork``, ``spawn``); with
+            ``forkserver`` the parent is the server, which outlives the sweep while any
+            worker runs, so a thread watches the sweep's process instead.
     """
-    if sys.platform.startswith("linux"):
+    if direct and sys.platform.startswith("linux"):
         import ctypes
 
         pr_set_pdeathsig = 1
         with contextlib.suppress(OSError, AttributeError):
             ctypes.CDLL(None, use_errno=True).prctl(pr_set_pdeathsig, int(signal.SIGKILL))
-    else:  # pragma: no cover - not Linux
-        ppid = os.getppid()
-
-        def watch() -> None:
-            while os.getppid() == ppid:
-                time.sleep(_PARENT_WATCH_S)
-            os._exit(1)
-
-        threading.Thread(target=watch, name="photoporo-parent-watch", daemon=True).start()
-    if parent_pid is not None and os.getppid() != parent_pid:
-        os._exit(1)  # the parent died before the death signal was armed
+        if os.getppid() != parent_pid:
+            os._exit(1)  # the parent died before the death signal was armed
+    else:
+        _watch_process(parent_pid)
 
 
 def run_chunk(items, runner, keep):
@@ -138,13 +160,12 @@ def iter_processes(todo, runner, keep, workers, *, method: str | None = None,
     """
     method = method or start_method()
     ctx = _context(method)
-    parent = os.getpid() if method != "forkserver" else None
     pending = collections.deque(todo)
     running: dict[cf.Future, list] = {}
     done_s, done_n = 0.0, 0
     with _single_threaded_children(), cf.ProcessPoolExecutor(
             max_workers=workers, mp_context=ctx, initializer=_die_with_parent,
-            initargs=(parent,)) as pool:
+            initargs=(os.getpid(), method != "forkserver")) as pool:
         broken: BaseException | None = None
 
         def fill() -> None:

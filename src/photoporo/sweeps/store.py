@@ -162,6 +162,22 @@ def table_row(case: Case, record: dict, *, from_cache: bool) -> dict[str, Any]:
     return row
 
 
+TRAILING_COLUMNS = ("error_type", "error_message", "warnings", "dataset_file")
+
+
+def make_table(rows: list[dict[str, Any]]) -> pd.DataFrame:
+    """The results table in one column order, whatever order the rows came in (fresh or from
+    an earlier run): case id, status, inputs, groups and :data:`RESULT_COLUMNS` as
+    :func:`table_row` puts them, then any other result in alphabetical order, then
+    :data:`TRAILING_COLUMNS`."""
+    if not rows:
+        return pd.DataFrame(rows)
+    lead = [k for k in rows[0] if k not in TRAILING_COLUMNS]
+    lead = lead[:lead.index(RESULT_COLUMNS[-1]) + 1]
+    extra = sorted({k for r in rows for k in r} - set(lead) - set(TRAILING_COLUMNS))
+    return pd.DataFrame(rows, columns=[*lead, *extra, *TRAILING_COLUMNS])
+
+
 def write_table(out_dir: Path, table: pd.DataFrame) -> None:
     """Write ``results.csv``."""
     write_csv_atomic(table, out_dir / "results.csv")
