@@ -66,12 +66,40 @@ def test_cases_array_and_base_case_file(tmp_path):
     ('[sweep]\nrunner = "fast"\n', r"runner = 'fast' is not valid; choose one of simulate, demo"),
     ('[sweep]\nmode = "cross"\n', r"mode = 'cross' is not valid; choose one of grid, zip"),
     ("[vary\n", r"is not valid TOML"),
+    # issue 12: booleans are not numbers, and TOML values of the wrong type name their key
+    ("[parameters]\nQ_mL_min = true\n",
+     r"^Q_mL_min = true in \[parameters\] is not valid; give a number \(true and false are "
+     r"not numbers\)\.$"),
+    ("[vary]\nQ_mL_min = [true, 5.0]\n", r"^Q_mL_min = true in \[vary\] is not valid"),
+    ("[[cases]]\nQ_mL_min = true\n", r"^Q_mL_min = true in \[\[cases\]\] number 1 is not valid"),
+    ("[numerics]\ncells = true\n", r"^cells = true in \[numerics\] is not valid; give a number"),
+    ("sweep = 5\n", r"^sweep = 5 in s.toml is not valid; give a table \[sweep\]"),
+    ("parameters = 5\n", r"^parameters = 5 in s.toml is not valid; give a table \[parameters\]"),
+    ("numerics = 5\n", r"^numerics = 5 in s.toml is not valid; give a table \[numerics\]"),
+    ("[[parameters]]\nK = 1.0\n", r"^parameters = \[\{ K = 1.0 \}\] in s.toml is not valid; "
+                                   r"give a table \[parameters\]"),
+    ("vary = [1, 2]\n", r"^vary = \[1, 2\] in s.toml is not valid; give a table \[vary\]"),
+    ("cases = [1, 2]\n", r"^cases = \[1, 2\] in s.toml is not valid; give \[\[cases\]\] tables"),
+    ("[vary]\nQ_mL_min = [[1]]\n", r"^Q_mL_min = \[1\] in \[vary\] is not valid; give a number"),
+    ("[parameters]\nQ_mL_min = [[1]]\n",
+     r"^Q_mL_min = \[\[1\]\] in \[parameters\] is not valid; give a number"),
+    ("[vary]\nQ = { values = 5 }\n", r"^vary.Q.values = 5 is not valid; give a list of values"),
+    ("[sweep]\nbase = '.'\n", r"^base = '.' is not valid; give \"paper\" or the path of a case"),
+    ("[sweep]\nbase = 5\n", r"^base = 5 is not valid; give \"paper\""),
+    ("[numerics]\noutput_times = 0.5\n",
+     r"^output_times = 0.5 in \[numerics\] is not valid; give a list of times \[s\]"),
+    ("[numerics]\noutput_times = [[0.1]]\n", r"^output_times = \[\[0.1\]\] in \[numerics\]"),
+    ("[numerics]\ncoupling = 5\n", r"^coupling = 5 in \[numerics\] is not valid; give a text"),
+    ("[sweep]\ndemo_delay_s = 'x'\n", r"^demo_delay_s = 'x' is out of range; valid range is"),
+    ("[sweep]\nrunner = 5\n", r"^runner = 5 is not valid; choose one of simulate, demo"),
+    ("[sweep]\nmode = 5\n", r"^mode = 5 is not valid; choose one of grid, zip"),
 ])
 def test_bad_config_one_line_messages(tmp_path, text, match):
     path = tmp_path / "s.toml"
     path.write_text(text)
-    with pytest.raises(ValueError, match=match):
+    with pytest.raises(ValueError, match=match) as info:
         sw.load_sweep_config(path)
+    assert "\n" not in str(info.value)
 
 
 def test_missing_config(tmp_path):
@@ -118,3 +146,13 @@ def test_the_photoporo_cli_turns_bad_input_into_one_line_and_exit_code_2(tmp_pat
     assert err.count("\n") == 1 and "unknown sweep name(s) etao; valid names are" in err
     assert cli.main(["phase-diagram", "capillary", "--param", "Q_mL_min=100"]) == 0
     assert "Ca* = 1.915e+05" in capsys.readouterr().out
+
+
+def test_lists_of_output_times_and_texts_are_accepted(tmp_path):
+    path = tmp_path / "s.toml"
+    path.write_text('[numerics]\nt_end = 0.5\ncoupling = "sequential"\n'
+                    "[vary]\noutput_times = [[0.1, 0.2], [0.3]]\n")
+    cfg = sw.load_sweep_config(path)
+    assert cfg.numerics.coupling == "sequential"
+    cases = sw.expand_cases(cfg.base, cfg.vary, numerics=cfg.numerics, runner="r")
+    assert [c.numerics.output_times for c in cases] == [(0.1, 0.2), (0.3,)]

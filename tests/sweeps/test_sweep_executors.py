@@ -91,3 +91,20 @@ def test_progress_bar_counts_cases_and_starts_at_the_finished_ones(tmp_path, mon
 def test_workers_option_validated():
     with pytest.raises(ValueError, match=r"workers = 0 is out of range; valid range is"):
         sw.sweep(BASE, {"eta_o": [29.13]}, numerics=NUM, runner=sw.demo_runner, workers=0)
+
+
+def test_a_cluster_without_workers_is_reported_then_given_up(monkeypatch, capsys):
+    """Issue 12: ``--scheduler`` at a cluster with no workers waited silently forever."""
+    from distributed import LocalCluster
+
+    monkeypatch.setattr(sw.executors, "WORKERS_NOTICE_S", 0.5)
+    monkeypatch.setattr(sw.executors, "WORKERS_TIMEOUT_S", 2.0)
+    with LocalCluster(n_workers=0, host="127.0.0.1", dashboard_address=None) as cluster:
+        address = cluster.scheduler_address
+        with pytest.raises(ValueError, match=rf"scheduler = '{address}' has no workers after "
+                                             r"2 s; start workers \(dask worker "):
+            sw.sweep(BASE, {"eta_o": [29.13, 97.1]}, numerics=NUM, runner=sw.demo_runner,
+                     scheduler=address, quiet=True)
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1
+    assert f"the Dask scheduler {address} has no workers yet; waiting up to 2 s" in err

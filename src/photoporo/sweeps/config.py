@@ -39,6 +39,65 @@ class SweepConfig:
         return simulate_summary
 
 
+_TEXT_SETTINGS = ("coupling", "injection_mobility", "water_storage")
+
+
+def _toml(value: Any) -> str:
+    """``value`` written as in the TOML file (for messages)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, list):
+        return "[" + ", ".join(_toml(v) for v in value) + "]"
+    if isinstance(value, dict):
+        return "{ " + ", ".join(f"{k} = {_toml(v)}" for k, v in value.items()) + " }"
+    return repr(value)
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+def _check_value(where: str, name: str, value: Any) -> None:
+    """One value of ``name`` from the file: a number (or a text with units, which the
+    parameters convert), a text for the text settings, a list of numbers for output_times."""
+    if name == "output_times":
+        if isinstance(value, list) and all(_is_number(v) for v in value):
+            return
+        expect = "a list of times [s]"
+    elif name in _TEXT_SETTINGS:
+        if isinstance(value, str):
+            return
+        expect = "a text (quoted)"
+    else:
+        if _is_number(value) or (isinstance(value, str) and name not in ALIASES):
+            return
+        expect = "a number (true and false are not numbers)" if isinstance(value, bool) else (
+            "a number")
+    msg = f"{name} = {_toml(value)} in {where} is not valid; give {expect}."
+    raise ValueError(msg)
+
+
+def _table(data: dict, key: str, path: Path) -> dict[str, Any]:
+    """The table ``[key]`` of the file (empty when absent)."""
+    value = data.get(key, {})
+    if not isinstance(value, dict):
+        form = "[[cases]] tables" if key == "cases" else f"a table [{key}]"
+        msg = (f"{key} = {_toml(value)} in {path.name} is not valid; give {form} "
+               "(see docs/phase_diagram.md).")
+        raise ValueError(msg)
+    return value
+
+
+def _changes(where: str, table: dict[str, Any]) -> dict[str, Any]:
+    """Name -> value of a table, checked, aliases converted to SI."""
+    out = {}
+    for name, value in table.items():
+        _check_value(where, name, value)
+        si, v = _alias(name, value)
+        out[si] = v
+    return out
+
+
 def _alias(name: str, value: Any) -> tuple[str, Any]:
     if name in ALIASES:
         si, factor = ALIASES[name]
@@ -67,7 +126,11 @@ def _values(name: str, spec: Any) -> list[Any]:
         raise ValueError(msg)
     kind = kinds[0]
     if kind == "values":
-        return _values(name, list(spec["values"]))
+        if not isinstance(spec["values"], list):
+            msg = (f"vary.{name}.values = {_toml(spec['values'])} is not valid; give a list "
+                   "of values.")
+            raise ValueError(msg)
+        return _values(name, spec["values"])
     ends, num = spec[kind], spec.get("num")
     if (not isinstance(ends, list) or len(ends) != 2
             or not all(isinstance(v, int | float) and not isinstance(v, bool) for v in ends)):
@@ -110,7 +173,7 @@ def load_sweep_config(path: str | Path) -> SweepConfig:
     Instead of ``[vary]``, ``[[cases]]`` tables list the cases one by one. Unknown tables,
     keys and names are rejected with the list of valid ones.
     """
-    from photoporo.parameters import from_mapping, load_toml, read_toml_file
+    from photoporo.parameters import from_mapping, read_toml_file
 
     path = Path(path)
     data = read_toml_file(path, "a sweep TOML file")
@@ -119,49 +182,69 @@ def load_sweep_config(path: str | Path) -> SweepConfig:
         msg = (f"unknown key(s) {', '.join(unknown)} in {path.name}; valid tables are "
                f"{', '.join(f'[{t}]' for t in _TABLES)}.")
         raise ValueError(msg)
-    sw = data.get("sweep", {})
+    sw = _table(data, "sweep", path)
     unknown = sorted(set(sw) - set(_SWEEP_KEYS))
     if unknown:
         msg = (f"unknown [sweep] key(s) {', '.join(unknown)}; valid keys are "
                f"{', '.join(_SWEEP_KEYS)}.")
         raise ValueError(msg)
-    base_name = sw.get("base", "paper")
-    if base_name == "paper":
-        base, base_num = Parameters.paper(), Numerics()
-    else:
-        base_path = (path.parent / str(base_name))
-        base, base_num = load_toml(base_path)
-    p_changes = dict(_alias(k, v) for k, v in data.get("parameters", {}).items())
-    n_changes = dict(data.get("numerics", {}))
+    base, base_num = _base_case(sw.get("base", "paper"), path)
+    p_changes = _changes("[parameters]", _table(data, "parameters", path))
+    n_changes = _changes("[numerics]", _table(data, "numerics", path))
     if "output_times" in n_changes:
         n_changes["output_times"] = tuple(n_changes["output_times"])
     base = from_mapping(Parameters, {**base.to_dict(), **p_changes})
     numerics = from_mapping(Numerics, {**base_num.to_dict(), **n_changes})
     mode = sw.get("mode", "grid")
     runner = sw.get("runner", "simulate")
-    if runner not in _RUNNERS:
-        msg = f"runner = {runner!r} is not valid; choose one of {', '.join(_RUNNERS)}."
+    if not isinstance(runner, str) or runner not in _RUNNERS:
+        msg = f"runner = {_toml(runner)} is not valid; choose one of {', '.join(_RUNNERS)}."
+        raise ValueError(msg)
+    if not isinstance(mode, str):
+        msg = f"mode = {_toml(mode)} is not valid; choose one of grid, zip."
         raise ValueError(msg)
     if "vary" in data and "cases" in data:
         msg = f"{path.name} has both [vary] and [[cases]]; give one of them."
         raise ValueError(msg)
     vary: dict[str, list[Any]] | list[dict[str, Any]]
     if "cases" in data:
-        if not isinstance(data["cases"], list):
-            msg = "cases must be an array of tables ([[cases]])."
+        cases = data["cases"]
+        if not isinstance(cases, list) or not all(isinstance(c, dict) for c in cases):
+            msg = (f"cases = {_toml(cases)} in {path.name} is not valid; give [[cases]] tables "
+                   "(see docs/phase_diagram.md).")
             raise ValueError(msg)
-        vary = [dict(_alias(k, v) for k, v in c.items()) for c in data["cases"]]
+        vary = [_changes(f"[[cases]] number {i + 1}", c) for i, c in enumerate(cases)]
     else:
         vary = {}
-        for name, spec in data.get("vary", {}).items():
-            si, values = _alias(name, _values(name, spec))
+        for name, spec in _table(data, "vary", path).items():
+            values = _values(name, spec)
+            for v in values:
+                _check_value("[vary]", name, v)
+            si, values = _alias(name, values)
             vary[si] = values
     # validate names and values now, before anything runs
     expand_cases(base, vary, numerics=numerics, runner="check", mode=mode)
     delay = sw.get("demo_delay_s", 0.0)
+    if not _is_number(delay) or not 0 <= delay <= 3600:
+        msg = f"demo_delay_s = {_toml(delay)} is out of range; valid range is [0, 3600] s."
+        raise ValueError(msg)
     keep = sw.get("keep_datasets", False)
     if not isinstance(keep, bool):
-        msg = f"keep_datasets = {keep!r} is not valid; give true or false."
+        msg = f"keep_datasets = {_toml(keep)} is not valid; give true or false."
         raise ValueError(msg)
     return SweepConfig(base=base, numerics=numerics, vary=vary, mode=mode, runner=runner,
                        keep_datasets=keep, demo_delay_s=float(delay))
+
+
+def _base_case(name: Any, path: Path) -> tuple[Parameters, Numerics]:
+    """The base case of ``[sweep] base``: "paper", or a case file relative to the sweep file."""
+    from photoporo.parameters import load_toml
+
+    if name == "paper":
+        return Parameters.paper(), Numerics()
+    base_path = path.parent / str(name)
+    if not isinstance(name, str) or not name or base_path.is_dir():
+        msg = (f"base = {_toml(name)} is not valid; give \"paper\" or the path of a case TOML "
+               "file relative to the sweep file.")
+        raise ValueError(msg)
+    return load_toml(base_path)
