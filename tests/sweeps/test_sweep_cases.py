@@ -1,14 +1,18 @@
 """Case expansion and case ids (photoporo.sweeps.cases)."""
 
+import dataclasses
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
 
 from photoporo import sweeps as sw
-from photoporo.parameters import ML_PER_MIN, Numerics, Parameters
+from photoporo.parameters import ML_PER_MIN, Numerics, Parameters, field_names
 
 sys.path.insert(0, str(Path(__file__).parent))
 from sweep_support import BASE, NUM, VARY  # noqa: E402
@@ -65,3 +69,72 @@ def test_case_id_depends_on_values_only_and_is_stable_across_processes():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          env=env, check=True).stdout.strip()
     assert out == a
+
+
+# ---- identity: every input that changes a result changes the id (issue 12, section 5) ----
+def _changed_value(draw, cls, name):
+    """A valid value of field ``name`` of ``cls`` other than its default."""
+    field = next(f for f in dataclasses.fields(cls) if f.name == name)
+    default = field.default
+    if name == "output_times":
+        return tuple(draw(st.lists(st.floats(0.0, NUM.t_end), min_size=1, max_size=4)))
+    if isinstance(default, str):
+        choices = sorted(set(re.findall(r"'(\w+)'", field.metadata.get("doc", ""))) - {default})
+        assert choices, f"no alternative value of {name} found in its documentation"
+        return draw(st.sampled_from(choices))
+    if isinstance(default, bool):
+        return not default
+    if isinstance(default, int):
+        return default + draw(st.sampled_from([-1, 1, 2, 7]))
+    if default is None or default == 0.0:
+        return draw(st.floats(1e-3, 0.1))
+    factor = draw(st.floats(0.5, 2.0).filter(lambda f: f != 1.0))
+    return default * factor
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.filter_too_much])
+@given(data=st.data())
+def test_changing_any_field_of_parameters_or_numerics_changes_the_case_id(data):
+    cls = data.draw(st.sampled_from([Parameters, Numerics]))
+    name = data.draw(st.sampled_from(field_names(cls)))
+    value = _changed_value(data.draw, cls, name)
+    base = BASE if cls is Parameters else NUM
+    try:
+        changed = base.replace(**{name: value})
+    except ValueError:
+        assume(False)
+    assume(getattr(changed, name) != getattr(base, name))
+    ref = sw.case_id(BASE, NUM, "r")
+    if cls is Parameters:
+        assert sw.case_id(changed, NUM, "r") != ref, name
+    else:
+        assert sw.case_id(BASE, changed, "r") != ref, name
+
+
+@pytest.mark.parametrize(("cls", "name"), [(Parameters, n) for n in field_names(Parameters)]
+                         + [(Numerics, n) for n in field_names(Numerics)])
+def test_every_field_changes_the_case_id(cls, name):
+    """Each field once, with a fixed alternative value (the property test above draws them)."""
+    field = next(f for f in dataclasses.fields(cls) if f.name == name)
+    default = field.default
+    base = BASE if cls is Parameters else NUM
+    if name == "output_times":
+        value = (0.1,)
+    elif isinstance(default, str):
+        value = sorted(set(re.findall(r"'(\w+)'", field.metadata.get("doc", ""))) - {default})[0]
+    elif isinstance(default, int) and not isinstance(default, bool):
+        value = default + 1
+    elif default is None or default == 0.0:
+        value = 0.01
+    else:
+        value = default * (1.1 if name in ("dt_max", "dt_growth") else 0.9)
+    changed = base.replace(**{name: value})
+    assert getattr(changed, name) != getattr(base, name)
+    ids = (sw.case_id(changed, NUM, "r") if cls is Parameters else sw.case_id(BASE, changed, "r"))
+    assert ids != sw.case_id(BASE, NUM, "r")
+
+
+def test_the_case_format_version_is_part_of_the_id():
+    inputs = sw.case_inputs(BASE, NUM, "r")
+    assert sw.cases.inputs_id(inputs) == sw.case_id(BASE, NUM, "r")
+    assert sw.cases.inputs_id(inputs, sw.CASE_FORMAT + 1) != sw.case_id(BASE, NUM, "r")

@@ -111,3 +111,28 @@ def test_results_csv_keeps_one_column_order_across_resumes(tmp_path):
     assert cols[-6:] == ["alpha_extra", "zeta_extra", "error_type", "error_message", "warnings",
                          "dataset_file"]
     assert list(df["zeta_extra"]) == [29.13, 97.1, 291.3]
+
+
+def test_resume_refuses_case_files_of_another_format_or_with_other_inputs(tmp_path):
+    log = tmp_path / "calls.txt"
+    runner = CountingRunner(log)
+    out = tmp_path / "out"
+    first = sw.sweep(BASE, {"eta_o": [29.13, 97.1, 291.3]}, numerics=NUM, runner=runner,
+                     workers=1, out_dir=out, quiet=True)
+    old, edited = (out / "cases" / f"{cid}.json" for cid in first["case_id"][:2])
+    rec = json.loads(old.read_text())
+    rec["format"] = sw.CASE_FORMAT - 1  # a file of an earlier format version
+    old.write_text(json.dumps(rec))
+    rec = json.loads(edited.read_text())
+    rec["inputs"]["numerics"]["output_times"] = [0.1]  # computed for other outputs
+    edited.write_text(json.dumps(rec))
+    log.write_text("")
+    with pytest.warns(RuntimeWarning, match=r"2 case file\(s\) in .* are not reused \(another "
+                                             r"format version than \d+, or inputs that do not "
+                                             r"match the id\)"):
+        again = sw.sweep(BASE, {"eta_o": [29.13, 97.1, 291.3]}, numerics=NUM, runner=runner,
+                         workers=1, out_dir=out, quiet=True)
+    assert list(again["from_cache"]) == [False, False, True]
+    assert len(log.read_text().splitlines()) == 2
+    assert json.loads(old.read_text())["format"] == sw.CASE_FORMAT  # rewritten
+    assert sw.load_finished(out).keys() == set(first["case_id"])

@@ -152,7 +152,14 @@ def sweep(base: Parameters, vary: Mapping[str, Sequence[Any]] | Sequence[Mapping
 
 def _sweep_locked(cases, out, rname, base, numerics, workers, client, scheduler,
                   keep_datasets, quiet, runner, mode, retry_errors) -> pd.DataFrame:
-    finished = load_finished(out, require_dataset=keep_datasets) if out is not None else {}
+    refused: list[str] = []
+    finished = (load_finished(out, require_dataset=keep_datasets, refused=refused)
+                if out is not None else {})
+    if refused:
+        warnings.warn(f"{len(refused)} case file(s) in {out / 'cases'} are not reused (another "
+                      f"format version than {CASE_FORMAT}, or inputs that do not match the "
+                      f"id), for example {refused[0]}; their cases are computed anew.",
+                      RuntimeWarning, stacklevel=3)
     if retry_errors:
         finished = {k: v for k, v in finished.items() if v.get("status") == "ok"}
     if out is not None:

@@ -16,9 +16,9 @@ from photoporo.parameters import Numerics, Parameters, field_names
 PARAMETER_NAMES = tuple(field_names(Parameters))
 NUMERICS_NAMES = tuple(field_names(Numerics))
 VARIABLE_NAMES = PARAMETER_NAMES + NUMERICS_NAMES
-CASE_FORMAT = 1
-"""Format version of the case files (``cases/<id>.json``); files of another version are not
-reused."""
+CASE_FORMAT = 2
+"""Format version of the case files (``cases/<id>.json``), part of every case id: files of
+another version are never reused (2: the id covers the format; dt_max None by default)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -54,11 +54,18 @@ def case_inputs(params: Parameters, numerics: Numerics, runner: str) -> dict[str
 def case_id(params: Parameters, numerics: Numerics, runner: str) -> str:
     """Stable id of a case: 16 hex digits of the SHA-256 of its canonical JSON inputs.
 
-    Floats are written with ``repr`` (exact round trip), keys sorted, so the id depends on the
-    values only, not on the order or the way they were given.
+    The inputs are every parameter, every numerical setting (``output_times`` included), the
+    runner's name and :data:`CASE_FORMAT`. Floats are written with ``repr`` (exact round
+    trip), keys sorted, so the id depends on the values only, not on the order or the way they
+    were given.
     """
-    text = json.dumps(case_inputs(params, numerics, runner), sort_keys=True,
-                      separators=(",", ":"), allow_nan=True)
+    return inputs_id(case_inputs(params, numerics, runner))
+
+
+def inputs_id(inputs: dict[str, Any], case_format: int = CASE_FORMAT) -> str:
+    """The case id of :func:`case_inputs` data (as stored in a case file)."""
+    text = json.dumps({"format": case_format, **inputs}, sort_keys=True, separators=(",", ":"),
+                      allow_nan=True)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 

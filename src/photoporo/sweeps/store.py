@@ -26,7 +26,7 @@ import pandas as pd
 from photoporo import __version__
 from photoporo.files import write_csv_atomic, write_json_atomic, write_netcdf_atomic
 
-from .cases import CASE_FORMAT, Case, case_inputs, jsonable
+from .cases import CASE_FORMAT, Case, case_inputs, inputs_id, jsonable
 
 RESULT_COLUMNS = (
     "breakthrough_time_s", "peak_P_inj_Pa", "peak_P_inj_time_s", "max_hoop_effective_stress_Pa",
@@ -48,8 +48,13 @@ def case_nc(out_dir: Path, cid: str) -> Path:
     return out_dir / "cases" / f"{cid}.nc"
 
 
-def load_finished(out_dir: str | Path, *, require_dataset: bool = False) -> dict[str, dict]:
-    """The finished cases in an output folder: case id -> record (unreadable files skipped)."""
+def load_finished(out_dir: str | Path, *, require_dataset: bool = False,
+                  refused: list[str] | None = None) -> dict[str, dict]:
+    """The finished cases in an output folder: case id -> record.
+
+    A case file is reused only when it is readable, of this :data:`CASE_FORMAT`, and its
+    stored inputs give its id; the names of the other files are appended to ``refused``.
+    """
     out_dir = Path(out_dir)
     done: dict[str, dict] = {}
     folder = out_dir / "cases"
@@ -60,10 +65,14 @@ def load_finished(out_dir: str | Path, *, require_dataset: bool = False) -> dict
             continue
         try:
             record = json.loads(path.read_text())
-        except (OSError, json.JSONDecodeError):
-            continue
-        cid = record.get("case_id")
-        if cid != path.stem or record.get("format") != CASE_FORMAT:
+            cid = record["case_id"]
+            ok = (record["format"] == CASE_FORMAT and cid == path.stem
+                  and inputs_id(record["inputs"]) == cid)
+        except (OSError, ValueError, KeyError, TypeError):
+            ok = False
+        if not ok:
+            if refused is not None:
+                refused.append(path.name)
             continue
         if require_dataset and record.get("status") == "ok" and not case_nc(out_dir,
                                                                                cid).exists():
