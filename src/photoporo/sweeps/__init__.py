@@ -130,7 +130,9 @@ def sweep(base: Parameters, vary: Mapping[str, Sequence[Any]] | Sequence[Mapping
         "error": the runner raised, recorded; "failed": the worker died, not recorded),
         ``from_cache``, every parameter and numerical setting, ``q_tilde`` [-], ``T_pe_s``
         [s], the :data:`RESULT_COLUMNS` and any other scalar result, ``error_type``,
-        ``error_message``, ``dataset_file`` (and ``dataset``).
+        ``error_message``, ``dataset_file`` (and ``dataset``). ``attrs["executor"]`` says
+        where the cases ran (for example "processes x2 (fork)", or "serial (a pool would not
+        pay: ...)").
     """
     numerics = numerics or Numerics()
     runner = runner or simulate_summary
@@ -176,16 +178,20 @@ def _sweep_locked(cases, out, rname, base, numerics, workers, client, scheduler,
     bar = progress_bar(total=len(cases), desc="sweep", quiet=quiet, unit="case",
                        initial=len(cases) - len(todo))
     try:
+        info: dict[str, str] = {"executor": "none (every case finished earlier)"}
         if not todo:
             stream: Iterable = ()
         elif use_dask:
             stream = None
+            info["executor"] = "dask"
         elif n_workers == 1 or len(todo) == 1:
             stream = iter_serial(todo, runner, keep_datasets)
+            info["executor"] = "serial"
         elif workers is None:
-            stream = iter_auto(todo, runner, keep_datasets, n_workers)
+            stream = iter_auto(todo, runner, keep_datasets, n_workers, info=info)
         else:
-            stream = iter_processes(todo, runner, keep_datasets, min(n_workers, len(todo)))
+            stream = iter_processes(todo, runner, keep_datasets, min(n_workers, len(todo)),
+                                    info=info)
         if stream is None:
             with dask_client(client, scheduler, workers) as cl:
                 _consume(iter_dask(todo, runner, keep_datasets, cl), out, rname, records,
@@ -208,6 +214,7 @@ def _sweep_locked(cases, out, rname, base, numerics, workers, client, scheduler,
     if keep_datasets:
         table["dataset"] = [dataset_for(out, c.case_id, datasets) for c in cases]
     table.attrs["runner"] = rname
+    table.attrs["executor"] = info["executor"]
     return table
 
 

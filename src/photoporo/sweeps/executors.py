@@ -6,9 +6,11 @@ the record status "failed" and is not written, so that a rerun retries it. The l
 pool is :mod:`photoporo.sweeps.processes`.
 
 When the number of processes is left to the sweep (``workers=None``), :func:`iter_auto` runs
-the first case here, measures it, and estimates the rest from a cost model
-(:func:`case_cost`); it starts a pool only when the estimated saving beats the estimated cost
-of starting one (:func:`pool_pays`), else it runs the rest here too.
+the first case (or two) here, measures it, and estimates the rest from a cost model
+(:func:`case_cost`: steps x cost per step from the cells, t_end and dt_max); it starts a pool
+only when the estimated saving beats the estimated cost of starting one (:func:`pool_pays`),
+else it runs the rest here too. So a handful of cases, or many short ones, never pay for a
+pool, and the cases run here also warm up (import, compile) what forked workers inherit.
 """
 
 from __future__ import annotations
@@ -32,6 +34,8 @@ POOL_START_S = {"fork": 0.05, "forkserver": 1.0, "spawn": 1.5}
 """Estimated wall time to start a pool of local processes and have it take its first case
 [s], by start method (spawn and forkserver import numpy, scipy, xarray and photoporo anew;
 measured on a 2-core machine under load)."""
+PROBE_S = 1.0
+"""A first case shorter than this [s] is followed by a second timed one (see iter_auto)."""
 POOL_MIN_GAIN = 0.1
 """A pool must be estimated to save at least this fraction of the serial time."""
 CELL_OVERHEAD = 450.0
@@ -75,22 +79,37 @@ def pool_pays(rest_s: float, cases: int, workers: int, method: str) -> bool:
     return parallel < (1.0 - POOL_MIN_GAIN) * rest_s
 
 
-def iter_auto(todo, runner, keep, workers):
-    """Run the first case here; the rest here or on a pool, whichever is estimated faster."""
-    first, rest = todo[0], todo[1:]
-    t0 = time.perf_counter()
-    out = run_case(first.params, first.numerics, runner, keep)
-    first_s = time.perf_counter() - t0
-    yield first, out
+def iter_auto(todo, runner, keep, workers, *, info: dict | None = None):
+    """Run a case or two here; the rest here or on a pool, whichever is estimated faster.
+
+    The first case pays for first-use imports (and compilation), so when it is short (below
+    ``PROBE_S``) a second one is timed too and the estimate uses the last. ``info["executor"]``
+    is set to what was chosen and why.
+    """
+    info = {} if info is None else info
+    info["executor"] = "serial"
+    k, last_s = 0, 0.0
+    while k < len(todo):
+        t0 = time.perf_counter()
+        out = run_case(todo[k].params, todo[k].numerics, runner, keep)
+        last_s = time.perf_counter() - t0
+        yield todo[k], out
+        k += 1
+        if k >= 2 or last_s > PROBE_S:
+            break
+    rest = todo[k:]
     if not rest:
         return
-    costs = [case_cost(c) for c in rest]
-    rest_s = first_s * sum(costs) / case_cost(first)
+    rest_s = last_s * sum(case_cost(c) for c in rest) / case_cost(todo[k - 1])
     method = start_method()
     if pool_pays(rest_s, len(rest), workers, method):
         yield from iter_processes(rest, runner, keep, min(workers, len(rest)), method=method,
-                                  mean_case_s=rest_s / len(rest))
+                                  mean_case_s=rest_s / len(rest), info=info)
+        info["executor"] = f"{k} case(s) here, then {info['executor']}"
     else:
+        info["executor"] = (f"serial (a pool would not pay: about {rest_s:.3g} s of work left "
+                            f"after {k} case(s), starting {workers} {method} workers about "
+                            f"{POOL_START_S[method]:g} s)")
         yield from iter_serial(rest, runner, keep)
 
 

@@ -152,13 +152,15 @@ def _failed(exc: BaseException) -> tuple[dict, None]:
 
 
 def iter_processes(todo, runner, keep, workers, *, method: str | None = None,
-                   mean_case_s: float | None = None):
+                   mean_case_s: float | None = None, info: dict | None = None):
     """Run the cases on a pool of ``workers`` local processes started once for all of them.
 
     Yields ``(case, (record, dataset))`` as chunks finish. ``mean_case_s`` [s], when known,
-    sizes the first chunks.
+    sizes the first chunks. ``info["executor"]`` is set to the pool's description.
     """
     method = method or start_method()
+    if info is not None:
+        info["executor"] = f"processes x{workers} ({method})"
     ctx = _context(method)
     pending = collections.deque(todo)
     running: dict[cf.Future, list] = {}
