@@ -19,7 +19,7 @@ import warnings
 import numpy as np
 import pytest
 
-from photoporo import phase_diagram as pdg
+from photoporo import phase as pdg
 from photoporo import sweeps as sw
 from photoporo.parameters import DT_MAX_FRACTION, ML_PER_MIN, Numerics, Parameters
 

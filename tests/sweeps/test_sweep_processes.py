@@ -72,8 +72,8 @@ def test_auto_runs_short_sweeps_here():
 @pytest.mark.skipif(len(os.sched_getaffinity(0)) < 2 if hasattr(os, "sched_getaffinity")
                     else (os.cpu_count() or 1) < 2, reason="needs 2 CPUs")
 def test_auto_uses_a_pool_when_it_pays_and_gives_the_serial_numbers():
-    runner = sw.DemoRunner(delay_s=0.6)  # 6 x 0.6 s of "work"
-    vary = {"eta_o": [29.13 + i for i in range(6)]}
+    runner = sw.DemoRunner(delay_s=0.6)  # 10 x 0.6 s of "work": pays for any start method
+    vary = {"eta_o": [29.13 + i for i in range(10)]}
     auto = sw.sweep(BASE, vary, numerics=NUM, runner=runner, quiet=True)
     assert "then processes x2" in auto.attrs["executor"], auto.attrs["executor"]
     serial = sw.sweep(BASE, vary, numerics=NUM, runner=sw.demo_runner, workers=1, quiet=True)

@@ -32,7 +32,8 @@ hand-out (pickling, a round trip) for short cases; long cases go one at a time."
 CHUNKS_PER_WORKER = 4
 """At least this many chunks per worker remain queued, so the last chunks balance the load."""
 PRELOAD = ("photoporo", "photoporo.sweeps", "photoporo.model", "photoporo.results")
-"""Modules a ``forkserver`` imports once, before it forks the workers."""
+"""Modules imported once before the workers start: by this process before it forks them, or
+by the ``forkserver`` before it forks them."""
 _PARENT_WATCH_S = 0.5
 
 _THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
@@ -133,6 +134,11 @@ def _context(method: str):
     ctx = multiprocessing.get_context(method)
     if method == "forkserver":
         ctx.set_forkserver_preload(list(PRELOAD))
+    elif method == "fork":  # import once here: every worker inherits it
+        import importlib
+
+        for name in PRELOAD:
+            importlib.import_module(name)
     return ctx
 
 
