@@ -10,7 +10,7 @@ A 0.02 %, B 0.11 % on the full 24-case sweep). At 5 mL/min the breakthrough move
 finer than at the paper's rate; the saturation-change control dS_max, not dt_max, now sets the
 accuracy at every rate, as it already did at the paper's rate (against a time-converged run,
 dt_max = V_pore / Q / 4000, the default's breakthrough is 1.6 % late at every rate, with either
-rule; see docs/phase_diagram.md).
+rule; see docs/sweeps.md).
 """
 
 import math

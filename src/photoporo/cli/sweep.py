@@ -17,7 +17,7 @@ def add_commands(subparsers) -> None:
     p = subparsers.add_parser("sweep", help="run a parameter sweep from a TOML file",
                               description="Run the simulator over the cases of a sweep TOML "
                                           "file; resumable: finished cases in --out are kept.")
-    p.add_argument("--config", required=True, help="sweep TOML file (see docs/phase_diagram.md)")
+    p.add_argument("--config", required=True, help="sweep TOML file (see docs/sweeps.md)")
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--keep-datasets", action="store_true",
                    help="also write each run's netCDF Dataset")

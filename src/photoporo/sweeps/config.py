@@ -83,7 +83,7 @@ def _table(data: dict, key: str, path: Path) -> dict[str, Any]:
     if not isinstance(value, dict):
         form = "[[cases]] tables" if key == "cases" else f"a table [{key}]"
         msg = (f"{key} = {_toml(value)} in {path.name} is not valid; give {form} "
-               "(see docs/phase_diagram.md).")
+               "(see docs/sweeps.md).")
         raise ValueError(msg)
     return value
 
@@ -211,7 +211,7 @@ def load_sweep_config(path: str | Path) -> SweepConfig:
         cases = data["cases"]
         if not isinstance(cases, list) or not all(isinstance(c, dict) for c in cases):
             msg = (f"cases = {_toml(cases)} in {path.name} is not valid; give [[cases]] tables "
-                   "(see docs/phase_diagram.md).")
+                   "(see docs/sweeps.md).")
             raise ValueError(msg)
         vary = [_changes(f"[[cases]] number {i + 1}", c) for i, c in enumerate(cases)]
     else:
