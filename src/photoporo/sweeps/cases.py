@@ -6,6 +6,7 @@ import dataclasses
 import hashlib
 import itertools
 import json
+import math
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
@@ -16,6 +17,8 @@ from photoporo.parameters import Numerics, Parameters, field_names
 PARAMETER_NAMES = tuple(field_names(Parameters))
 NUMERICS_NAMES = tuple(field_names(Numerics))
 VARIABLE_NAMES = PARAMETER_NAMES + NUMERICS_NAMES
+MAX_CASES = 100_000
+"""The most cases one sweep may expand to (a larger grid is refused before it is built)."""
 CASE_FORMAT = 2
 """Format version of the case files (``cases/<id>.json``), part of every case id: files of
 another version are never reused (2: the id covers the format; dt_max None by default)."""
@@ -116,6 +119,12 @@ def expand_cases(base: Parameters, vary: Mapping[str, Sequence[Any]] | Sequence[
                 msg = f"{name} = [] has no values; give at least one value to vary."
                 raise ValueError(msg)
             lists.append(values)
+        count = (len(lists[0]) if mode == "zip" and lists
+                 else math.prod(len(v) for v in lists))
+        if count > MAX_CASES:
+            msg = (f"the sweep has {count:,} cases ({' x '.join(str(len(v)) for v in lists)}); "
+                   f"valid range is at most {MAX_CASES:,} cases: vary fewer values.")
+            raise ValueError(msg)
         if mode == "grid":
             combos = itertools.product(*lists)
         else:
@@ -127,6 +136,10 @@ def expand_cases(base: Parameters, vary: Mapping[str, Sequence[Any]] | Sequence[
             combos = zip(*lists, strict=True)
         changes_list = [dict(zip(names, c, strict=True)) for c in combos]
     else:
+        if len(vary) > MAX_CASES:
+            msg = (f"the sweep has {len(vary):,} cases; valid range is at most {MAX_CASES:,} "
+                   "cases.")
+            raise ValueError(msg)
         changes_list = [dict(c) for c in vary]
     if not changes_list:
         changes_list = [{}]
