@@ -21,7 +21,6 @@ import os
 import signal
 import sys
 import threading
-import time
 from collections.abc import Iterator
 
 from .worker import run_case
@@ -34,7 +33,6 @@ CHUNKS_PER_WORKER = 4
 PRELOAD = ("photoporo", "photoporo.sweeps", "photoporo.model", "photoporo.results")
 """Modules imported once before the workers start: by this process before it forks them, or
 by the ``forkserver`` before it forks them."""
-_PARENT_WATCH_S = 0.5
 
 _THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
@@ -65,26 +63,30 @@ def start_method() -> str:
 
 
 def _watch_process(pid: int) -> None:
-    """Exit this process (from a daemon thread) as soon as process ``pid`` has ended."""
+    """Exit this process (from a daemon thread) as soon as process ``pid``, the sweep's, ends.
+
+    It waits on a pidfd of ``pid`` (Linux >= 5.3), else on multiprocessing's sentinel of the
+    process that started this one (a pipe or handle that closes when that process dies: the
+    sweep's process under spawn and forkserver). Never ``os.kill(pid, 0)``, which on Windows
+    would terminate the process.
+    """
     try:
-        fd = os.pidfd_open(pid)  # Linux >= 5.3: readable once the process ends
+        fd = os.pidfd_open(pid)  # readable once the process ends
     except (AttributeError, OSError):
         fd = None
+    parent = multiprocessing.parent_process()
+    if fd is None and parent is None:  # pragma: no cover - nothing to wait on
+        return
 
     def watch() -> None:
         if fd is not None:
             import select
 
             select.select([fd], [], [])
-        else:  # pragma: no cover - without pidfd
-            while True:
-                try:
-                    os.kill(pid, 0)
-                except ProcessLookupError:
-                    break
-                except PermissionError:
-                    pass
-                time.sleep(_PARENT_WATCH_S)
+        else:  # pragma: no cover - not Linux
+            from multiprocessing.connection import wait
+
+            wait([parent.sentinel])
         os._exit(1)
 
     threading.Thread(target=watch, name="photoporo-parent-watch", daemon=True).start()
