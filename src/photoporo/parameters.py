@@ -294,14 +294,14 @@ class Numerics:
         """These settings with the defaults that depend on the case filled in.
 
         ``dt_max = None`` becomes :data:`DT_MAX_FRACTION` x V_pore / Q, the time to inject that
-        fraction of the pack's pore volume (0.0505 s on Table 1, 1.0 s at 5 mL/min), and never
-        less than ``dt_initial``: the step limit scales with the case's own injection time
-        rather than being a fixed time.
+        fraction of the pack's pore volume (0.0505 s on Table 1, 1.0 s at 5 mL/min; never less
+        than ``dt_min``): the step limit scales with the case's own injection time rather than
+        being a fixed time. ``dt_initial`` is then lowered to it if it is larger.
         """
         if self.dt_max is not None:
             return self
-        dt_max = max(DT_MAX_FRACTION * params.pore_volume / params.Q, self.dt_initial)
-        return dataclasses.replace(self, dt_max=dt_max)
+        dt_max = max(DT_MAX_FRACTION * params.pore_volume / params.Q, self.dt_min)
+        return dataclasses.replace(self, dt_max=dt_max, dt_initial=min(self.dt_initial, dt_max))
 
     def times(self) -> np.ndarray:
         """The output times [s], sorted, always including 0 and t_end."""

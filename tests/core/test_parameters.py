@@ -68,7 +68,9 @@ def test_saturation_end_points_must_leave_a_mobile_range():
         ("cells", 10.5, "cells = 10.5 is not an integer"),
         ("t_end", 0.0, "t_end = 0 s is out of range"),
         ("dS_max", 1.5, "dS_max = 1.5 is out of range; valid range is (0, 1]"),
-        ("dt_initial", 1.0, "dt_initial = 1 s is out of range; valid range is [dt_min, dt_max]"),
+        # dt_max defaults to None (a fraction of the case's injection time): the upper bound is
+        # checked in tests/sweeps/test_sweep_dt_max.py, the lower one here
+        ("dt_initial", 1e-11, "dt_initial = 1e-11 s is out of range; valid range is [dt_min, "),
         ("coupling", "magic",
          "coupling = 'magic' is not valid; choose one of implicit, sequential"),
         ("injection_mobility", "oil", "choose one of water, cell"),

@@ -32,9 +32,14 @@ def test_resolved_dt_max_is_the_fraction_of_the_injection_time():
     assert got == pytest.approx(pore / p.Q / 80, rel=1e-14)
     assert 0.05 < got < 0.051  # about the former fixed default at Table 1's rate
     assert Numerics(dt_max=0.01).resolved(p).dt_max == 0.01  # explicit values stay
-    fast = p.replace(Q=1.0)  # a step limit below dt_initial is raised to it
-    assert Numerics().resolved(fast).dt_max == Numerics().dt_initial
+    fast = Numerics().resolved(p.replace(Q=1e-3))  # 60 L/min: dt_initial lowered to dt_max
+    assert fast.dt_max == pytest.approx(pore / 1e-3 / 80, rel=1e-14) and fast.dt_max < 1e-4
+    assert fast.dt_initial == fast.dt_max
+    assert Numerics(dt_initial=1.0).resolved(p).dt_initial == got  # never above dt_max
     assert Numerics().dt_max is None and Numerics().resolved(p).resolved(p).dt_max == got
+    with pytest.raises(ValueError, match=r"dt_initial = 1 s is out of range; valid range is "
+                                         r"\[dt_min, dt_max\] = \[1e-10, 0.05\] s"):
+        Numerics(dt_initial=1.0, dt_max=0.05)
 
 
 def test_fig9b_quantity_and_breakthrough_do_not_move():
