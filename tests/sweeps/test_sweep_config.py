@@ -156,3 +156,27 @@ def test_lists_of_output_times_and_texts_are_accepted(tmp_path):
     assert cfg.numerics.coupling == "sequential"
     cases = sw.expand_cases(cfg.base, cfg.vary, numerics=cfg.numerics, runner="r")
     assert [c.numerics.output_times for c in cases] == [(0.1, 0.2), (0.3,)]
+
+
+def test_cli_sweep_without_scheduler_imports_no_dask(tmp_path):
+    """A ``photoporo sweep`` process on local processes blocks xarray's import of dask (0.6 s
+    of CPU, in the parent and in every forked worker); with --scheduler it needs dask."""
+    import subprocess
+    import sys
+
+    path = tmp_path / "s.toml"
+    path.write_text(GRID)
+    code = ("import sys\nfrom photoporo.cli import main\n"
+            f"sys.argv = ['photoporo', 'sweep', '--config', {str(path)!r}, '--out', "
+            f"{str(tmp_path / 'o')!r}, '--quiet', '--workers', '2']\n"
+            "assert main() == 0\n"
+            "print(sorted(m for m in ('dask', 'distributed') if sys.modules.get(m) is not None))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout
+    assert out.strip().splitlines()[-1] == "[]"
+    assert len(pd.read_csv(tmp_path / "o" / "results.csv")) == 12
+    from photoporo.cli import build_parser
+
+    args = build_parser().parse_args(["sweep", "--config", "s", "--out", "o", "--scheduler",
+                                      "local"])
+    assert args.without_dask is False

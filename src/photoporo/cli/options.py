@@ -30,13 +30,27 @@ def nonnegative_int(text: str) -> int:
     return v
 
 
+class _SchedulerAction(argparse.Action):
+    """``--scheduler ADDR``: the command then needs dask (see ``without_dask``)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        setattr(namespace, self.dest, values)
+        namespace.without_dask = False
+
+
 def add_dask_options(p: argparse.ArgumentParser) -> None:
-    """``--workers``, ``--scheduler`` and ``--quiet`` of the commands that run sweeps."""
+    """``--workers``, ``--scheduler`` and ``--quiet`` of the commands that run sweeps.
+
+    Without ``--scheduler`` the command runs on local processes and needs no dask
+    (``without_dask``: a real ``photoporo`` process then blocks xarray's 0.6 s import of it).
+    """
     p.add_argument("--workers", type=positive_int, default=None,
-                   help="local processes (default: the CPUs available; 1 = serial), or Dask "
-                        "workers with --scheduler local")
-    p.add_argument("--scheduler", default=None, metavar="ADDR",
+                   help="local processes (default: serial, or one per CPU when the sweep is "
+                        "long enough to pay for them; 1 = serial), or Dask workers with "
+                        "--scheduler local")
+    p.add_argument("--scheduler", default=None, metavar="ADDR", action=_SchedulerAction,
                    help="run on a Dask cluster: tcp://HOST:PORT, or 'local' for a LocalCluster")
+    p.set_defaults(without_dask=True)
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
