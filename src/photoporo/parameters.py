@@ -43,6 +43,7 @@ ML_PER_MIN = 1e-6 / 60.0  # [m^3/s] in one mL/min
 INJECTION_MOBILITIES = ("water", "cell")
 COUPLINGS = ("implicit", "sequential")
 WATER_STORAGE_FORMS = ("conservative", "paper")
+ENGINES = ("numba", "numpy")
 
 
 def _check_finite(name: str, value: Any) -> float:
@@ -228,7 +229,9 @@ class Numerics:
     dt_max: float | None = _field_doc(
         None, "s", "largest time step (None: DT_MAX_FRACTION of the injection time V_pore / Q)")
     dt_growth: float = _field_doc(1.5, "1", "largest growth factor of the step between steps")
-    dS_max: float = _field_doc(0.05, "1", "target largest saturation change per step")
+    dS_max: float = _field_doc(
+        0.03, "1", "target largest saturation change per step (0.03: breakthrough and peak "
+        "P_inj within 1 % of the time-converged answer on the paper case)")
     dP_rel_max: float = _field_doc(0.05, "1", "target largest relative change of P_inj per step")
     coupling: str = _field_doc(
         "implicit", "", "'implicit' (one Newton solve of all unknowns per step) or "
@@ -245,6 +248,17 @@ class Numerics:
     water_storage: str = _field_doc(
         "paper", "", "water storage term: 'paper' (eq. 19 as printed) or 'conservative'")
     strain_warning: float = _field_doc(0.1, "1", "strain magnitude above which to warn")
+    # time loop engine and run guards (photoporo.model.time_loop)
+    engine: str = _field_doc(
+        "numba", "", "'numba' (compiled implicit step loop) or 'numpy' (the reference)")
+    max_steps: int = _field_doc(
+        1_000_000, "1", "step budget (accepted + rejected); also sets the crawl floor "
+        "(t_end - t) / max_steps for the mean step")
+    max_wall_s: float | None = _field_doc(None, "s", "give up after this wall time")
+    strain_limit: float = _field_doc(
+        5.0, "1", "stop when a strain magnitude exceeds this (the model left its range)")
+    pore_volume_limit: float = _field_doc(
+        -2.0, "1", "stop when the Biot pore volume phi + b eps_kk + p/M falls below this")
 
     def __post_init__(self) -> None:
         if isinstance(self.cells, bool) or not isinstance(self.cells, int | np.integer):
@@ -283,6 +297,7 @@ class Numerics:
             msg = (f"water_storage = {self.water_storage!r} is not valid; "
                    f"choose one of {', '.join(WATER_STORAGE_FORMS)}.")
             raise ValueError(msg)
+        self._check_guards()
         if self.output_times is not None:
             times = tuple(float(t) for t in self.output_times)
             for t in times:
@@ -302,6 +317,23 @@ class Numerics:
             return self
         dt_max = max(DT_MAX_FRACTION * params.pore_volume / params.Q, self.dt_min)
         return dataclasses.replace(self, dt_max=dt_max, dt_initial=min(self.dt_initial, dt_max))
+
+    def _check_guards(self) -> None:
+        if self.t_end < self.dt_min:  # a run that could not take a single step
+            msg = (f"t_end = {self.t_end:g} s is out of range; valid range is [dt_min, inf) = "
+                   f"[{self.dt_min:g}, inf) s.")
+            raise ValueError(msg)
+        if self.engine not in ENGINES:
+            msg = f"engine = {self.engine!r} is not valid; choose one of {', '.join(ENGINES)}."
+            raise ValueError(msg)
+        v = self.max_steps
+        if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < 1:
+            msg = f"max_steps = {v!r} is out of range; valid range is integers >= 1."
+            raise ValueError(msg)
+        if self.max_wall_s is not None:
+            _check_range("max_wall_s", self.max_wall_s, 0.0, None, unit="s")
+        _check_range("strain_limit", self.strain_limit, 0.0, None)
+        _check_range("pore_volume_limit", self.pore_volume_limit, None, 0.0)
 
     def times(self) -> np.ndarray:
         """The output times [s], sorted, always including 0 and t_end."""
