@@ -186,15 +186,22 @@ def _alive(pid: int) -> bool:
 
 
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc (Linux)")
-@pytest.mark.parametrize("method", ["fork", "forkserver"])
+@pytest.mark.parametrize("method", ["cli", "forkserver"])
 def test_sigkilled_parent_leaves_no_live_worker(tmp_path, method):
-    """Issue 12: a SIGKILLed sweep with 2 workers left them alive for > 90 s. Now each worker
-    dies with its parent (PR_SET_PDEATHSIG): none survives 5 s after the kill."""
+    """Issue 12: a SIGKILLed ``photoporo sweep --workers 2`` left its workers and the resource
+    tracker alive for > 90 s. Now each worker dies with the sweep (PR_SET_PDEATHSIG under fork,
+    the CLI's default here; a watch of the sweep's process under forkserver): no process of the
+    sweep survives 5 s after the kill."""
     out = tmp_path / "out"
-    script = tmp_path / "run_sweep.py"
-    script.write_text(ORPHAN_SCRIPT.format(method=method, out=str(out)))
-    proc = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    if method == "cli":
+        config = tmp_path / "sweep.toml"
+        config.write_text(TOML.format(delay=0.5, n=40))
+        proc = _run_cli_sweep(config, out, "--workers", "2")
+    else:
+        script = tmp_path / "run_sweep.py"
+        script.write_text(ORPHAN_SCRIPT.format(method=method, out=str(out)))
+        proc = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True, start_new_session=True)
     workers: set[int] = set()
     try:
         _wait_for_cases(out / "cases", 2, proc)
