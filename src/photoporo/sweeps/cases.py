@@ -75,10 +75,12 @@ def inputs_id(inputs: dict[str, Any], case_format: int = CASE_FORMAT) -> str:
 def _split_changes(changes: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
     unknown = sorted(set(changes) - set(VARIABLE_NAMES))
     if unknown:
+        from photoporo.units import with_hint
+
         msg = (f"unknown sweep name(s) {', '.join(unknown)}; valid names are the parameters "
                f"{', '.join(PARAMETER_NAMES)} and the numerical settings "
                f"{', '.join(NUMERICS_NAMES)}.")
-        raise ValueError(msg)
+        raise ValueError(with_hint(msg, unknown, VARIABLE_NAMES))
     p = {k: v for k, v in changes.items() if k in PARAMETER_NAMES}
     n = {k: v for k, v in changes.items() if k in NUMERICS_NAMES}
     if "output_times" in n and n["output_times"] is not None:
@@ -103,6 +105,10 @@ def expand_cases(base: Parameters, vary: Mapping[str, Sequence[Any]] | Sequence[
     Returns:
         The cases, duplicates (same id) removed, in order.
     """
+    from photoporo.units import sweep_entry  # values with units -> SI (the table shows SI)
+
+    vary = (dict(sweep_entry(k, v) for k, v in vary.items()) if isinstance(vary, Mapping)
+            else [dict(sweep_entry(k, v) for k, v in c.items()) for c in vary])
     if mode not in ("grid", "zip"):
         msg = f"mode = {mode!r} is not valid; choose one of grid, zip."
         raise ValueError(msg)

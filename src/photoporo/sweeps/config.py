@@ -9,12 +9,13 @@ from typing import Any
 import numpy as np
 
 from photoporo.parameters import Numerics, Parameters
+from photoporo.units import DEPRECATED_ALIASES, sweep_entry
 
 from .cases import expand_cases
 from .runners import DemoRunner, Runner, simulate_summary
 
-ALIASES = {"Q_mL_min": ("Q", 1.0e-6 / 60.0)}
-"""Unit-suffixed names accepted in sweep files, converted to SI: ``Q_mL_min`` -> ``Q``."""
+ALIASES = DEPRECATED_ALIASES
+"""Deprecated unit-suffixed names still accepted in sweep files: ``Q_mL_min`` -> (``Q``, mL/min)."""
 
 _RUNNERS = ("simulate", "demo")
 _SWEEP_KEYS = ("base", "mode", "runner", "keep_datasets", "demo_delay_s")
@@ -39,7 +40,7 @@ class SweepConfig:
         return simulate_summary
 
 
-_TEXT_SETTINGS = ("coupling", "injection_mobility", "water_storage")
+_TEXT_SETTINGS = tuple(f.name for f in dataclasses.fields(Numerics) if isinstance(f.default, str))
 
 
 def _toml(value: Any) -> str:
@@ -89,22 +90,37 @@ def _table(data: dict, key: str, path: Path) -> dict[str, Any]:
 
 
 def _changes(where: str, table: dict[str, Any]) -> dict[str, Any]:
-    """Name -> value of a table, checked, aliases converted to SI."""
+    """Name -> value of a table, checked, converted to SI (photoporo.units)."""
     out = {}
     for name, value in table.items():
         _check_value(where, name, value)
-        si, v = _alias(name, value)
+        si, v = sweep_entry(name, value)
         out[si] = v
     return out
 
 
-def _alias(name: str, value: Any) -> tuple[str, Any]:
-    if name in ALIASES:
-        si, factor = ALIASES[name]
-        if isinstance(value, list):
-            return si, [float(v) * factor for v in value]
-        return si, float(value) * factor
-    return name, value
+def _check_spec(name: str, spec: Any) -> None:
+    """The values of ``[vary] name = spec`` as written: a list, a range table or a value."""
+    if isinstance(spec, list):
+        for v in spec:
+            _check_value("[vary]", name, v)
+    elif isinstance(spec, dict):
+        if "values" in spec:
+            if not isinstance(spec["values"], list):
+                msg = (f"vary.{name}.values = {_toml(spec['values'])} is not valid; give a list "
+                       "of values.")
+                raise ValueError(msg)
+            for v in spec["values"]:
+                _check_value("[vary]", name, v)
+        for kind in ("logspace", "linspace"):
+            ends = spec.get(kind)
+            if kind in spec and (not isinstance(ends, list) or len(ends) != 2 or not all(
+                    _is_number(v) or isinstance(v, str) for v in ends)):
+                msg = (f"vary.{name}.{kind} = {_toml(ends)} is not valid; give [start, stop] "
+                       "(two numbers).")
+                raise ValueError(msg)
+    else:
+        _check_value("[vary]", name, spec)
 
 
 def _values(name: str, spec: Any) -> list[Any]:
@@ -151,7 +167,8 @@ def _values(name: str, spec: Any) -> list[Any]:
 def load_sweep_config(path: str | Path) -> SweepConfig:
     """Read a sweep TOML file.
 
-    Format (all values SI, except the alias ``Q_mL_min`` [mL/min])::
+    Format (a bare number is SI; a quoted quantity with a unit is converted to SI, also in
+    ranges; the old ``Q_mL_min = ...`` still works, deprecated)::
 
         [sweep]
         base = "paper"          # "paper" (Table 1), or a case TOML file relative to this one
@@ -168,12 +185,13 @@ def load_sweep_config(path: str | Path) -> SweepConfig:
 
         [vary]                  # a list, or a range table
         eta_o = [29.13, 97.1, 291.3]
-        Q_mL_min = { logspace = [5.0, 220.0], num = 8 }
+        Q = { logspace = ["5 mL/min", "220 mL/min"], num = 8 }
 
     Instead of ``[vary]``, ``[[cases]]`` tables list the cases one by one. Unknown tables,
     keys and names are rejected with the list of valid ones.
     """
-    from photoporo.parameters import from_mapping, read_toml_file
+    from photoporo.casefile import read_toml_file
+    from photoporo.parameters import from_mapping
 
     path = Path(path)
     data = read_toml_file(path, "a sweep TOML file")
@@ -217,11 +235,9 @@ def load_sweep_config(path: str | Path) -> SweepConfig:
     else:
         vary = {}
         for name, spec in _table(data, "vary", path).items():
-            values = _values(name, spec)
-            for v in values:
-                _check_value("[vary]", name, v)
-            si, values = _alias(name, values)
-            vary[si] = values
+            _check_spec(name, spec)
+            si, spec_si = sweep_entry(name, spec)  # units to SI (photoporo.units)
+            vary[si] = _values(si, spec_si)
     # validate names and values now, before anything runs
     expand_cases(base, vary, numerics=numerics, runner="check", mode=mode)
     delay = sw.get("demo_delay_s", 0.0)
@@ -238,7 +254,7 @@ def load_sweep_config(path: str | Path) -> SweepConfig:
 
 def _base_case(name: Any, path: Path) -> tuple[Parameters, Numerics]:
     """The base case of ``[sweep] base``: "paper", or a case file relative to the sweep file."""
-    from photoporo.parameters import load_toml
+    from photoporo.casefile import load_toml
 
     if name == "paper":
         return Parameters.paper(), Numerics()
