@@ -218,6 +218,13 @@ class Parameters:
         return from_mapping(type(self), {**self.to_dict(), **changes})
 
 
+DT_MAX_FRACTION = 1.0 / 80.0
+"""Default largest time step as a fraction of the injection time V_pore / Q [-]
+(:meth:`Numerics.resolved`). Checked in tests/sweeps/test_sweep_dt_max.py: the Fig. 9b hoop
+stress, its fit and the breakthrough time move by less than 0.2 % against a small fixed
+step limit."""
+
+
 @dataclass(frozen=True, kw_only=True)
 class Numerics:
     """Numerical settings of :func:`photoporo.simulate`.
@@ -233,7 +240,8 @@ class Numerics:
     output_times: tuple[float, ...] | None = _field_doc(None, "s", "explicit output times")
     dt_initial: float = _field_doc(1.0e-4, "s", "first time step")
     dt_min: float = _field_doc(1.0e-10, "s", "smallest time step before giving up")
-    dt_max: float = _field_doc(0.05, "s", "largest time step")
+    dt_max: float | None = _field_doc(
+        None, "s", "largest time step (None: DT_MAX_FRACTION of the injection time V_pore / Q)")
     dt_growth: float = _field_doc(1.5, "1", "largest growth factor of the step between steps")
     dS_max: float = _field_doc(
         0.03, "1", "target largest saturation change per step (0.03: breakthrough and peak "
@@ -276,13 +284,16 @@ class Numerics:
             raise ValueError(msg)
         for name in ("t_end", "output_interval", "dt_initial", "dt_min", "dt_max", "coupling_tol",
                      "newton_tol", "strain_warning"):
+            if name == "dt_max" and self.dt_max is None:
+                continue
             _check_range(name, getattr(self, name), 0.0, None, unit=_unit(type(self), name))
         _check_range("dt_growth", self.dt_growth, 1.0, 10.0, hi_open=False)
         _check_range("dS_max", self.dS_max, 0.0, 1.0, hi_open=False)
         _check_range("dP_rel_max", self.dP_rel_max, 0.0, None)
-        if self.dt_min > self.dt_initial or self.dt_initial > self.dt_max:
+        dt_hi = math.inf if self.dt_max is None else self.dt_max
+        if self.dt_min > self.dt_initial or self.dt_initial > dt_hi:
             msg = (f"dt_initial = {self.dt_initial:g} s is out of range; valid range is "
-                   f"[dt_min, dt_max] = [{self.dt_min:g}, {self.dt_max:g}] s.")
+                   f"[dt_min, dt_max] = [{self.dt_min:g}, {dt_hi:g}] s.")
             raise ValueError(msg)
         for name in ("max_coupling_iterations", "max_newton_iterations"):
             v = getattr(self, name)
@@ -309,6 +320,19 @@ class Numerics:
                              unit="s")
             object.__setattr__(self, "output_times", tuple(sorted(set(times))))
         _check_run_size(self)
+
+    def resolved(self, params: Parameters) -> Numerics:
+        """These settings with the defaults that depend on the case filled in.
+
+        ``dt_max = None`` becomes :data:`DT_MAX_FRACTION` x V_pore / Q, the time to inject that
+        fraction of the pack's pore volume (0.0505 s on Table 1, 1.0 s at 5 mL/min; never less
+        than ``dt_min``): the step limit scales with the case's own injection time rather than
+        being a fixed time. ``dt_initial`` is then lowered to it if it is larger.
+        """
+        if self.dt_max is not None:
+            return self
+        dt_max = max(DT_MAX_FRACTION * params.pore_volume / params.Q, self.dt_min)
+        return dataclasses.replace(self, dt_max=dt_max, dt_initial=min(self.dt_initial, dt_max))
 
     def _check_guards(self) -> None:
         if self.t_end < self.dt_min:  # a run that could not take a single step
