@@ -32,6 +32,7 @@ def _add_simulate(sub) -> None:
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
+    p.add_argument("--pressure-trace", help="measured trace CSV to draw on Fig. 4a (dots)")
     p.set_defaults(func=cmd_simulate)
 
 
@@ -45,6 +46,7 @@ def _add_plot(sub) -> None:
     p = sub.add_parser("plot", help="redraw the figures of a run.nc")
     p.add_argument("run", help="path of a run.nc file")
     p.add_argument("--out", help="output folder (default: the run's folder)")
+    p.add_argument("--pressure-trace", help="measured trace CSV to draw on Fig. 4a (dots)")
     p.set_defaults(func=cmd_plot)
 
 
@@ -79,12 +81,14 @@ def case_from_args(args):
 
 
 def cmd_simulate(args) -> int:
+    from .fit.commands import read_trace_option, report_trace
     from .model import ModelValidityWarning, simulate
     from .plotting import write_run_figures
     from .progress import progress_bar
     from .results import summary, write_run, write_summary
 
     params, numerics = case_from_args(args)
+    trace = read_trace_option(args.pressure_trace)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     with progress_bar(total=numerics.t_end, desc="simulate", quiet=args.quiet,
@@ -106,6 +110,8 @@ def cmd_simulate(args) -> int:
         print(f"photoporo: warning: {w}", file=sys.stderr)
     if not args.quiet:
         print(format_summary(s, out))
+    if trace is not None:
+        report_trace(ds, trace, out, quiet=args.quiet)
     return 0
 
 
@@ -135,13 +141,17 @@ def cmd_params(args) -> int:
 
 
 def cmd_plot(args) -> int:
+    from .fit.commands import read_trace_option, report_trace
     from .plotting import write_run_figures
     from .results import read_run
 
+    trace = read_trace_option(args.pressure_trace)
     ds = read_run(args.run)
     out = Path(args.out) if args.out else Path(args.run).parent
     for path in write_run_figures(ds, out):
         print(path)
+    if trace is not None:
+        report_trace(ds, trace, out)
     return 0
 
 
@@ -152,7 +162,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_simulate(sub)
     _add_params(sub)
     _add_plot(sub)
-    for module in ("photoporo.experiment.commands", "photoporo.commands_phase"):
+    for module in ("photoporo.experiment.commands", "photoporo.commands_phase",
+                   "photoporo.fit.commands"):
         try:
             mod = __import__(module, fromlist=["add_commands"])
         except ImportError:

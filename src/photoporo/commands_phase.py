@@ -170,7 +170,8 @@ def cmd_tensile(args: argparse.Namespace) -> int:
         for _, row in res.iterrows():
             tr = pdg.read_pressure_trace(table_path.parent / str(row[args.trace_column]),
                                          time_column=args.time_column,
-                                         pressure_column=args.pressure_column)
+                                         pressure_column=args.pressure_column,
+                                         strict=False)
             on = pdg.detect_fracture_onset(tr["time_s"], tr["pressure_Pa"],
                                            window_s=args.window_s,
                                            noise_factor=args.noise_factor)

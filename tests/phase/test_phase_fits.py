@@ -160,3 +160,103 @@ def test_collapse_test_false_rejection_rate_is_nominal(rng):
         y = 0.73 * qt**0.17 * np.exp(0.05 * rng.standard_normal(qt.size))
         rejected += not pdg.collapse_test(E, Q, y).collapses
     assert 2 <= rejected <= 33
+
+
+# ---- Student t at small n, against an independent computation (issue 12, section 5) ---------
+@pytest.mark.parametrize("n", [3, 4, 5, 6])
+def test_power_law_intervals_are_student_t_against_scipy_linregress(rng, n):
+    """The intervals equal scipy.stats.linregress's standard errors times t_{n-2}.
+
+    Independent: linregress computes the slope and intercept standard errors by its own
+    formulas; the quantile is scipy's t.ppf. Agreement to 1e-9 relative (round-off only); a
+    normal quantile (1.96 instead of t_{1, 0.975} = 12.7 at n = 3) misses by a factor > 1.1
+    at every n here.
+    """
+    q = np.geomspace(0.1, 10.0, n)
+    y = 0.7 * q**0.2 * np.exp(0.05 * rng.standard_normal(n))
+    fit = pdg.fit_power_law(q, y)
+    lr = stats.linregress(np.log(q), np.log(y))
+    t = stats.t.ppf(0.975, n - 2)
+    assert fit.B_ci[1] - fit.B == pytest.approx(t * lr.stderr, rel=1e-9)
+    assert fit.B - fit.B_ci[0] == pytest.approx(t * lr.stderr, rel=1e-9)
+    assert math.log(fit.A_ci[1]) - fit.log_A == pytest.approx(t * lr.intercept_stderr, rel=1e-9)
+    assert fit.A_stderr == pytest.approx(fit.A * lr.intercept_stderr, rel=1e-9)
+    lo, hi = fit.interval(np.array([2.0]))
+    # the band of the mean at x: se^2 = s^2 (1/n + (lx - mean)^2 / Sxx), by hand
+    lx = np.log(q)
+    s2 = np.sum((np.log(y) - lr.intercept - lr.slope * lx) ** 2) / (n - 2)
+    se = math.sqrt(s2 * (1 / n + (math.log(2.0) - lx.mean()) ** 2 / np.sum((lx - lx.mean()) ** 2)))
+    assert math.log(hi[0]) - (lr.intercept + lr.slope * math.log(2.0)) == pytest.approx(
+        t * se, rel=1e-9)
+    assert math.log(lo[0]) == pytest.approx(lr.intercept + lr.slope * math.log(2.0) - t * se,
+                                            rel=1e-9, abs=1e-12)
+
+
+@pytest.mark.parametrize("n", [3, 4, 5, 6])
+def test_linear_fit_intervals_are_student_t_against_scipy_linregress(rng, n):
+    """As above for sigma~'_c = alpha C + beta: alpha, beta intervals = t_{n-2} x linregress se."""
+    C = np.linspace(0.0, 0.04, n)
+    y = 28.0 * C + 0.4 + 0.05 * rng.standard_normal(n)
+    fit = pdg.fit_linear(C, y)
+    lr = stats.linregress(C, y)
+    t = stats.t.ppf(0.975, n - 2)
+    assert fit.alpha == pytest.approx(lr.slope, rel=1e-10)
+    assert fit.alpha_ci[1] - fit.alpha == pytest.approx(t * lr.stderr, rel=1e-9)
+    assert fit.beta_ci[1] - fit.beta == pytest.approx(t * lr.intercept_stderr, rel=1e-9)
+    assert fit.alpha_stderr == pytest.approx(lr.stderr, rel=1e-9)
+
+
+def _wald_by_reparametrisation(eta, Q, y):
+    """An independent test of b_Q = b_eta: regress log y on (log Q + log eta, log Q).
+
+    log y = c + b_eta (log Q + log eta) + d log Q with d = b_Q - b_eta: d and its standard
+    error come straight from the diagonal of this design's covariance, with no covariance
+    term to get right (the quantity the collapse test forms as var_Q + var_eta - 2 cov).
+    """
+    X = np.column_stack([np.ones_like(y), np.log(Q) + np.log(eta), np.log(Q)])
+    coef, *_ = np.linalg.lstsq(X, np.log(y), rcond=None)
+    r = np.log(y) - X @ coef
+    dof = y.size - 3
+    cov = (r @ r / dof) * np.linalg.inv(X.T @ X)
+    d, se = coef[2], math.sqrt(cov[2, 2])
+    return d, se, 2 * stats.t.sf(abs(d) / se, dof)
+
+
+def test_collapse_test_on_an_unbalanced_design_matches_an_independent_wald_test(rng):
+    """On an unbalanced design (Q and eta_o correlated) the covariance term matters.
+
+    Balanced designs make cov(b_Q, b_eta) = 0, so a wrong sign of it cannot be seen there;
+    here the rates go up with the viscosity (corr(log Q, log eta) = 0.8), and the difference,
+    its standard error and the p-value must equal the reparametrised regression's to 1e-9.
+    """
+    eta = np.repeat([29.13, 97.1, 291.3], [6, 3, 2])
+    Q = np.concatenate([np.geomspace(5, 40, 6), np.geomspace(20, 120, 3), [100.0, 220.0]])
+    Q = Q * pdg.ML_PER_MIN
+    assert np.corrcoef(np.log(Q), np.log(eta))[0, 1] > 0.5
+    cov_design = np.cov(np.log(Q), np.log(eta))[0, 1]
+    assert abs(cov_design) > 0.1  # the cross term is not negligible
+    for trial in range(5):
+        y = 0.7 * (eta * Q / 1e-7) ** 0.17 * Q ** (0.03 * trial) * np.exp(
+            0.03 * rng.standard_normal(eta.size))
+        res = pdg.collapse_test(eta, Q, y)
+        d, se, p = _wald_by_reparametrisation(eta, Q, y)
+        assert res.difference == pytest.approx(d, rel=1e-9, abs=1e-12)
+        assert res.difference_stderr == pytest.approx(se, rel=1e-9)
+        assert res.p_value == pytest.approx(p, rel=1e-7, abs=1e-12)
+
+
+def test_collapse_test_false_rejection_rate_on_an_unbalanced_design(rng):
+    """Under H0 (a law in q~) the test rejects about 5 % of the time on the unbalanced design.
+
+    400 trials: the count of rejections is Binomial(400, 0.05) (mean 20, sd 4.4): the band
+    [8, 34] is +-2.7 sd plus the continuity margin; with the covariance sign flipped the rate
+    falls well below 2 % (the issue measured 0.2 %), below the band.
+    """
+    eta = np.repeat([29.13, 97.1, 291.3], [6, 3, 2])
+    Q = np.concatenate([np.geomspace(5, 40, 6), np.geomspace(20, 120, 3), [100.0, 220.0]])
+    Q = Q * pdg.ML_PER_MIN
+    rejected = 0
+    for _ in range(400):
+        y = 0.7 * (eta * Q / 1e-7) ** 0.17 * np.exp(0.03 * rng.standard_normal(eta.size))
+        rejected += not pdg.collapse_test(eta, Q, y).collapses
+    assert 8 <= rejected <= 34

@@ -62,7 +62,8 @@ def test_read_pressure_trace_with_named_columns(tmp_path):
     df = pd.DataFrame({"t [s]": [0.3, 0.1, 0.2, 0.4, 0.5, 0.6], "p [Pa]": [3, 1, 2, 4, 5, "x"]})
     path = tmp_path / "trace.csv"
     df.to_csv(path, index=False)
-    tr = pdg.read_pressure_trace(path, time_column="t [s]", pressure_column="p [Pa]")
+    tr = pdg.read_pressure_trace(path, time_column="t [s]", pressure_column="p [Pa]",
+                                 strict=False)
     assert list(tr.columns) == ["time_s", "pressure_Pa"]
     np.testing.assert_allclose(tr["time_s"], [0.1, 0.2, 0.3, 0.4, 0.5])
     np.testing.assert_allclose(tr["pressure_Pa"], [1, 2, 3, 4, 5])
@@ -71,3 +72,23 @@ def test_read_pressure_trace_with_named_columns(tmp_path):
         pdg.read_pressure_trace(path, time_column="t [s]", pressure_column="P")
     with pytest.raises(ValueError, match="does not exist"):
         pdg.read_pressure_trace(tmp_path / "missing.csv")
+
+
+@pytest.mark.parametrize("offset", [-0.4, -0.3, 0.3, 0.45])
+def test_onset_parabolic_refinement_on_a_sharp_coarsely_sampled_peak(offset):
+    """A parabolic peak whose vertex falls between two samples (dt = 0.1 s) is located by the
+    three-point refinement to within 0.2 dt of the exact vertex t_f.
+
+    Without the refinement the error would be |offset| >= 0.3 dt, with its sign reversed
+    about 2 |offset| >= 0.6 dt; 0.2 dt is below both. (Noise-free: the only errors are the
+    smoothing's and the refinement's.) The refined height is at least the highest sample's.
+    """
+    dt = 0.1
+    t = np.arange(0.0, 6.0, dt)
+    t_f = 3.0 + offset * dt
+    P = 150e3 - 40e3 * (t - t_f) ** 2
+    on = pdg.detect_fracture_onset(t, P, window_s=5 * dt)
+    assert on.found
+    assert abs(on.time_s - t_f) < 0.2 * dt
+    _, smooth, _, _ = pdg.smooth_trace(t, P, window_s=5 * dt)
+    assert on.pressure_Pa >= smooth.max() - 1e-9 * 150e3

@@ -218,7 +218,7 @@ def tensile_strengths(table: pd.DataFrame, *, K_Pa: float, base_dir: str | Path 
     rows = []
     for trace in df[trace_column]:
         tr = read_pressure_trace(Path(base_dir) / str(trace), time_column=time_column,
-                                 pressure_column=pressure_column)
+                                 pressure_column=pressure_column, strict=False)
         on = detect_fracture_onset(tr["time_s"], tr["pressure_Pa"], **onset_options)
         rows.append({"onset_found": on.found, "onset_time_s": on.time_s,
                      "P_inj_frac_Pa": on.pressure_Pa, "prominence_Pa": on.prominence_Pa,

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import csv
 import math
+import re
 from dataclasses import asdict, dataclass
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
@@ -11,45 +14,179 @@ import numpy as np
 import pandas as pd
 from scipy import ndimage
 
+MIN_TRACE_POINTS = 5
+"""Fewest samples a pressure trace may have."""
 
-def read_pressure_trace(path: str | Path, *, time_column: str = "time_s",
-                        pressure_column: str = "pressure_Pa") -> pd.DataFrame:
-    """Read an injection-pressure trace from a CSV file.
+_TIME_NAMES = ("time", "t")
+_PRESSURE_NAMES = ("P_inj", "pressure", "P", "p")
+_SIGMA_NAMES = ("sigma_P_inj", "P_inj_std", "P_inj_sigma", "sigma", "std", "sd", "P_std")
+_SUFFIX = re.compile(r"^(?P<name>.+?)_(?P<unit>[A-Za-z]+)$")
+_BRACKET = re.compile(r"^(?P<name>.+?)\s*\[(?P<unit>[^\]]+)\]$")
 
-    Args:
-        path: CSV file with a header row.
-        time_column: name of the time column [s].
-        pressure_column: name of the pressure column [Pa].
 
-    Returns:
-        DataFrame with columns ``time_s`` [s] and ``pressure_Pa`` [Pa], sorted by time, with
-        rows holding a non-finite value dropped.
+@lru_cache(maxsize=1)
+def _units():
+    import pint  # imported on first use (building the registry costs ~0.3 s)
+
+    return pint.UnitRegistry()
+
+
+def unit_factor(unit: str, dimension: str, *, what: str) -> float:
+    """The factor converting ``unit`` to SI (``dimension`` "s" or "Pa"), via pint.
+
+    Raises a one-line ValueError naming ``what`` when the unit is unknown or of another kind.
     """
-    path = Path(path)
+    import pint
+
+    ureg = _units()
     try:
-        raw = pd.read_csv(path)
+        q = ureg.Quantity(1.0, unit)
+        return float(q.to(dimension).magnitude)
+    except (pint.errors.UndefinedUnitError, pint.errors.DimensionalityError, AttributeError,
+            TypeError, ValueError, AssertionError):
+        kind = "time (s, ms, min, h)" if dimension == "s" else "pressure (Pa, kPa, MPa, bar, psi)"
+        msg = f"{what} = {unit!r} is not a unit of {kind}; give one of those."
+        raise ValueError(msg) from None
+
+
+def _split_unit(col: str) -> tuple[str, str | None]:
+    """(name, unit) of a column header ``name_unit`` or ``name [unit]``."""
+    m = _BRACKET.match(col.strip())
+    if m:
+        return m["name"].strip(), m["unit"].strip()
+    m = _SUFFIX.match(col.strip())
+    if m:
+        return m["name"], m["unit"]
+    return col.strip(), None
+
+
+def _find_column(columns, names: tuple[str, ...], exclude: set[str]) -> str | None:
+    for want in names:
+        for col in columns:
+            if col in exclude:
+                continue
+            name, unit = _split_unit(str(col))
+            if unit is not None and name.lower() == want.lower():
+                return str(col)
+    return None
+
+
+def _read_table(path: Path) -> pd.DataFrame:
+    sep = "\t" if path.suffix.lower() in (".tsv", ".tab") else None
+    try:
+        return pd.read_csv(path, sep=sep, engine="python", comment="#", skip_blank_lines=True)
     except FileNotFoundError:
         msg = f"trace = {str(path)!r} does not exist; give the path of a CSV pressure trace."
         raise ValueError(msg) from None
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
-        msg = f"trace = {str(path)!r} is not a readable CSV file: {exc}."
+    except IsADirectoryError:
+        msg = f"trace = {str(path)!r} is a folder; give the path of a CSV pressure trace."
         raise ValueError(msg) from None
-    for opt, col in (("time_column", time_column), ("pressure_column", pressure_column)):
-        if col not in raw.columns:
-            msg = (f"{opt} = {col!r} is not a column of {path.name}; valid columns are "
-                   f"{', '.join(map(str, raw.columns))}.")
-            raise ValueError(msg)
-    out = pd.DataFrame({
-        "time_s": pd.to_numeric(raw[time_column], errors="coerce"),
-        "pressure_Pa": pd.to_numeric(raw[pressure_column], errors="coerce"),
-    })
-    out = out[np.isfinite(out["time_s"]) & np.isfinite(out["pressure_Pa"])]
-    out = out.sort_values("time_s", kind="stable").reset_index(drop=True)
-    if len(out) < 5:
-        msg = (f"trace = {str(path)!r} has {len(out)} numeric rows; valid range is at least 5 "
-               "rows of time and pressure.")
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError, csv.Error,
+            OSError) as exc:
+        text = " ".join(str(exc).split())
+        msg = f"trace = {str(path)!r} is not a readable CSV file: {text}."
+        raise ValueError(msg) from None
+
+
+def read_pressure_trace(path: str | Path, *, time_column: str | None = None,
+                        pressure_column: str | None = None, sigma_column: str | None = None,
+                        time_unit: str | None = None, pressure_unit: str | None = None,
+                        strict: bool = True) -> pd.DataFrame:
+    """Read an injection-pressure trace P_inj(t) from a CSV or TSV file, converted to SI.
+
+    The format (docs/fitting.md): a header row, optional ``#`` comment lines, comma, semicolon
+    or tab separated (``.tsv`` files: tab). Columns are found by name, with the unit in the
+    header, as ``name_unit`` or ``name [unit]``:
+
+    - time: ``t_s``, ``t_ms``, ``t_min``, ``time_s``, ``t [s]``, ...;
+    - pressure: ``P_inj_Pa``, ``P_inj_kPa``, ``P_inj_psi``, ``P_inj_bar``, ``pressure_Pa``, ...;
+    - optional standard deviation of the sensor: ``sigma_Pa``, ``sigma_kPa``, ``P_inj_std_kPa``,
+      ... (the same kinds of units).
+
+    Any unit pint knows is accepted (converted with pint). ``time_column``,
+    ``pressure_column`` and ``sigma_column`` name the columns explicitly; ``time_unit`` and
+    ``pressure_unit`` give the units when the header does not (default s and Pa).
+
+    Args:
+        path: the trace file.
+        time_column, pressure_column, sigma_column: column names (default: found as above).
+        time_unit, pressure_unit: units overriding the header's [pint unit strings].
+        strict: check that the time increases strictly and every value is finite (a one-line
+            ValueError naming the first bad row); ``False`` drops non-numeric rows and sorts by
+            time instead (the lenient reading of ``phase-diagram tensile``).
+
+    Returns:
+        DataFrame with columns ``time_s`` [s], ``pressure_Pa`` [Pa] and, when given,
+        ``sigma_Pa`` [Pa]; ``attrs`` holds the source name and the units read.
+    """
+    path = Path(path)
+    raw = _read_table(path)
+    raw.columns = [str(c).strip() for c in raw.columns]
+    cols = list(raw.columns)
+    if len(set(cols)) != len(cols):
+        dup = sorted({c for c in cols if cols.count(c) > 1})
+        msg = f"trace = {str(path)!r} has duplicated columns {', '.join(dup)}; name each once."
         raise ValueError(msg)
+    sig = sigma_column or _find_column(cols, _SIGMA_NAMES, set())
+    tcol = time_column or _find_column(cols, _TIME_NAMES, {sig} if sig else set())
+    pcol = pressure_column or _find_column(cols, _PRESSURE_NAMES,
+                                           {c for c in (sig, tcol) if c})
+    for opt, col, kind in (("time_column", tcol, "time (t_s, t_ms, ...)"),
+                           ("pressure_column", pcol, "pressure (P_inj_Pa, P_inj_kPa, ...)"),
+                           ("sigma_column", sigma_column, "")):
+        if col is None and kind:
+            msg = (f"trace {path.name} has no {kind} column; columns present are "
+                   f"{', '.join(cols)} (or give {opt}).")
+            raise ValueError(msg)
+        if col is not None and col not in cols:
+            msg = (f"{opt} = {col!r} is not a column of {path.name}; valid columns are "
+                   f"{', '.join(cols)}.")
+            raise ValueError(msg)
+    t_unit = time_unit or _split_unit(tcol)[1] or "s"
+    p_unit = pressure_unit or _split_unit(pcol)[1] or "Pa"
+    s_unit = (pressure_unit or _split_unit(sig)[1] or "Pa") if sig else None
+    t_f = unit_factor(t_unit, "s", what="time unit")
+    p_f = unit_factor(p_unit, "Pa", what="pressure unit")
+    data = {"time_s": pd.to_numeric(raw[tcol], errors="coerce") * t_f,
+            "pressure_Pa": pd.to_numeric(raw[pcol], errors="coerce") * p_f}
+    if sig:
+        data["sigma_Pa"] = (pd.to_numeric(raw[sig], errors="coerce")
+                            * unit_factor(s_unit, "Pa", what="sigma unit"))
+    out = pd.DataFrame(data)
+    finite = np.isfinite(out.to_numpy(dtype=float)).all(axis=1)
+    if strict:
+        _check_strict(out, finite, raw, path, (tcol, pcol, sig))
+    else:
+        out = out[finite].sort_values("time_s", kind="stable").reset_index(drop=True)
+    if len(out) < MIN_TRACE_POINTS:
+        msg = (f"trace = {str(path)!r} has {len(out)} numeric rows; valid range is at least "
+               f"{MIN_TRACE_POINTS} rows of time and pressure.")
+        raise ValueError(msg)
+    out.attrs.update({"source": path.name, "time_unit": t_unit, "pressure_unit": p_unit,
+                      "sigma_unit": s_unit or ""})
     return out
+
+
+def _check_strict(out: pd.DataFrame, finite: np.ndarray, raw: pd.DataFrame, path: Path,
+                  columns) -> None:
+    if not finite.all():
+        row = int(np.flatnonzero(~finite)[0])
+        vals = ", ".join(f"{c} = {raw[c].iloc[row]!r}" for c in columns if c)
+        msg = (f"trace {path.name}: row {row + 1} holds a value that is not a finite number "
+               f"({vals}); remove or fix it.")
+        raise ValueError(msg)
+    t = out["time_s"].to_numpy()
+    bad = np.flatnonzero(np.diff(t) <= 0)
+    if bad.size:
+        i = int(bad[0])
+        msg = (f"trace {path.name}: time does not increase at row {i + 2} ({t[i + 1]:g} s after "
+               f"{t[i]:g} s); valid traces have strictly increasing time.")
+        raise ValueError(msg)
+    if "sigma_Pa" in out and (out["sigma_Pa"] <= 0).any():
+        row = int(np.flatnonzero(out["sigma_Pa"].to_numpy() <= 0)[0])
+        msg = (f"trace {path.name}: sigma = {out['sigma_Pa'].iloc[row]:g} Pa in row {row + 1} is "
+               "out of range; valid range is (0, inf) Pa.")
+        raise ValueError(msg)
 
 
 @dataclass(frozen=True)
