@@ -92,3 +92,63 @@ def test_onset_parabolic_refinement_on_a_sharp_coarsely_sampled_peak(offset):
     assert abs(on.time_s - t_f) < 0.2 * dt
     _, smooth, _, _ = pdg.smooth_trace(t, P, window_s=5 * dt)
     assert on.pressure_Pa >= smooth.max() - 1e-9 * 150e3
+
+
+# ---- the one trace reader: units, sigma, checks ----------------------------------------------
+def _write(tmp_path, text, name="trace.csv"):
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize(("header", "t_factor", "p_factor"), [
+    ("t_s,P_inj_Pa", 1.0, 1.0),
+    ("t_ms,P_inj_kPa", 1e-3, 1e3),
+    ("t_min,P_inj_psi", 60.0, 6894.757293168361),  # 1 psi = 6894.757... Pa (exact by definition)
+    ("time_s,P_inj_bar", 1.0, 1e5),
+    ("t [s],pressure [MPa]", 1.0, 1e6),
+])
+def test_units_from_the_header(tmp_path, header, t_factor, p_factor):
+    rows = "\n".join(f"{k},{10 * k}" for k in range(1, 7))
+    tr = pdg.read_pressure_trace(_write(tmp_path, f"# a comment\n{header}\n{rows}\n"))
+    np.testing.assert_allclose(tr["time_s"], np.arange(1, 7) * t_factor, rtol=1e-12)
+    np.testing.assert_allclose(tr["pressure_Pa"], 10 * np.arange(1, 7) * p_factor, rtol=1e-12)
+    assert list(tr.columns) == ["time_s", "pressure_Pa"]
+
+
+def test_tsv_sigma_column_and_unit_options(tmp_path):
+    rows = "\n".join(f"{k}\t{k}\t0.5" for k in range(1, 7))
+    path = _write(tmp_path, f"t_ms\tP_inj_kPa\tsigma_kPa\n{rows}\n", "trace.tsv")
+    tr = pdg.read_pressure_trace(path)
+    np.testing.assert_allclose(tr["sigma_Pa"], 500.0)
+    np.testing.assert_allclose(tr["pressure_Pa"], np.arange(1, 7) * 1e3)
+    tr = pdg.read_pressure_trace(path, time_unit="s", pressure_unit="Pa")
+    np.testing.assert_allclose(tr["time_s"], np.arange(1, 7))
+    np.testing.assert_allclose(tr["sigma_Pa"], 0.5)
+    rows = "\n".join(f"{k},{k}" for k in range(1, 7))
+    tr = pdg.read_pressure_trace(_write(tmp_path, f"time,pressure\n{rows}\n"),
+                                 time_column="time", pressure_column="pressure",
+                                 pressure_unit="kPa")
+    np.testing.assert_allclose(tr["pressure_Pa"], np.arange(1, 7) * 1e3)
+
+
+@pytest.mark.parametrize(("text", "match"), [
+    ("t_s,P_inj_Pa\n" + "".join(f"{k},1\n" for k in (1, 2, 3, 3, 4, 5)),
+     r"time does not increase at row 4 \(3 s after 3 s\)"),
+    ("t_s,P_inj_Pa\n" + "".join(f"{k},1\n" for k in (1, 2, 4, 3, 5, 6)),
+     r"time does not increase at row 4"),
+    ("t_s,P_inj_Pa\n1,1\n2,nan\n3,1\n4,1\n5,1\n6,1\n", r"row 2 holds a value that is not a "),
+    ("t_s,P_inj_Pa\n1,1\n2,2\n3,3\n", r"has 3 numeric rows; valid range is at least 5"),
+    ("t_s,P_inj_furlong\n" + "".join(f"{k},1\n" for k in range(6)),
+     r"pressure unit = 'furlong' is not a unit of pressure"),
+    ("t_kPa,P_inj_Pa\n" + "".join(f"{k},1\n" for k in range(6)),
+     r"time unit = 'kPa' is not a unit of time"),
+    ("t_s,P_inj_Pa,P_inj_Pa\n" + "".join(f"{k},1,1\n" for k in range(6)), r"duplicated"),
+    ("a,b\n" + "".join(f"{k},1\n" for k in range(6)), r"has no time \(t_s, t_ms, \.\.\.\) col"),
+    ("t_s,P_inj_Pa,sigma_Pa\n" + "".join(f"{k},1,0\n" for k in range(1, 7)),
+     r"sigma = 0 Pa in row 1 is out of range"),
+])
+def test_bad_traces_one_line(tmp_path, text, match):
+    with pytest.raises(ValueError, match=match) as exc:
+        pdg.read_pressure_trace(_write(tmp_path, text))
+    assert "\n" not in str(exc.value)

@@ -123,8 +123,10 @@ def read_pressure_trace(path: str | Path, *, time_column: str | None = None,
     raw = _read_table(path)
     raw.columns = [str(c).strip() for c in raw.columns]
     cols = list(raw.columns)
-    if len(set(cols)) != len(cols):
-        dup = sorted({c for c in cols if cols.count(c) > 1})
+    dup = sorted({c for c in cols if cols.count(c) > 1}
+                 | {c.rsplit(".", 1)[0] for c in cols  # pandas renames a repeat to NAME.1
+                    if re.fullmatch(r".+\.\d+", c) and c.rsplit(".", 1)[0] in cols})
+    if dup:
         msg = f"trace = {str(path)!r} has duplicated columns {', '.join(dup)}; name each once."
         raise ValueError(msg)
     sig = sigma_column or _find_column(cols, _SIGMA_NAMES, set())
