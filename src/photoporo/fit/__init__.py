@@ -7,7 +7,7 @@
 - :mod:`~photoporo.fit.report`: fit.json, constrained combinations, a run against a trace;
 - :mod:`~photoporo.fit.plots`: figures (not imported here: numerics never import plotting).
 
-See docs/fitting.md.
+The command ``photoporo fit`` is :mod:`photoporo.cli.fit`. See docs/fitting.md.
 """
 
 from photoporo.fit.least_squares import FitResult, fit_trace

@@ -1,4 +1,4 @@
-"""The command ``photoporo fit``: fit the model to a measured injection-pressure trace.
+"""The command ``photoporo fit``, and the ``--pressure-trace`` hooks of simulate and plot.
 
 Thin: parse, call :func:`photoporo.fit.fit_trace` and :func:`photoporo.fit.misfit_profiles`,
 write fit.json and the figures atomically, print warnings as one line each.
@@ -30,7 +30,7 @@ def _t_range(text: str | None):
 def cmd_fit(args) -> int:
     import matplotlib.pyplot as plt  # noqa: F401  (Agg backend set by photoporo.plotting)
 
-    from photoporo.cli import case_from_args
+    from photoporo.cli.simulate import case_from_args
     from photoporo.files import save_figure_atomic, write_json_atomic
     from photoporo.fit import fit_trace, misfit_profiles
     from photoporo.fit.plots import figure_fit, figure_profiles
@@ -127,4 +127,4 @@ def add_commands(sub) -> None:
     p.add_argument("--no-profile", action="store_true", help="skip the misfit profiles")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     p.add_argument("--out", required=True, help="output folder")
-    p.set_defaults(func=cmd_fit, t_end=None)
+    p.set_defaults(func=cmd_fit, t_end=None, without_dask=True)
