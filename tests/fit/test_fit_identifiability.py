@@ -44,7 +44,7 @@ def test_before_breakthrough_M_and_k0_are_correlated_as_the_identities_say(rng):
     Theory: the covariance (J^T J)^-1 sigma^2 with J's columns from the scaling identities,
     at the fitted parameters (independent of the fit's own differences in M and k0).
     Tolerances: the correlation within 0.01 and the exponent of the constrained combination
-    within 10 %, the size of forward-difference errors (steps 1e-3 and 1e-4 in ln theta, over
+    within 10 %, the size of forward-difference errors (steps 1e-2 and 1e-4 in ln theta, over
     sensitivities that change by a few % per unit of ln theta) and of the step control's
     noise; the warning must name the pair and the combination.
     """

@@ -61,3 +61,14 @@ def test_profiles_are_parabolas_for_a_well_determined_parameter(rng):
         assert pr.delta_chi2[2] == pytest.approx(0.0, abs=1e-6)
         np.testing.assert_allclose(pr.delta_chi2[[0, 1, 3, 4]], pr.quadratic[[0, 1, 3, 4]],
                                    rtol=0.2)
+
+
+def test_parallel_jacobian_gives_the_serial_fit_exactly(rng):
+    """Columns computed in worker processes are the same runs: identical results, bit for bit."""
+    trace, _ = synthetic_trace(rng, TRUE, n=15)
+    kw = {"free": ("M", "c_sys"), "max_iterations": 2}
+    serial = fit_trace(trace, TRUE.replace(M=1.2 * TRUE.M), COARSE, workers=1, **kw)
+    parallel = fit_trace(trace, TRUE.replace(M=1.2 * TRUE.M), COARSE, workers=2, **kw)
+    np.testing.assert_array_equal(serial.value, parallel.value)
+    np.testing.assert_array_equal(serial.log_cov, parallel.log_cov)
+    assert serial.n_model_runs == parallel.n_model_runs

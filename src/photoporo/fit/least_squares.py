@@ -113,8 +113,12 @@ class _Evaluator:
 def _pool(workers: int, n_free: int):
     if workers <= 1 or n_free <= 1:
         return None
-    ctx = multiprocessing.get_context("fork" if "fork" in multiprocessing.get_all_start_methods()
-                                      else "spawn")
+    # forkserver, not fork: the caller may run threads (a progress bar's monitor, BLAS), and a
+    # fork copies their locks; the server imports the model once for all workers
+    methods = multiprocessing.get_all_start_methods()
+    ctx = multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
+    if "forkserver" in methods:
+        ctx.set_forkserver_preload(["photoporo.fit.problem", "photoporo.model"])
     return ProcessPoolExecutor(max_workers=min(workers, n_free), mp_context=ctx)
 
 
@@ -128,7 +132,7 @@ def _check_positive_int(name: str, value: Any, lo: int) -> int:
 def fit_trace(trace: pd.DataFrame, params: Parameters | None = None,
               numerics: Numerics | None = None, free=("M", "k0", "c_sys"),
               t_range: tuple[float, float] | None = None, *, bounds_factor: float = 1.0e3,
-              diff_step: float = 1.0e-3, workers: int = 1, max_iterations: int = 30,
+              diff_step: float = 1.0e-2, workers: int = 1, max_iterations: int = 30,
               xtol: float = 1.0e-4,
               progress: Callable[[int, float], None] | None = None) -> FitResult:
     """Fit the free parameters of the model to an injection-pressure trace.
@@ -142,8 +146,8 @@ def fit_trace(trace: pd.DataFrame, params: Parameters | None = None,
             :data:`photoporo.fit.problem.FREE_ALIASES`), a sequence or a comma list.
         t_range: (start, end) of the samples fitted [s]; default every sample with t > 0.
         bounds_factor: each parameter stays within a factor of this of its start [-].
-        diff_step: forward-difference step in ln(theta) [-] (1e-3: above the model's
-            step-control noise, below its curvature; see docs/fitting.md).
+        diff_step: forward-difference step in ln(theta) [-] (1e-2: well above the noise of
+            the model's adaptive step control, small next to its curvature; docs/fitting.md).
         workers: processes for the Jacobian's columns (1: serial).
         max_iterations: most evaluations of the residuals by least_squares.
         xtol: stop when the step in ln(theta) is below this (relative) [-].
