@@ -82,3 +82,13 @@ def test_a_bad_trace_fails_before_the_run(tmp_path, capsys):
     assert rc == 2
     assert "has 2 numeric rows" in capsys.readouterr().err
     assert not (tmp_path / "r" / "run.nc").exists()
+
+
+def test_no_figures_still_reports_the_misfit(rng, tmp_path, capsys):
+    path = tmp_path / "trace.csv"
+    _write_trace(rng, path, t_end=1.0, n=10)
+    out = tmp_path / "run"
+    assert main(["simulate", "--cells", "30", "--t-end", "1", "--out", str(out), "--no-figures",
+                 "--pressure-trace", str(path)]) == 0
+    assert "trace misfit (rms)" in capsys.readouterr().out
+    assert not (out / "fig4a_pressure_trace.png").exists()

@@ -90,18 +90,23 @@ def read_trace_option(path: str | None):
     return read_pressure_trace(path)
 
 
-def report_trace(ds, trace, out: Path, *, quiet: bool = False) -> None:
+def report_trace(ds, trace, out: Path, *, quiet: bool = False, figure: bool = True) -> None:
     """Draw ``trace`` on the run's Fig. 4a (fig4a_pressure_trace.png) and print the misfit."""
-    from photoporo.fit.plots import write_trace_overlay
     from photoporo.fit.problem import trace_warnings
-    from photoporo.fit.report import format_comparison
+    from photoporo.fit.report import compare_run_to_trace, format_comparison
 
-    path, comparison = write_trace_overlay(ds, trace, out)
+    if figure:
+        from photoporo.fit.plots import write_trace_overlay
+
+        path, comparison = write_trace_overlay(ds, trace, out)
+    else:
+        path, comparison = None, compare_run_to_trace(ds, trace)
     for w in trace_warnings(trace, _params_of(ds), comparison["model_peak_Pa"]):
         print(f"photoporo: warning: {w}", file=sys.stderr)
     if not quiet:
         print(format_comparison(comparison))
-        print(f"wrote {path}")
+        if path is not None:
+            print(f"wrote {path}")
 
 
 def _params_of(ds):

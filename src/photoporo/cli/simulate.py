@@ -101,7 +101,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     if not args.quiet:
         print(format_summary(s, out))
     if trace is not None:
-        report_trace(ds, trace, out, quiet=args.quiet)
+        report_trace(ds, trace, out, quiet=args.quiet, figure=not args.no_figures)
     return 0
 
 
