@@ -2,9 +2,10 @@
 
 This package holds the parser, :func:`main`, :func:`run_command` and the error policy; each
 command group lives in its own thin module (parse, call the API, report): ``simulate.py``
-(simulate, params, plot), ``sweep.py``, ``phase.py`` (phase-diagram ...) and ``experiment.py``
-(analyze, calibrate, compare). Registering the commands imports nothing heavy: each command
-imports what it needs (xarray, matplotlib, scipy, the experiment package) when it runs.
+(simulate, params, plot), ``sweep.py``, ``phase.py`` (phase-diagram ...), ``experiment.py``
+(analyze, calibrate, compare) and ``fit.py`` (fit). Registering the commands imports nothing
+heavy: each command imports what it needs (xarray, matplotlib, scipy, the experiment package)
+when it runs.
 
 Error policy of :func:`main` (a traceback only with ``--debug``; warnings are printed as one
 line each, and not at all when the command fails):
@@ -32,7 +33,7 @@ EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
 
 #: the command-group modules, in the order of ``photoporo --help``
-COMMAND_MODULES = ("simulate", "sweep", "phase", "experiment")
+COMMAND_MODULES = ("simulate", "sweep", "phase", "experiment", "fit")
 
 
 class UsageError(ValueError):
