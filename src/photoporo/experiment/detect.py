@@ -1,0 +1,358 @@
+"""Particle detection by a template matched to the disks' own look: the measured radial profile.
+
+Whatever the particles look like (a bright lens spot in a dim disk, an evenly lit flat disk,
+a bright disk with a dark rim on grey, a dark particle on a bright background), each one is a
+radially symmetric pattern about its centre. The detector
+
+1. correlates the frame with a soft-edged flat disk of each size class (zero mean over its
+   support of radius 0.5 d + max(2 px, 0.15 d)), and keeps the local maxima (at least 0.4 d
+   apart) that rise above 40 % of the typical (95th-percentile) peak;
+2. refines every peak to sub-pixel precision by a least-squares paraboloid fitted to the
+   correlation about it (:func:`_refine`);
+3. measures the particles' mean radial intensity profile about those centres, makes it the
+   template (zero mean, unit norm), and repeats 1-2 with it (``passes`` times);
+4. refines all centres at once by least squares against a model image of every particle
+   drawn with the learned profiles (:func:`refine_model`), which removes the pull of the
+   neighbours' edges (0.1-0.25 px after step 2, ~0.01-0.03 px after step 4 on dense packs).
+
+All correlations are FFT-based (:func:`scipy.signal.fftconvolve`), so the cost per frame does
+not grow with d. With several size classes, each peak takes the class whose (learned, unit-norm)
+template correlates best there. Darker-than-background particles: ``invert``.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import warnings
+
+import numpy as np
+from scipy import ndimage, signal
+
+PROFILE_STEP_PX = 0.5  # radial bin of the learned profile [px]
+
+
+def support_radius_px(d_px: float) -> float:
+    """Radius of a template's support [px]: the disk plus a margin of max(2 px, 0.15 d)."""
+    return 0.5 * d_px + max(2.0, 0.15 * d_px)
+
+
+def model_margin_px(d_px: float) -> float:
+    """How far beyond d/2 the model of :func:`refine_model` draws a particle [px]:
+    0.1 d - 0.5, within [0.5, 2] (a wider margin double-counts the neighbours that the learned
+    profile already holds on average, and the iterations of small dense disks then drift)."""
+    return float(np.clip(0.1 * d_px - 0.5, 0.5, 2.0))
+
+
+def _kernel_from_profile(rho_grid: np.ndarray, profile: np.ndarray, rmax: float) -> np.ndarray:
+    h = int(math.ceil(rmax))
+    off = np.arange(-h, h + 1, dtype=float)
+    rho = np.hypot(*np.meshgrid(off, off, indexing="ij"))
+    inside = rho <= rmax
+    k = np.interp(rho, rho_grid, profile)
+    k = np.where(inside, k - k[inside].mean(), 0.0)
+    norm = math.sqrt(float((k**2).sum()))
+    return k / norm if norm > 0 else k
+
+
+def flat_disk_kernel(d_px: float) -> np.ndarray:
+    """Zero-mean, unit-norm soft-edged disk of diameter ``d_px`` over its support."""
+    rmax = support_radius_px(d_px)
+    grid = np.arange(0.0, rmax + 2.0, PROFILE_STEP_PX)
+    prof = np.clip(0.5 - (grid - 0.5 * d_px), 0.0, 1.0)
+    return _kernel_from_profile(grid, prof, rmax)
+
+
+def correlate(image: np.ndarray, kernel: np.ndarray) -> np.ndarray:
+    """Correlation of ``image`` with a centred odd ``kernel`` (same shape, FFT-based).
+
+    The image is padded with its median (not zeros) so that the frame's edge does not look
+    like a dark ring.
+    """
+    h = kernel.shape[0] // 2
+    pad = np.pad(image, h, mode="constant", constant_values=float(np.median(image)))
+    out = signal.fftconvolve(pad, kernel[::-1, ::-1], mode="same")
+    return out[h:-h, h:-h] if h else out
+
+
+def radial_profile(image: np.ndarray, x_px, y_px, *, rmax_px: float,
+                   step_px: float = PROFILE_STEP_PX) -> tuple[np.ndarray, np.ndarray]:
+    """Mean intensity against distance from the given centres (all particles pooled).
+
+    Returns (rho_grid [px], profile [counts]); bins nobody reached are interpolated.
+    """
+    h = int(math.ceil(rmax_px)) + 1
+    off = np.arange(-h, h + 1)
+    oy, ox = np.meshgrid(off, off, indexing="ij")
+    x = np.asarray(x_px, float)
+    y = np.asarray(y_px, float)
+    xi, yi = np.rint(x).astype(int), np.rint(y).astype(int)
+    cols = xi[:, None, None] + ox[None]
+    rows = yi[:, None, None] + oy[None]
+    rho = np.hypot(cols - x[:, None, None], rows - y[:, None, None])
+    ok = (rows >= 0) & (rows < image.shape[0]) & (cols >= 0) & (cols < image.shape[1]) & (
+        rho <= rmax_px + step_px)
+    vals = image[rows[ok], cols[ok]]
+    b = np.floor(rho[ok] / step_px).astype(int)
+    n_bins = int(math.floor(rmax_px / step_px)) + 2
+    s = np.bincount(b, weights=vals, minlength=n_bins)[:n_bins]
+    n = np.bincount(b, minlength=n_bins)[:n_bins]
+    grid = (np.arange(n_bins) + 0.5) * step_px
+    good = n > 0
+    prof = np.interp(grid, grid[good], s[good] / n[good])
+    return np.r_[0.0, grid], np.r_[prof[0], prof]
+
+
+def _trackpy():
+    import trackpy
+
+    trackpy.quiet()
+    logging.getLogger("trackpy").setLevel(logging.WARNING)
+    return trackpy
+
+
+def _peaks(corr: np.ndarray, d_px: float) -> np.ndarray:
+    from skimage.feature import peak_local_max
+
+    top = float(np.percentile(corr, 99.5))
+    if not top > 0:
+        return np.empty((0, 2), int)
+    pk = peak_local_max(corr, min_distance=max(1, int(0.4 * d_px)), threshold_abs=0.2 * top,
+                        exclude_border=False)
+    if len(pk) == 0:
+        return pk
+    h = corr[pk[:, 0], pk[:, 1]]
+    return pk[h > 0.4 * np.percentile(h, 95)]
+
+
+def _refine(corr: np.ndarray, peaks: np.ndarray, d_px: float, iterations: int = 3
+            ) -> np.ndarray:
+    """Sub-pixel (row, col) of the peaks: vertex of a least-squares paraboloid.
+
+    The paraboloid a + b x + c y + d x^2 + e x y + f y^2 is fitted to the correlation over a
+    (2h+1)^2 window, h = max(1, round(0.1 d)), about the peak's pixel; when the vertex lies
+    more than half a pixel away the window moves there and the fit is repeated. The
+    correlation peak is smooth over the window (its width is ~d/2), so a paraboloid is a good
+    local model and the vertex is not pulled towards the pixel (no pixel locking).
+    """
+    h = max(1, int(round(0.1 * d_px)))
+    off = np.arange(-h, h + 1, dtype=float)
+    oy, ox = (a.ravel() for a in np.meshgrid(off, off, indexing="ij"))
+    A = np.c_[np.ones_like(ox), ox, oy, ox**2, ox * oy, oy**2]
+    pinv = np.linalg.pinv(A)
+    rc = np.asarray(peaks, int).copy()
+    shape = corr.shape
+    out = rc.astype(float)
+    active = np.ones(len(rc), bool)
+    for _ in range(iterations):
+        r = np.clip(rc[:, 0:1] + oy[None].astype(int), 0, shape[0] - 1)
+        c = np.clip(rc[:, 1:2] + ox[None].astype(int), 0, shape[1] - 1)
+        coef = corr[r, c] @ pinv.T
+        _, b, cc, dxx, exy, fyy = coef.T
+        det = 4 * dxx * fyy - exy**2
+        ok = (det > 0) & (dxx < 0)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            vx = np.where(ok, (-2 * fyy * b + exy * cc) / np.where(ok, det, 1), 0.0)
+            vy = np.where(ok, (-2 * dxx * cc + exy * b) / np.where(ok, det, 1), 0.0)
+        vx, vy = np.clip(vx, -h, h), np.clip(vy, -h, h)
+        out[active, 0] = rc[active, 0] + vy[active]
+        out[active, 1] = rc[active, 1] + vx[active]
+        move = active & ((np.abs(vx) > 0.5) | (np.abs(vy) > 0.5))
+        if not move.any():
+            break
+        rc[move] = np.rint(out[move]).astype(int)
+        active = move
+    return out
+
+
+def detect_template(image: np.ndarray, diameters_px, *, invert: bool = False, passes: int = 2
+                    ) -> dict:
+    """Detect the particles of one frame with a learned radial template (see module).
+
+    Args:
+        image: one greyscale frame (rows, cols) [counts].
+        diameters_px: the size classes' diameters d [px] (one or more).
+        invert: particles darker than the background.
+        passes: template-learning passes after the flat-disk start (>= 0).
+
+    Returns:
+        dict with ``x_px``, ``y_px`` (sub-pixel centres), ``size_class`` (index into
+        ``diameters_px``), ``score`` (the peak correlation, counts x unit template) and
+        ``profiles`` (the learned (rho, profile) per class, for re-use on later frames).
+    """
+    img = np.asarray(image, float)
+    if invert:
+        img = float(img.max()) - img
+    ds = [float(d) for d in np.atleast_1d(diameters_px)]
+    kernels = [flat_disk_kernel(d) for d in ds]
+    return _detect_with(img, ds, kernels, passes=passes)
+
+
+def detect_with_profiles(image: np.ndarray, diameters_px, profiles, *, invert: bool = False
+                         ) -> dict:
+    """:func:`detect_template` with the templates learned on another frame (no learning)."""
+    img = np.asarray(image, float)
+    if invert:
+        img = float(img.max()) - img
+    ds = [float(d) for d in np.atleast_1d(diameters_px)]
+    kernels = [_kernel_from_profile(g, p, support_radius_px(d))
+               for d, (g, p) in zip(ds, profiles, strict=True)]
+    return _detect_with(img, ds, kernels, passes=0, profiles=profiles)
+
+
+def _detect_with(img, ds, kernels, *, passes, profiles=None, model_iterations=3) -> dict:
+    for k in range(passes + 1):
+        corrs = np.stack([correlate(img, ker) for ker in kernels])
+        best = corrs.max(axis=0)
+        cls_map = corrs.argmax(axis=0)
+        d_min = min(ds)
+        pk = _peaks(best, d_min)
+        if len(pk) == 0:
+            return {"x_px": np.empty(0), "y_px": np.empty(0), "size_class": np.empty(0, int),
+                    "score": np.empty(0), "profiles": profiles}
+        cls = cls_map[pk[:, 0], pk[:, 1]]
+        # drop peaks inside a bigger neighbour (the small template fits inside large disks)
+        pk, cls = _suppress(pk, cls, ds, best)
+        rc = np.empty((len(pk), 2))
+        for c in np.unique(cls):
+            sel = cls == c
+            rc[sel] = _refine(corrs[c], pk[sel], ds[c])
+        if k < passes:
+            profiles = []
+            for c, d in enumerate(ds):
+                sel = cls == c
+                if sel.sum() < 3:  # too few to learn from: keep the previous template
+                    profiles.append(None)
+                    continue
+                profiles.append(radial_profile(img, rc[sel, 1], rc[sel, 0],
+                                               rmax_px=support_radius_px(d) + 1.0))
+            kernels = [kernels[c] if p is None else
+                       _kernel_from_profile(p[0], p[1], support_radius_px(d))
+                       for c, (d, p) in enumerate(zip(ds, profiles, strict=True))]
+    score = best[pk[:, 0], pk[:, 1]]
+    x, y = rc[:, 1], rc[:, 0]
+    if profiles is not None and model_iterations > 0:
+        x, y = refine_model(img, x, y, cls, ds, profiles, iterations=model_iterations)
+    return {"x_px": x, "y_px": y, "size_class": cls.astype(int), "score": score,
+            "profiles": profiles}
+
+
+def _suppress(pk, cls, ds, best):
+    """Keep, of peaks closer than 0.45 (d_i + d_j)/2, the one with the higher correlation."""
+    if len(ds) == 1 or len(pk) < 2:
+        return pk, cls
+    from scipy.spatial import cKDTree
+
+    h = best[pk[:, 0], pk[:, 1]]
+    order = np.argsort(-h)
+    keep = np.ones(len(pk), bool)
+    tree = cKDTree(pk)
+    dd = np.asarray(ds)
+    for i in order:
+        if not keep[i]:
+            continue
+        for j in tree.query_ball_point(pk[i], 0.5 * dd.max()):
+            if j != i and keep[j] and np.hypot(*(pk[i] - pk[j])) < 0.45 * (dd[cls[i]]
+                                                                             + dd[cls[j]]):
+                keep[j] = False
+    return pk[keep], cls[keep]
+
+
+def symmetry_score(image: np.ndarray, x_px, y_px, *, d_px: float) -> np.ndarray:
+    """Per feature: correlation of the disk of radius d/2 about it with its 180-degree turn.
+
+    A disk of any look is centrosymmetric about its true centre, so the score is near 1 for a
+    well-centred feature and falls for one sitting on a rim or between particles. Patches are
+    sampled with bilinear interpolation at the sub-pixel centre.
+    """
+    img = np.asarray(image, float)
+    r = 0.5 * d_px
+    h = int(math.ceil(r))
+    off = np.arange(-h, h + 1, dtype=float)
+    oy, ox = np.meshgrid(off, off, indexing="ij")
+    inside = np.hypot(oy, ox) <= r
+    oy, ox = oy[inside], ox[inside]
+    x = np.asarray(x_px, float)[:, None]
+    y = np.asarray(y_px, float)[:, None]
+    a = ndimage.map_coordinates(img, [y + oy, x + ox], order=1, mode="nearest")
+    b = ndimage.map_coordinates(img, [y - oy, x - ox], order=1, mode="nearest")
+    a = a - a.mean(axis=1, keepdims=True)
+    b = b - b.mean(axis=1, keepdims=True)
+    den = np.sqrt((a**2).sum(axis=1) * (b**2).sum(axis=1))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(den > 0, (a * b).sum(axis=1) / np.where(den > 0, den, 1.0), 0.0)
+
+
+def _gather(shape, x, y, h):
+    off = np.arange(-h, h + 1)
+    oy, ox = np.meshgrid(off, off, indexing="ij")
+    cols = np.rint(x).astype(int)[:, None, None] + ox[None]
+    rows = np.rint(y).astype(int)[:, None, None] + oy[None]
+    ok = (rows >= 0) & (rows < shape[0]) & (cols >= 0) & (cols < shape[1])
+    return np.clip(rows, 0, shape[0] - 1), np.clip(cols, 0, shape[1] - 1), ok
+
+
+def refine_model(image: np.ndarray, x_px, y_px, size_class, diameters_px, profiles, *,
+                 iterations: int = 3) -> tuple[np.ndarray, np.ndarray]:
+    """Least-squares refinement of all centres against a model image of every particle.
+
+    The frame is modelled as M = B + sum_j a_j (P_j(|p - x_j|) - B) over each particle's disk
+    (radius d/2 + :func:`model_margin_px`), with P_j the learned radial profile of its class and B the level of
+    the pixels no particle covers. Each Gauss-Newton (Jacobi) step solves, for every particle
+    at once, the 3x3 normal equations of its position and amplitude a against the residual
+    I - M, which already contains its neighbours: the neighbours' pull on the centre (their
+    edges inside the template's window) is removed rather than averaged in.
+
+    Returns:
+        (x_px, y_px) refined.
+    """
+    img = np.asarray(image, float)
+    x = np.asarray(x_px, float).copy()
+    y = np.asarray(y_px, float).copy()
+    cls = np.asarray(size_class, int)
+    ds = [float(d) for d in np.atleast_1d(diameters_px)]
+    amp = np.ones(len(x))
+    for _ in range(iterations):
+        cover = np.zeros(img.shape, bool)
+        parts = []
+        for c, d in enumerate(ds):
+            sel = np.flatnonzero(cls == c)
+            if len(sel) == 0 or profiles is None or profiles[c] is None:
+                continue
+            rcut = 0.5 * d + model_margin_px(d)
+            h = int(math.ceil(rcut)) + 1
+            rows, cols, ok = _gather(img.shape, x[sel], y[sel], h)
+            dx = cols - x[sel, None, None]
+            dy = rows - y[sel, None, None]
+            rho = np.hypot(dx, dy)
+            ok &= rho <= rcut
+            cover[rows[ok], cols[ok]] = True
+            parts.append((sel, rows, cols, ok, dx, dy, rho, profiles[c]))
+        B = float(np.median(img[~cover])) if (~cover).any() else 0.0
+        model = np.full(img.shape, B)
+        for sel, rows, cols, ok, _dx, _dy, rho, (g, p) in parts:
+            val = amp[sel, None, None] * (np.interp(rho, g, p) - B)
+            np.add.at(model, (rows[ok], cols[ok]), val[ok])
+        res = img - model
+        for sel, rows, cols, ok, dx, dy, rho, (g, p) in parts:
+            prof = np.interp(rho, g, p) - B
+            dp = np.interp(rho, g, np.gradient(p, g))
+            with np.errstate(invalid="ignore", divide="ignore"):
+                ux = np.where(rho > 0, dx / np.where(rho > 0, rho, 1), 0.0)
+                uy = np.where(rho > 0, dy / np.where(rho > 0, rho, 1), 0.0)
+            w = ok.astype(float)
+            Jx = -amp[sel, None, None] * dp * ux * w  # dM/dx_i
+            Jy = -amp[sel, None, None] * dp * uy * w
+            Ja = prof * w
+            r = res[rows, cols] * w
+            J = np.stack([Jx, Jy, Ja], axis=-1).reshape(len(sel), -1, 3)
+            H = np.einsum("nki,nkj->nij", J, J)
+            gvec = np.einsum("nki,nk->ni", J, r.reshape(len(sel), -1))
+            good = np.linalg.det(H) > 1e-12 * np.einsum("nii->n", H) ** 3
+            step = np.zeros((len(sel), 3))
+            step[good] = np.linalg.solve(H[good], gvec[good][..., None])[..., 0]
+            lim = 0.25 * ds[cls[sel[0]]]
+            x[sel] += np.clip(step[:, 0], -lim, lim)
+            y[sel] += np.clip(step[:, 1], -lim, lim)
+            amp[sel] = np.clip(amp[sel] + step[:, 2], 0.2, 5.0)
+    return x, y
