@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import logging
 import math
-import warnings
 
 import numpy as np
 from scipy import ndimage, signal
@@ -297,8 +296,11 @@ def refine_model(image: np.ndarray, x_px, y_px, size_class, diameters_px, profil
     """Least-squares refinement of all centres against a model image of every particle.
 
     The frame is modelled as M = B + sum_j a_j (P_j(|p - x_j|) - B) over each particle's disk
-    (radius d/2 + :func:`model_margin_px`), with P_j the learned radial profile of its class and B the level of
-    the pixels no particle covers. Each Gauss-Newton (Jacobi) step solves, for every particle
+    (radius d/2 + :func:`model_margin_px`), with P_j the learned radial profile of its class
+    and B the level of the pixels no particle covers. The fit is robust (Tukey's biweight,
+    c = 4.685 x 1.4826 x the median absolute residual): pixels the model cannot explain (a
+    water-filled pore among oil-filled ones, a reflection) get no weight. Each Gauss-Newton (Jacobi) step solves,
+    for every particle
     at once, the 3x3 normal equations of its position and amplitude a against the residual
     I - M, which already contains its neighbours: the neighbours' pull on the centre (their
     edges inside the template's window) is removed rather than averaged in.
@@ -334,13 +336,16 @@ def refine_model(image: np.ndarray, x_px, y_px, size_class, diameters_px, profil
             val = amp[sel, None, None] * (np.interp(rho, g, p) - B)
             np.add.at(model, (rows[ok], cols[ok]), val[ok])
         res = img - model
+        mad = float(np.median(np.abs(res[cover]))) if cover.any() else 0.0
+        c_t = 4.685 * 1.4826 * max(mad, 1e-6)
+        robust = np.clip(1.0 - (res / c_t) ** 2, 0.0, None) ** 2
         for sel, rows, cols, ok, dx, dy, rho, (g, p) in parts:
             prof = np.interp(rho, g, p) - B
             dp = np.interp(rho, g, np.gradient(p, g))
             with np.errstate(invalid="ignore", divide="ignore"):
                 ux = np.where(rho > 0, dx / np.where(rho > 0, rho, 1), 0.0)
                 uy = np.where(rho > 0, dy / np.where(rho > 0, rho, 1), 0.0)
-            w = ok.astype(float)
+            w = ok * robust[rows, cols]
             Jx = -amp[sel, None, None] * dp * ux * w  # dM/dx_i
             Jy = -amp[sel, None, None] * dp * uy * w
             Ja = prof * w

@@ -1,5 +1,5 @@
-"""Particle tracking: locate disks with trackpy, link them into tracks, find the injection centre,
-and compute displacements from the initial positions (the paper's section 4.1, Fig. 5a).
+"""Particle tracking: the injection centre and the displacements of tracked particles from their
+initial positions (the paper's section 4.1, Fig. 5a); re-exports locating and linking.
 
 Pixel coordinates are trackpy's: ``x_px`` the column, ``y_px`` the row (down). Metric coordinates
 are about the injection centre with y pointing *up* (a right-handed frame as seen in the image):
@@ -12,131 +12,12 @@ the port would be taken for drift (trackpy's ``compute_drift`` assumes a uniform
 
 from __future__ import annotations
 
-import logging
-import warnings
-from collections.abc import Sequence
-
 import numpy as np
 import pandas as pd
 
 from ..parameters import check_positive as _check_positive
-from ..progress import progress_bar
-from .frames import FrameSequence, select_channel
-
-FEATURE_COLUMNS = ("frame", "x_px", "y_px", "mass", "size_px", "ecc", "signal")
-
-
-def _trackpy():
-    import trackpy
-
-    trackpy.quiet()
-    logging.getLogger("trackpy").setLevel(logging.WARNING)
-    return trackpy
-
-
-def feature_diameter_px(particle_diameter_px: float) -> int:
-    """trackpy's mask diameter: the largest odd integer <= 0.65 d (at least 3) [px].
-
-    The mask must hold a particle's bright core and decay to background inside it; a mask as
-    wide as the disk takes in the disk's edge and pixel-locks the centroid (trackpy biases of
-    0.2-0.4 px on synthetic packings), and a wider one takes in the neighbours.
-    """
-    n = int(np.floor(0.65 * particle_diameter_px))
-    if n % 2 == 0:
-        n -= 1
-    return max(n, 3)
-
-
-def locate_particles(frames, *, particle_diameter_m: float, pixel_size_m: float,
-                     channel: str = "gray", invert: bool = False, minmass: float | None = None,
-                     diameter_px: int | None = None, separation_px: float | None = None,
-                     percentile: float = 64.0, quiet: bool = True) -> pd.DataFrame:
-    """Locate the particles in every brightfield frame with ``trackpy.locate``.
-
-    Args:
-        frames: a folder, file list, video, array (n, rows, cols[, 3]) or :class:`FrameSequence`.
-        particle_diameter_m: particle diameter d [m].
-        pixel_size_m: size of a pixel [m/px].
-        channel: image channel to track on: "gray", "red", "green" or "blue".
-        invert: set if the particles are darker than the background.
-        minmass: trackpy's minimum integrated brightness (None: trackpy's default).
-        diameter_px: trackpy mask diameter [px], odd (default :func:`feature_diameter_px`).
-        separation_px: minimum separation of features [px] (default 0.8 d).
-        percentile: trackpy's peak percentile threshold.
-        quiet: no progress bar.
-
-    Returns:
-        One row per feature: ``frame`` (int, index in the sequence), ``x_px``, ``y_px`` [px],
-        ``mass``, ``size_px`` [px], ``ecc``, ``signal`` (trackpy's characterisation).
-
-    Raises:
-        ValueError: bad sizes, unreadable frames, or no particles found in a frame.
-    """
-    d_m = _check_positive("particle_diameter_m", particle_diameter_m, "m")
-    px = _check_positive("pixel_size_m", pixel_size_m, "m")
-    d_px = d_m / px
-    if d_px < 3:
-        msg = (f"particle_diameter_m / pixel_size_m = {d_px:.3g} px is too small; particles "
-               "must span at least 3 px.")
-        raise ValueError(msg)
-    diameter = feature_diameter_px(d_px) if diameter_px is None else int(diameter_px)
-    if diameter < 3 or diameter % 2 == 0:
-        msg = f"diameter_px = {diameter_px!r} is not valid; give an odd integer >= 3."
-        raise ValueError(msg)
-    separation = 0.8 * d_px if separation_px is None else float(separation_px)
-    tp = _trackpy()
-    seq = FrameSequence.open(frames)
-    out = []
-    with progress_bar(total=len(seq), desc="locate", quiet=quiet, unit="frame") as bar:
-        for i in range(len(seq)):
-            img = select_channel(seq[i], channel)
-            with np.errstate(all="ignore"), warnings.catch_warnings():
-                warnings.filterwarnings("ignore", module="trackpy")  # pandas deprecations
-                f = tp.locate(img, diameter, minmass=minmass, separation=separation,
-                              invert=invert, percentile=percentile)
-            if len(f) == 0:
-                msg = (f"no particles found in frame {i} ({seq.names[i]}); check "
-                       f"particle_diameter_m = {d_m:g}, pixel_size_m = {px:g}, invert = "
-                       f"{invert}, minmass = {minmass}.")
-                raise ValueError(msg)
-            f = f.rename(columns={"x": "x_px", "y": "y_px", "size": "size_px"})
-            f["frame"] = i
-            out.append(f[[c for c in FEATURE_COLUMNS if c in f.columns]])
-            bar.update(1)
-    return pd.concat(out, ignore_index=True)
-
-
-def link_particles(features: pd.DataFrame, *, search_range_px: float, memory: int = 0
-                   ) -> pd.DataFrame:
-    """Link features into tracks with ``trackpy.link`` (no drift subtraction).
-
-    Args:
-        features: ``frame``, ``x_px``, ``y_px`` (as :func:`locate_particles` returns).
-        search_range_px: largest displacement between consecutive frames [px]; keep it below
-            half a particle diameter so that neighbours are never candidates.
-        memory: frames a particle may vanish for and still keep its identity.
-
-    Returns:
-        ``features`` with an int column ``particle``, sorted by frame then particle.
-    """
-    _require(features, ("frame", "x_px", "y_px"), "features")
-    srange = _check_positive("search_range_px", search_range_px, "px")
-    tp = _trackpy()
-    with np.errstate(all="ignore"), warnings.catch_warnings():
-        warnings.filterwarnings("ignore", module="trackpy")
-        t = tp.link(features.copy(), srange, pos_columns=["x_px", "y_px"], t_column="frame",
-                    memory=int(memory))
-    t = t.reset_index(drop=True)
-    t["particle"] = t["particle"].astype(int)
-    return t.sort_values(["frame", "particle"], ignore_index=True)
-
-
-def _require(df: pd.DataFrame, cols: Sequence[str], name: str) -> None:
-    missing = [c for c in cols if c not in df.columns]
-    if missing:
-        msg = (f"{name} lacks column(s) {', '.join(missing)}; it must have "
-               f"{', '.join(cols)}.")
-        raise ValueError(msg)
+from .linking import _require, frame_counts, link_particles, track_gaps  # noqa: F401
+from .locate import feature_diameter_px, locate_particles  # noqa: F401  (re-export)
 
 
 def fit_circle(x, y) -> tuple[float, float, float]:

@@ -1,0 +1,209 @@
+"""Linking located features into tracks: first-link prediction, search range from the data,
+trackpy linking with memory, per-frame located/linked/lost counts and gap flags."""
+
+from __future__ import annotations
+
+import logging
+import warnings
+from collections.abc import Sequence
+
+import numpy as np
+import pandas as pd
+from scipy.spatial import cKDTree
+
+from ..parameters import check_positive as _check_positive
+
+
+def _trackpy():
+    import trackpy
+
+    trackpy.quiet()
+    logging.getLogger("trackpy").setLevel(logging.WARNING)
+    return trackpy
+
+
+def _require(df: pd.DataFrame, cols: Sequence[str], name: str) -> None:
+    missing = [c for c in cols if c not in df.columns]
+    if missing:
+        msg = (f"{name} lacks column(s) {', '.join(missing)}; it must have "
+               f"{', '.join(cols)}.")
+        raise ValueError(msg)
+
+
+
+def first_link(xy0: np.ndarray, xy1: np.ndarray, d_px: float) -> tuple[np.ndarray, np.ndarray]:
+    """Displacement field between two frames from a first, unambiguous link.
+
+    The global shift comes from phase correlation of the two point sets drawn as images
+    (:func:`skimage.registration.phase_cross_correlation`); after removing it, features are
+    paired by mutual nearest neighbours closer than 0.5 d, and every feature of the first frame
+    gets the median displacement of its 8 nearest paired features (a local, smooth estimate
+    that follows a radial expansion as well as a translation).
+
+    Returns:
+        (predicted displacement (n0, 2) [px], residual |u - prediction| of the pairs [px]).
+    """
+    from skimage.registration import phase_cross_correlation
+
+    lo = np.minimum(xy0.min(axis=0), xy1.min(axis=0)) - d_px
+    hi = np.maximum(xy0.max(axis=0), xy1.max(axis=0)) + d_px
+    scale = max(1.0, 0.25 * d_px)  # rasterise at d/4 per cell: fast, still sub-d
+    shape = tuple(np.ceil((hi - lo) / scale).astype(int)[::-1] + 1)
+
+    def raster(xy):
+        img = np.zeros(shape)
+        ij = np.clip(np.rint((xy - lo) / scale).astype(int), 0, np.array(shape[::-1]) - 1)
+        np.add.at(img, (ij[:, 1], ij[:, 0]), 1.0)
+        from scipy import ndimage
+        return ndimage.gaussian_filter(img, 1.0)
+
+    shift, _, _ = phase_cross_correlation(raster(xy1), raster(xy0), upsample_factor=4)
+    g = -np.asarray(shift)[::-1] * scale  # (dx, dy) moving frame 0 onto frame 1
+    t1 = cKDTree(xy1)
+    dist, j = t1.query(xy0 + g)
+    back = cKDTree(xy0 + g).query(xy1[j])[1]
+    pair = (back == np.arange(len(xy0))) & (dist < 0.5 * d_px)
+    if pair.sum() < 3:
+        return np.tile(g, (len(xy0), 1)), np.array([np.inf])
+    u = xy1[j[pair]] - xy0[pair]
+    k = min(8, int(pair.sum()))
+    _, nb = cKDTree(xy0[pair]).query(xy0, k=k)
+    nb = nb.reshape(len(xy0), -1)
+    pred = np.median(u[nb], axis=1)
+    resid = np.hypot(*(u - pred[pair]).T)
+    return pred, resid
+
+
+def estimate_search_range(features: pd.DataFrame, *, particle_diameter_px: float
+                          ) -> float:
+    """Search range for linking [px] from the data: 5 x the 99th percentile of the residual
+    motion left after the first-link prediction (:func:`first_link`) over all frame pairs,
+    within [0.15 d, 0.45 d]."""
+    d = float(particle_diameter_px)
+    res = []
+    frames = np.sort(features["frame"].unique())
+    for f0, f1 in zip(frames[:-1], frames[1:], strict=True):
+        a = features.loc[features["frame"] == f0, ["x_px", "y_px"]].to_numpy(float)
+        b = features.loc[features["frame"] == f1, ["x_px", "y_px"]].to_numpy(float)
+        if len(a) >= 3 and len(b) >= 3:
+            res.append(first_link(a, b, d)[1])
+    if not res:
+        return 0.45 * d
+    r = np.concatenate(res)
+    r = r[np.isfinite(r)]
+    est = 5.0 * float(np.percentile(r, 99)) if len(r) else 0.45 * d
+    return float(np.clip(est, 0.15 * d, 0.45 * d))
+
+
+def link_particles(features: pd.DataFrame, *, search_range_px: float | None = None,
+                   memory: int = 0, particle_diameter_px: float | None = None,
+                   predict: bool = True) -> pd.DataFrame:
+    """Link features into tracks with trackpy (no drift subtraction).
+
+    With ``predict`` (default) each frame's features are first moved by the displacement
+    field predicted from a first link to the next frame (:func:`first_link`: phase
+    correlation plus a local median of unambiguous pairs), and trackpy links the predicted
+    positions, so that a translation or a steady radial expansion of up to 0.45 d per frame
+    links without any neighbour in range. trackpy's ``memory`` keeps a particle's identity
+    through frames where it was missed (the gap is flagged by :func:`track_gaps`).
+
+    Args:
+        features: ``frame``, ``x_px``, ``y_px`` (as :func:`locate_particles` returns).
+        search_range_px: largest residual motion between consecutive frames after the
+            prediction [px] (default :func:`estimate_search_range`, needs
+            ``particle_diameter_px``).
+        memory: frames a particle may vanish for and still keep its identity.
+        particle_diameter_px: d [px] (for the prediction and the default search range).
+        predict: use the first-link prediction.
+
+    Returns:
+        ``features`` with an int column ``particle``, sorted by frame then particle.
+    """
+    _require(features, ("frame", "x_px", "y_px"), "features")
+    if search_range_px is None and particle_diameter_px is None:
+        msg = "search_range_px = None needs particle_diameter_px to estimate it; give one."
+        raise ValueError(msg)
+    if particle_diameter_px is not None:
+        _check_positive("particle_diameter_px", particle_diameter_px, "px")
+    srange = (estimate_search_range(features, particle_diameter_px=particle_diameter_px)
+              if search_range_px is None
+              else _check_positive("search_range_px", search_range_px, "px"))
+    tp = _trackpy()
+    df = features.copy().reset_index(drop=True)
+    frames = np.sort(df["frame"].unique())
+    if predict and particle_diameter_px is not None and len(frames) > 1:
+        # link frame pairs on predicted positions, one pair at a time, then chain the labels
+        return _link_predicted(df, frames, srange, int(memory), float(particle_diameter_px))
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.filterwarnings("ignore", module="trackpy")
+        t = tp.link(df, srange, pos_columns=["x_px", "y_px"], t_column="frame",
+                    memory=int(memory))
+    t = t.reset_index(drop=True)
+    t["particle"] = t["particle"].astype(int)
+    return t.sort_values(["frame", "particle"], ignore_index=True)
+
+
+def _link_predicted(df, frames, srange, memory, d_px):
+    """Chain pairwise links (frame k-m..k-1 -> k) made on predicted positions."""
+    tp = _trackpy()
+    pid = np.full(len(df), -1, int)
+    idx = {f: np.flatnonzero(df["frame"].to_numpy() == f) for f in frames}
+    xy = df[["x_px", "y_px"]].to_numpy(float)
+    pid[idx[frames[0]]] = np.arange(len(idx[frames[0]]))
+    nxt = len(idx[frames[0]])
+    last_seen = {}  # particle -> (frame position k, xy)
+    for p, i in zip(pid[idx[frames[0]]], idx[frames[0]], strict=True):
+        last_seen[p] = (0, xy[i])
+    for k in range(1, len(frames)):
+        cur = idx[frames[k]]
+        live = [(p, kk, pos) for p, (kk, pos) in last_seen.items() if k - kk <= memory + 1]
+        if not live:
+            pid[cur] = np.arange(nxt, nxt + len(cur))
+            nxt += len(cur)
+            continue
+        ps = np.array([p for p, _, _ in live])
+        prev = np.array([pos for _, _, pos in live])
+        pred, _ = first_link(prev, xy[cur], d_px)
+        a = pd.DataFrame({"x": prev[:, 0] + pred[:, 0], "y": prev[:, 1] + pred[:, 1],
+                          "frame": 0, "src": ps})
+        b = pd.DataFrame({"x": xy[cur, 0], "y": xy[cur, 1], "frame": 1, "src": -1 - np.arange(
+            len(cur))})
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.filterwarnings("ignore", module="trackpy")
+            t = tp.link(pd.concat([a, b], ignore_index=True), srange, t_column="frame",
+                        memory=0)
+        t0 = t[t["frame"] == 0].set_index("particle")["src"]
+        t1 = t[t["frame"] == 1]
+        lab = t1["particle"].map(t0)
+        for s, lb in zip(t1["src"].to_numpy(), lab.to_numpy(), strict=True):
+            j = -1 - int(s)
+            if np.isfinite(lb):
+                pid[cur[j]] = int(lb)
+            else:
+                pid[cur[j]] = nxt
+                nxt += 1
+        for i in cur:
+            last_seen[pid[i]] = (k, xy[i])
+    out = df.assign(particle=pid)
+    return out.sort_values(["frame", "particle"], ignore_index=True)
+
+
+def track_gaps(tracks: pd.DataFrame) -> pd.Series:
+    """Per particle: True if its track misses a frame between its first and last one."""
+    g = tracks.groupby("particle")["frame"]
+    return (g.max() - g.min() + 1) > g.nunique()
+
+
+def frame_counts(features: pd.DataFrame, tracks: pd.DataFrame,
+                 reference_frame: int | None = None) -> pd.DataFrame:
+    """Per frame: particles ``located``, ``linked`` to the reference frame, ``lost`` (in the
+    reference frame but not in this one), ``new`` (tracks that start after the reference)."""
+    f_ref = int(tracks["frame"].min()) if reference_frame is None else int(reference_frame)
+    ref = set(tracks.loc[tracks["frame"] == f_ref, "particle"])
+    rows = []
+    for f, g in tracks.groupby("frame"):
+        ids = set(g["particle"])
+        linked = len(ids & ref)
+        rows.append({"frame": int(f), "located": int((features["frame"] == f).sum()),
+                     "linked": linked, "lost": len(ref) - linked, "new": len(ids - ref)})
+    return pd.DataFrame(rows)
