@@ -299,11 +299,11 @@ def refine_model(image: np.ndarray, x_px, y_px, size_class, diameters_px, profil
     (radius d/2 + :func:`model_margin_px`), with P_j the learned radial profile of its class
     and B the level of the pixels no particle covers. The fit is robust (Tukey's biweight,
     c = 4.685 x 1.4826 x the median absolute residual): pixels the model cannot explain (a
-    water-filled pore among oil-filled ones, a reflection) get no weight. Each Gauss-Newton (Jacobi) step solves,
-    for every particle
-    at once, the 3x3 normal equations of its position and amplitude a against the residual
-    I - M, which already contains its neighbours: the neighbours' pull on the centre (their
-    edges inside the template's window) is removed rather than averaged in.
+    water-filled pore among oil-filled ones, a reflection) get no weight. Each Gauss-Newton
+    (Jacobi) step solves, for every particle at once, the 3x3 normal equations of its
+    position and amplitude a against the residual I - M, which already contains its
+    neighbours: their pull on the centre (their edges inside the template's window) is
+    removed rather than averaged in.
 
     Returns:
         (x_px, y_px) refined.

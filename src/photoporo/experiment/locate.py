@@ -14,10 +14,10 @@ Detectors (``detector=``):
     disk (the paper's backlit spheres), wrong for evenly lit disks (features land on rims).
 ``"auto"`` (default)
     both on the first frame, keeping the one with the higher quality score
-    Q = f_sym x (1 - f_close) x min(1, n / (0.95 n_max)), where f_sym is the fraction of features whose disk
-    is centrosymmetric about them (:func:`~photoporo.experiment.detect.symmetry_score`
-    >= 0.5: any disk is symmetric under a half turn about its true centre, a rim or a gap is
-    not), f_close the fraction closer than 0.7 d to another feature, n the detector's count
+    Q = f_sym x (1 - f_close) x min(1, n / (0.95 n_max)), where f_sym is the fraction of
+    features whose disk is centrosymmetric about them (``detect.symmetry_score`` >= 0.5:
+    any disk is symmetric under a half turn about its true centre, a rim or a gap is not),
+    f_close the fraction closer than 0.7 d to another feature, n the detector's count
     and n_max the larger count. ``"trackpy"`` is taken only if its Q exceeds the template's by
     more than 0.02 (the template detector also follows a change of look along the sequence).
 """

@@ -9,6 +9,32 @@ from scipy import ndimage
 
 from .intensity import delta_sigma_from_intensity
 
+FFT_SIGMA_PX = 4.0  # Gaussians wider than this are applied in Fourier space [px]
+SIGN_CONFIDENCE_MIN = 0.1  # |a| below which the automatic sign is left unset [-]
+
+
+def smooth(image: np.ndarray, sigma_px: float) -> np.ndarray:
+    """Gaussian smoothing whose cost does not grow with ``sigma_px``.
+
+    Narrow kernels use :func:`scipy.ndimage.gaussian_filter` (separable); wider ones
+    (> ``FFT_SIGMA_PX``) multiply the zero-padded image's FFT by the Gaussian's transfer
+    function (:func:`scipy.ndimage.fourier_gaussian`), padding 4 sigma so nothing wraps. Zero
+    padding is what normalised convolutions (image x mask / mask) expect.
+    """
+    img = np.asarray(image, float)
+    if sigma_px <= FFT_SIGMA_PX:
+        return ndimage.gaussian_filter(img, sigma_px, mode="constant")
+    from scipy import fft
+
+    pad = int(np.ceil(4 * sigma_px))
+    shape = [fft.next_fast_len(n + 2 * pad, real=True) for n in img.shape]
+    big = np.zeros(shape)
+    big[pad:pad + img.shape[0], pad:pad + img.shape[1]] = img
+    F = fft.rfft2(big, workers=-1)
+    F = ndimage.fourier_gaussian(F, sigma_px, n=shape[1])
+    out = fft.irfft2(F, s=shape, workers=-1)
+    return out[pad:pad + img.shape[0], pad:pad + img.shape[1]]
+
 
 def polar_structure_tensor(image: np.ndarray, *, centre_px: tuple[float, float],
                            gradient_sigma_px: float, integration_sigma_px: float,
@@ -32,13 +58,13 @@ def polar_structure_tensor(image: np.ndarray, *, centre_px: tuple[float, float],
     g_r = g_row * er_r + g_col * er_c
     g_t = -g_row * er_c + g_col * er_r
     if weights is None:
-        return (ndimage.gaussian_filter(g_r**2, integration_sigma_px),
-                ndimage.gaussian_filter(g_t**2, integration_sigma_px))
+        return (smooth(g_r**2, integration_sigma_px),
+                smooth(g_t**2, integration_sigma_px))
     w = np.asarray(weights, float)
-    den = ndimage.gaussian_filter(w, integration_sigma_px)
+    den = smooth(w, integration_sigma_px)
     den = np.where(den > 0, den, 1.0)
-    return (ndimage.gaussian_filter(g_r**2 * w, integration_sigma_px) / den,
-            ndimage.gaussian_filter(g_t**2 * w, integration_sigma_px) / den)
+    return (smooth(g_r**2 * w, integration_sigma_px) / den,
+            smooth(g_t**2 * w, integration_sigma_px) / den)
 
 
 def pack_mask(shape: tuple[int, int], x_px, y_px, *, particle_diameter_px: float,
@@ -63,11 +89,11 @@ def normalised_texture(image: np.ndarray, *, sigma_px: float, mask: np.ndarray |
     """
     img = np.asarray(image, float)
     if mask is None:
-        sm = ndimage.gaussian_filter(img, sigma_px)
+        sm = smooth(img, sigma_px)
         mask = sm > min_fraction * max(float(sm.max()), 1e-300)
     m = np.asarray(mask, float)
-    num = ndimage.gaussian_filter(img * m, sigma_px)
-    den = ndimage.gaussian_filter(m, sigma_px)
+    num = smooth(img * m, sigma_px)
+    den = smooth(m, sigma_px)
     with np.errstate(invalid="ignore", divide="ignore"):
         local = num / den
         out = np.where((m > 0) & (local > 0), img / np.where(local > 0, local, 1.0) - 1.0, 0.0)
@@ -104,7 +130,7 @@ def chain_anisotropy(image: np.ndarray, *, centre_px: tuple[float, float],
     """
     norm = 0.75 * integration_sigma_px if normalise_sigma_px is None else normalise_sigma_px
     if mask is None:
-        sm = ndimage.gaussian_filter(np.asarray(image, float), norm)
+        sm = smooth(np.asarray(image, float), norm)
         mask = sm > 0.05 * max(float(sm.max()), 1e-300)
     mask = np.asarray(mask, bool)
     tex = normalised_texture(image, sigma_px=norm, mask=mask)
@@ -119,10 +145,16 @@ def chain_anisotropy(image: np.ndarray, *, centre_px: tuple[float, float],
         return np.where((tot > 0) & mask, (Jr - Jt) / np.where(tot > 0, tot, 1.0), 0.0)
 
 
-def chain_sign(anisotropy, *, threshold: float = 0.0) -> np.ndarray:
-    """+1 where a > threshold (circumferential chains), -1 where a < -threshold, else 0."""
+def chain_sign(anisotropy, *, threshold: float = 0.0, unset=0.0) -> np.ndarray:
+    """+1 where a > threshold (circumferential chains), -1 where a < -threshold, else
+    ``unset`` (0, or NaN to leave delta sigma' unset where the sign is not known).
+
+    The confidence of the sign is |a|; :data:`SIGN_CONFIDENCE_MIN` = 0.1 is the threshold the
+    analysis uses (with synthetic chain textures |a| is 0.3-0.6 where the chains are
+    resolved and falls below 0.1 where they are not, e.g. within ~2 d of the port).
+    """
     a = np.asarray(anisotropy, float)
-    return np.where(a > threshold, 1.0, np.where(a < -threshold, -1.0, 0.0))
+    return np.where(a > threshold, 1.0, np.where(a < -threshold, -1.0, unset))
 
 
 def particle_chain_anisotropy(image: np.ndarray, positions: pd.DataFrame, *,

@@ -52,13 +52,14 @@ def particle_intensity(frames, positions: pd.DataFrame, *, particle_diameter_m: 
         quiet: no progress bar.
 
     Returns:
-        ``particle``, ``frame``, ``intensity`` [counts].
+        ``particle``, ``frame``, ``intensity`` [counts] (disk mean) and ``G2``
+        [counts^2/px^2] (the mean squared gradient over the same disk, :func:`squared_gradient`).
+        With a ``d_m`` column in ``positions`` each particle's disk uses its own diameter.
     """
     if not 0.0 < disk_fraction <= 1.0:
         msg = f"disk_fraction = {disk_fraction!r} is out of range; valid range is (0, 1]."
         raise ValueError(msg)
     seq = FrameSequence.open(frames)
-    radius = disk_fraction * 0.5 * particle_diameter_m / pixel_size_m
     out = []
     groups = positions.groupby("frame", sort=True)
     with progress_bar(total=groups.ngroups, desc="intensity", quiet=quiet, unit="frame") as bar:
@@ -70,11 +71,44 @@ def particle_intensity(frames, positions: pd.DataFrame, *, particle_diameter_m: 
             img = select_channel(seq[int(f)], channel)
             if background is not None:
                 img = img - background
-            out.append(pd.DataFrame({
-                "particle": g["particle"].to_numpy(), "frame": int(f),
-                "intensity": sample_disks(img, g["x_px"], g["y_px"], radius_px=radius)}))
+            g2_img = squared_gradient(img)
+            d_each = (g["d_m"].to_numpy(float) if "d_m" in g.columns
+                      else np.full(len(g), float(particle_diameter_m)))
+            inten = np.full(len(g), np.nan)
+            g2 = np.full(len(g), np.nan)
+            for d in np.unique(d_each):
+                sel = d_each == d
+                radius = disk_fraction * 0.5 * d / pixel_size_m
+                inten[sel] = sample_disks(img, g["x_px"].to_numpy()[sel],
+                                          g["y_px"].to_numpy()[sel], radius_px=radius)
+                g2[sel] = sample_disks(g2_img, g["x_px"].to_numpy()[sel],
+                                       g["y_px"].to_numpy()[sel], radius_px=radius)
+            out.append(pd.DataFrame({"particle": g["particle"].to_numpy(), "frame": int(f),
+                                     "intensity": inten, "G2": g2}))
             bar.update(1)
     return pd.concat(out, ignore_index=True)
+
+
+def squared_gradient(image: np.ndarray) -> np.ndarray:
+    """|grad I|^2 per pixel [counts^2/px^2], the integrand of G^2.
+
+    As in Howell, Behringer & Veje (1999) and the review of Daniels, Kollmer & Puckett (2017):
+    G^2 = <|grad I|^2> over the particle's disk, the gradient taken as the mean of the
+    squared intensity differences to the neighbours along the horizontal, vertical and the two
+    diagonal directions (a diagonal difference divided by its length sqrt 2), i.e.
+    |grad I|^2 = (1/4) sum_k (Delta_k I / |Delta_k|)^2 x 2 (central differences here). For a
+    linear ramp of slope s [counts/px] it equals s^2 whatever the ramp's direction.
+    """
+    img = np.asarray(image, float)
+    gx = np.zeros_like(img)
+    gy = np.zeros_like(img)
+    gx[:, 1:-1] = 0.5 * (img[:, 2:] - img[:, :-2])
+    gy[1:-1] = 0.5 * (img[2:] - img[:-2])
+    gd1 = np.zeros_like(img)
+    gd2 = np.zeros_like(img)
+    gd1[1:-1, 1:-1] = 0.5 * (img[2:, 2:] - img[:-2, :-2]) / np.sqrt(2.0)
+    gd2[1:-1, 1:-1] = 0.5 * (img[2:, :-2] - img[:-2, 2:]) / np.sqrt(2.0)
+    return 0.5 * (gx**2 + gy**2 + gd1**2 + gd2**2)
 
 
 def delta_sigma_from_intensity(intensity, *, F_per_pa: float, sign=1.0) -> np.ndarray:
