@@ -16,18 +16,15 @@ import numpy as np
 import pandas as pd
 
 from ..parameters import check_positive as _check_positive
-from ..progress import progress_bar
-from .frames import FrameSequence, select_channel
+from .frames import CHANNELS, FrameSequence
 from .invasion import invasion_front
-from .photoelastic import (
-    chain_anisotropy,
-    chain_sign,
-    delta_sigma_from_intensity,
-    pack_mask,
-    particle_intensity,
-)
-from .radial import radial_average, radial_average_image, radial_bin_edges
+from .linking import estimate_search_range, frame_counts, track_gaps
+from .locate import parse_diameters
+from .photoelastic.chains import SIGN_CONFIDENCE_MIN
+from .plausibility import PAPER_PACKING_FRACTION, check_features
+from .radial import radial_average, radial_bin_edges
 from .strain import best_fit_strain
+from .stress_tables import photoelastic_tables
 from .tracking import (
     displacements,
     find_centre,
@@ -65,34 +62,49 @@ class ExperimentAnalysis:
 
 
 def analyze_experiment(
-    frames=None, *, pixel_size_m: float, frame_rate_hz: float, particle_diameter_m: float,
+    frames=None, *, pixel_size_m: float, frame_rate_hz: float, particle_diameter_m,
     positions=None, centre_px: tuple[float, float] | None = None, centre_method: str = "pack",
     sampling_radius_m: float | None = None, search_range_m: float | None = None,
-    memory: int = 0, channel: str = "gray", invert: bool = False, minmass: float | None = None,
-    darkfield=None, F_per_pa: float | None = None, sign="auto",
+    memory: int = 1, channel: str = "gray", invert: bool = False, minmass: float | None = None,
+    detector: str = "auto", darkfield=None, darkfield_channel: str = "blue",
+    intensity_radius_fraction: float = 0.7, F_per_pa: float | None = None, sign="auto",
     darkfield_background_frame: int | None = None, bin_width_m: float | None = None,
-    cell_radius_m: float | None = None, invasion: bool = False,
-    snapshot_frames: list[int] | None = None, quiet: bool = True,
+    cell_radius_m: float | None = None, packing_fraction: float = PAPER_PACKING_FRACTION,
+    invasion: bool = False, snapshot_frames: list[int] | None = None, workers: int = 1,
+    quiet: bool = True,
 ) -> ExperimentAnalysis:
     """Analyse an experiment: particles, strain, photoelastic stress, radial averages.
 
     Args:
         frames: brightfield frames (folder, files, video, array); not needed with ``positions``.
-        pixel_size_m: [m/px]. frame_rate_hz: [1/s]. particle_diameter_m: d [m].
+        pixel_size_m: [m/px]. frame_rate_hz: [1/s].
+        particle_diameter_m: d [m], or the size classes (sequence or "d1,d2") of a
+            polydisperse pack; each particle gets its class in ``d_m``. r_s = 3 d and the bin
+            width 2 d use the number-mean diameter.
         positions: a CSV path or DataFrame of positions a user already has (see
             :func:`read_positions`), used instead of locating particles in ``frames``.
         centre_px: injection centre (x_px, y_px) [px]; None finds it (``centre_method``).
         sampling_radius_m: r_s of the best-fit strain [m] (default 3 d).
-        search_range_m: largest motion between frames [m] for linking (default 0.4 d).
-        memory, channel, invert, minmass: trackpy settings (:func:`locate_particles`).
-        darkfield: darkfield frames, frame i registered with brightfield frame i.
+        search_range_m: largest residual motion between frames after the prediction [m]
+            (default: estimated from the data, :func:`estimate_search_range`).
+        memory: frames a particle may be missed for and keep its identity (gaps flagged).
+        channel, invert, minmass: brightfield settings (:func:`locate_particles`).
+        detector: "auto", "template" or "trackpy" (:mod:`photoporo.experiment.locate`).
+        darkfield: darkfield frames, frame i registered with brightfield frame i (may be the
+            same files as ``frames``: one RGB camera, fringes in ``darkfield_channel``).
+        darkfield_channel: "red", "green", "blue" (the paper's) or "gray".
+        intensity_radius_fraction: averaging disk radius / (d/2) of each particle, (0, 1].
         F_per_pa: stress-optic coefficient [counts/Pa]; without it only intensities are given.
-        sign: ``"auto"`` (structure tensor), +1 or -1: the sign of delta sigma'.
+        sign: ``"auto"`` (force-chain direction, left NaN where its confidence |a| is below
+            ``SIGN_CONFIDENCE_MIN``), +1 or -1: the sign of delta sigma'.
         darkfield_background_frame: index of an unloaded darkfield frame subtracted from all.
         bin_width_m: radial bin width [m] (default 2 d).
-        cell_radius_m: outer radius of the radial bins [m] (default: the farthest particle).
+        cell_radius_m: cell radius R [m]: outer radius of the bins (default: the farthest
+            particle) and the plausibility checks of count and scale.
+        packing_fraction: expected 2-D packing fraction for the count check [-].
         invasion: also measure the invasion front (RGB brightfield frames).
         snapshot_frames: frames whose per-pixel delta sigma' field is kept for figures.
+        workers: frames located in parallel.
         quiet: no progress bars.
     """
     px = _check_positive("pixel_size_m", pixel_size_m, "m")
@@ -102,25 +114,51 @@ def analyze_experiment(
         raise ValueError(msg)
     if F_per_pa is not None:
         _check_positive("F_per_pa", F_per_pa, "counts/Pa")
-    d = _check_positive("particle_diameter_m", particle_diameter_m, "m")
-    d_px = d / px
-    srange_px = (0.4 * d if search_range_m is None
-                 else _check_positive("search_range_m", search_range_m, "m")) / px
-    seq = None
+    for name, ch in (("channel", channel), ("darkfield_channel", darkfield_channel)):
+        if ch not in CHANNELS:
+            msg = f"{name} = {ch!r} is not valid; valid are {', '.join(CHANNELS)}."
+            raise ValueError(msg)
+    if not 0.0 < float(intensity_radius_fraction) <= 1.0:
+        msg = (f"intensity_radius_fraction = {intensity_radius_fraction!r} is out of range; "
+               "valid range is (0, 1].")
+        raise ValueError(msg)
+    classes = parse_diameters(particle_diameter_m)
+    seq, info, feats, plaus = None, {}, None, {}
     if positions is not None:
+        d = float(np.mean(classes))
+        srange_px = (0.4 * d if search_range_m is None
+                     else _check_positive("search_range_m", search_range_m, "m")) / px
         tracks = read_positions(positions, pixel_size_m=px, search_range_px=srange_px)
+        if "d_m" not in tracks.columns:
+            tracks["d_m"] = d
     else:
         if frames is None:
             msg = "frames = None and positions = None; give brightfield frames or positions."
             raise ValueError(msg)
         seq = FrameSequence.open(frames)
-        seq.check()
-        feats = locate_particles(seq, particle_diameter_m=d, pixel_size_m=px, channel=channel,
-                                 invert=invert, minmass=minmass, quiet=quiet)
-        tracks = link_particles(feats, search_range_px=srange_px, memory=memory)
+        shape = seq.check()
+        feats = locate_particles(seq, particle_diameter_m=classes, pixel_size_m=px,
+                                 channel=channel, invert=invert, minmass=minmass,
+                                 detector=detector, workers=workers, quiet=quiet, info=info)
+        d = float(feats["d_m"].mean())
+        plaus = check_features(feats, pixel_size_m=px, frame_shape=shape[:2],
+                               cell_radius_m=cell_radius_m, packing_fraction=packing_fraction)
+        srange_px = (None if search_range_m is None
+                     else _check_positive("search_range_m", search_range_m, "m") / px)
+        if srange_px is None:
+            srange_px = estimate_search_range(feats, particle_diameter_px=d / px)
+        tracks = link_particles(feats, search_range_px=srange_px, memory=memory,
+                                particle_diameter_px=d / px)
+    d_px = d / px
     if centre_px is None and "x_px" in tracks.columns:
-        centre_px = find_centre(tracks, method=centre_method)
+        shape_ = seq.check()[:2] if seq is not None else None
+        centre_px = find_centre(tracks, method=centre_method, frame_shape=shape_)
+    counts = frame_counts(feats if feats is not None else tracks, tracks)
+    gaps = track_gaps(tracks)
     disp = displacements(tracks, centre_px=centre_px, pixel_size_m=px, frame_rate_hz=rate)
+    disp = disp.merge(tracks[["particle", "frame", "d_m"]], on=["particle", "frame"],
+                      how="left")
+    disp["track_gap"] = disp["particle"].map(gaps).fillna(False).astype(bool)
     strain = best_fit_strain(disp, particle_diameter_m=d, sampling_radius_m=sampling_radius_m)
     particles = disp.merge(strain, on=["particle", "frame"], how="left")
     r_s = 3.0 * d if sampling_radius_m is None else float(sampling_radius_m)
@@ -132,63 +170,15 @@ def analyze_experiment(
 
     stress_radial, fields = None, {}
     if darkfield is not None:
-        if "x_px" not in particles.columns or centre_px is None:
-            msg = "darkfield needs pixel positions and a centre; give x_px, y_px and centre_px."
-            raise ValueError(msg)
-        dark = FrameSequence.open(darkfield)
-        dark.check()
-        background = None
-        if darkfield_background_frame is not None:
-            b = int(darkfield_background_frame)
-            if not 0 <= b < len(dark):
-                msg = (f"darkfield_background_frame = {b} is out of range; valid range is "
-                       f"[0, {len(dark) - 1}].")
-                raise ValueError(msg)
-            background = select_channel(dark[b], "blue")
-        on_dark = particles[particles["frame"] < len(dark)]
-        inten = particle_intensity(dark, on_dark, particle_diameter_m=d, pixel_size_m=px,
-                                   background=background, quiet=quiet)
-        particles = particles.merge(inten, on=["particle", "frame"], how="left")
-        snaps = set(snapshot_frames or [])
-        aniso = np.full(len(particles), np.nan)
-        rows = []
-        with progress_bar(total=min(len(dark), int(particles["frame"].max()) + 1),
-                          desc="stress", quiet=quiet, unit="frame") as bar:
-            for f in range(min(len(dark), int(particles["frame"].max()) + 1)):
-                img = select_channel(dark[f], "blue")
-                if background is not None:
-                    img = img - background
-                sel = np.flatnonzero(particles["frame"].to_numpy() == f)
-                xs = particles["x_px"].to_numpy()[sel]
-                ys = particles["y_px"].to_numpy()[sel]
-                mask = pack_mask(img.shape, xs, ys, particle_diameter_px=d_px)
-                a = chain_anisotropy(img, centre_px=centre_px,
-                                     gradient_sigma_px=max(0.3 * d_px, 1.0),
-                                     integration_sigma_px=2.0 * d_px, mask=mask)
-                r_i = np.clip(np.rint(ys).astype(int), 0, img.shape[0] - 1)
-                c_i = np.clip(np.rint(xs).astype(int), 0, img.shape[1] - 1)
-                aniso[sel] = a[r_i, c_i]
-                if F_per_pa is not None:
-                    sgn = chain_sign(a) if isinstance(sign, str) else float(sign)
-                    field_ = delta_sigma_from_intensity(img, F_per_pa=F_per_pa, sign=sgn)
-                    p = radial_average_image(field_, centre_px=centre_px, pixel_size_m=px,
-                                             bin_edges_m=edges, name="delta_sigma_eff_pa")
-                    q = radial_average_image(img, centre_px=centre_px, pixel_size_m=px,
-                                             bin_edges_m=edges, name="intensity")
-                    p["intensity_mean"] = q["intensity_mean"]
-                    p.insert(0, "t_s", f / rate)
-                    p.insert(0, "frame", f)
-                    rows.append(p[p["delta_sigma_eff_pa_count"] > 0])
-                    if f in snaps:
-                        fields[f] = field_
-                bar.update(1)
-        particles["chain_anisotropy"] = aniso
-        particles["sign"] = chain_sign(aniso) if isinstance(sign, str) else float(sign)
+        particles, stress_radial, fields = photoelastic_tables(
+            darkfield, particles, centre_px=centre_px, pixel_size_m=px, frame_rate_hz=rate,
+            particle_diameter_px=d_px, channel=darkfield_channel,
+            radius_fraction=float(intensity_radius_fraction), F_per_pa=F_per_pa, sign=sign,
+            background_frame=darkfield_background_frame, bin_edges_m=edges,
+            snapshot_frames=snapshot_frames, quiet=quiet)
         if F_per_pa is not None:
-            particles["delta_sigma_eff_pa"] = delta_sigma_from_intensity(
-                particles["intensity"], F_per_pa=F_per_pa, sign=particles["sign"].to_numpy())
             columns.append("delta_sigma_eff_pa")
-            stress_radial = pd.concat(rows, ignore_index=True) if rows else None
+        columns.append("G2")
 
     radial = radial_average(particles, columns, bin_edges_m=edges, r_column="r_m")
     inv = None
@@ -200,15 +190,28 @@ def analyze_experiment(
                              particle_diameter_m=d, quiet=quiet)
     meta = {
         "pixel_size_m": px, "frame_rate_hz": rate, "particle_diameter_m": d,
-        "sampling_radius_m": r_s, "search_range_m": srange_px * px,
+        "size_classes_m": classes, "sampling_radius_m": r_s, "search_range_m": srange_px * px,
+        "memory": int(memory),
         "centre_px": None if centre_px is None else [float(centre_px[0]), float(centre_px[1])],
         "n_frames": int(particles["frame"].nunique()),
         "n_particles": int(particles["particle"].nunique()),
+        "n_reference": int(counts["linked"].iloc[0]) if len(counts) else 0,
+        "frames": counts.to_dict(orient="records"),
+        "tracks_with_gaps": int(gaps.sum()),
+        "detector": info.get("detector"), "detector_quality": info.get("quality"),
+        "plausibility": plaus, "warnings": list(plaus.get("warnings", [])),
         "bin_width_m": width, "cell_radius_m": r_max,
         "F_per_pa": None if F_per_pa is None else float(F_per_pa),
         "sign": sign if isinstance(sign, str) else float(sign),
-        "darkfield": darkfield is not None,
+        "sign_confidence_min": SIGN_CONFIDENCE_MIN,
+        "darkfield": darkfield is not None, "darkfield_channel": darkfield_channel,
+        "intensity_radius_fraction": float(intensity_radius_fraction),
     }
+    lost = counts["lost"].max() if len(counts) else 0
+    if lost:
+        meta["warnings"].append(
+            f"tracking: up to {int(lost)} of {meta['n_reference']} reference particles are "
+            "not linked in some frame (see 'frames' in analysis.json).")
     return ExperimentAnalysis(particles=particles, radial=radial, stress_radial=stress_radial,
                               invasion=inv, meta=meta, stress_fields=fields)
 

@@ -75,6 +75,9 @@ def run_analyze(args: argparse.Namespace) -> int:
         None if is_csv else src, positions=src if is_csv else None,
         pixel_size_m=args.pixel_size_m, frame_rate_hz=args.frame_rate_hz,
         particle_diameter_m=args.particle_diameter_m, centre_px=centre,
+        detector=args.detector, darkfield_channel=args.darkfield_channel,
+        intensity_radius_fraction=args.intensity_radius_fraction,
+        packing_fraction=args.packing_fraction, workers=args.workers,
         centre_method=args.centre_method, sampling_radius_m=args.sampling_radius_m,
         search_range_m=args.search_range_m, memory=args.memory, channel=args.channel,
         invert=args.invert, minmass=args.minmass, darkfield=args.darkfield,
@@ -108,10 +111,31 @@ def run_analyze(args: argparse.Namespace) -> int:
               out / "fig8a_delta_sigma_field.png")
     if res.invasion is not None:
         _save(plot_invasion(res.invasion), out / "fig_invasion.png")
-    if not args.quiet:
-        print(f"analysed {res.meta['n_particles']} particles in {res.meta['n_frames']} frames; "
-              f"wrote {out}")
+    _report(res.meta, out, quiet=args.quiet)
     return 0
+
+
+def _report(meta: dict, out: Path, *, quiet: bool) -> None:
+    """Per-frame located/linked/lost counts and the plausibility warnings (stderr)."""
+    import sys
+
+    for w in meta.get("warnings", []):
+        print(f"warning: {w}", file=sys.stderr)
+    if quiet:
+        return
+    rows = meta.get("frames", [])
+    if rows:
+        print("frame  located  linked  lost  new")
+        show = rows if len(rows) <= 12 else rows[:5] + [None] + rows[-5:]
+        for r in show:
+            if r is None:
+                print("  ...")
+                continue
+            print(f"{r['frame']:>5} {r['located']:>8} {r['linked']:>7} {r['lost']:>5} "
+                  f"{r['new']:>4}")
+    print(f"tracked {meta['n_reference']} reference particles ({meta['n_particles']} tracks, "
+          f"{meta.get('tracks_with_gaps', 0)} with gaps) over {meta['n_frames']} frames"
+          f"{'; detector ' + meta['detector'] if meta.get('detector') else ''}; wrote {out}")
 
 
 # ---- calibrate -------------------------------------------------------------------------------
@@ -141,7 +165,7 @@ def run_calibrate(args: argparse.Namespace) -> int:
             msg = (f"--background-frame = {args.background_frame} is out of range; valid range "
                    f"is [0, {len(seq) - 1}].")
             raise ValueError(msg)
-        background = select_channel(seq[args.background_frame], "blue")
+        background = select_channel(seq[args.background_frame], args.channel)
     for name in ("pixel_size_m", "R_m", "K_pa", "bin_width_m"):
         v = getattr(args, name)
         if not v > 0:
@@ -150,16 +174,19 @@ def run_calibrate(args: argparse.Namespace) -> int:
     cal = calibrate_from_frames(seq, table, centre_px=centre, pixel_size_m=args.pixel_size_m,
                                 R_m=args.R_m, K_pa=args.K_pa, nu=args.nu,
                                 bin_width_m=args.bin_width_m, background=background,
-                                intercept=args.intercept, quiet=args.quiet)
+                                intercept=args.intercept, channel=args.channel,
+                                measure=args.measure, quiet=args.quiet)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     write_json_atomic(out / "calibration.json", {
-        **cal.to_dict(), "centre_px": list(centre), "pixel_size_m": args.pixel_size_m,
+        **cal.to_dict(), "measure": args.measure, "channel": args.channel,
+        "centre_px": list(centre), "pixel_size_m": args.pixel_size_m,
         "R_m": args.R_m, "K_pa": args.K_pa, "nu": args.nu, "bin_width_m": args.bin_width_m})
     write_csv_atomic(cal.profiles, out / "calibration_profiles.csv")
     _save(plot_calibration(cal), out / "fig7_calibration.png")
     if not args.quiet:
-        print(f"F = {cal.F_per_pa:.6g} +- {cal.F_std_per_pa:.2g} counts/Pa "
+        unit = "counts/Pa" if args.measure == "intensity" else "counts^2/px^2/Pa"
+        print(f"F = {cal.F_per_pa:.6g} +- {cal.F_std_per_pa:.2g} {unit} "
               f"({100 * cal.confidence:.0f}% CI [{cal.ci_low_per_pa:.6g}, "
               f"{cal.ci_high_per_pa:.6g}]); wrote {out}")
     return 0
@@ -227,18 +254,32 @@ def add_commands(subparsers) -> None:
     a.add_argument("frames", help="folder of frames, TIFF stack, video, or positions CSV")
     a.add_argument("--pixel-size-m", type=float, required=True, help="pixel size [m/px]")
     a.add_argument("--frame-rate-hz", type=float, required=True, help="frame rate [1/s]")
-    a.add_argument("--particle-diameter-m", type=float, required=True, help="d [m]")
+    a.add_argument("--particle-diameter-m", required=True, metavar="D[,D2,...]",
+                   help="d [m], or the size classes of a polydisperse pack, e.g. "
+                        "0.0103,0.0147")
+    a.add_argument("--detector", default="auto", choices=("auto", "template", "trackpy"),
+                   help="particle detector (auto: chosen by a quality score)")
+    a.add_argument("--packing-fraction", type=float, default=0.83,
+                   help="expected packing fraction for the count check [-]")
+    a.add_argument("--workers", type=int, default=1, help="frames located in parallel")
     a.add_argument("--centre", default=None, metavar="X_PX,Y_PX",
                    help="injection centre in pixels (x the column, y the row); default: found")
     a.add_argument("--centre-method", default="pack", choices=("pack", "displacement"))
     a.add_argument("--sampling-radius-m", type=float, default=None, help="r_s [m] (3 d)")
     a.add_argument("--search-range-m", type=float, default=None,
-                   help="largest motion between frames [m] (0.4 d)")
-    a.add_argument("--memory", type=int, default=0, help="trackpy memory [frames]")
+                   help="largest motion between frames after prediction [m] "
+                        "(default: estimated)")
+    a.add_argument("--memory", type=int, default=1,
+                   help="frames a particle may be missed and keep its track (gaps flagged)")
     a.add_argument("--channel", default="gray", choices=("gray", "red", "green", "blue"))
     a.add_argument("--invert", action="store_true", help="particles darker than background")
     a.add_argument("--minmass", type=float, default=None, help="trackpy minmass")
-    a.add_argument("--darkfield", default=None, help="darkfield frames (registered)")
+    a.add_argument("--darkfield", default=None,
+                   help="darkfield frames (registered; may be the brightfield frames)")
+    a.add_argument("--darkfield-channel", default="blue",
+                   choices=("red", "green", "blue", "gray"), help="photoelastic channel")
+    a.add_argument("--intensity-radius-fraction", type=float, default=0.7,
+                   help="averaging disk radius / (d/2) for intensity and G2")
     a.add_argument("--F-per-pa", dest="F_per_pa", type=float, default=None,
                    help="stress-optic coefficient F [counts/Pa]")
     a.add_argument("--sign", default="auto", help="sign of delta sigma': auto, +1 or -1")
@@ -269,6 +310,10 @@ def add_commands(subparsers) -> None:
     c.add_argument("--background-frame", type=int, default=None,
                    help="unloaded frame subtracted from all")
     c.add_argument("--intercept", action="store_true", help="also fit an intensity offset")
+    c.add_argument("--measure", default="intensity", choices=("intensity", "G2"),
+                   help="photoelastic measure calibrated: mean intensity or G2")
+    c.add_argument("--channel", default="blue", choices=("red", "green", "blue", "gray"),
+                   help="photoelastic channel")
     c.add_argument("--out", required=True, help="output folder")
     c.add_argument("--quiet", action="store_true", help="no progress bars or summary")
     c.set_defaults(func=run_calibrate)

@@ -16,8 +16,10 @@ radially symmetric pattern about its centre. The detector
    neighbours' edges (0.1-0.25 px after step 2, ~0.01-0.03 px after step 4 on dense packs).
 
 All correlations are FFT-based (:func:`scipy.signal.fftconvolve`), so the cost per frame does
-not grow with d. With several size classes, each peak takes the class whose (learned, unit-norm)
-template correlates best there. Darker-than-background particles: ``invert``.
+not grow with d. With several size classes, each particle takes the class whose edge shows the
+strongest intensity step at its radius (:func:`edge_class`: whatever the look, a disk's
+boundary is where its own light ends), and each class learns its own template.
+Darker-than-background particles: ``invert``.
 """
 
 from __future__ import annotations
@@ -202,8 +204,12 @@ def detect_with_profiles(image: np.ndarray, diameters_px, profiles, *, invert: b
 def _detect_with(img, ds, kernels, *, passes, profiles=None, model_iterations=3) -> dict:
     for k in range(passes + 1):
         corrs = np.stack([correlate(img, ker) for ker in kernels])
-        best = corrs.max(axis=0)
-        cls_map = corrs.argmax(axis=0)
+        if len(ds) == 1:
+            best, cls_map = corrs[0], np.zeros(img.shape, int)
+        else:  # normalised correlation: comparable between sizes
+            ncc = np.stack([c / _local_norm(img, k) for c, k in zip(corrs, kernels,
+                                                                      strict=True)])
+            best, cls_map = ncc.max(axis=0), ncc.argmax(axis=0)
         d_min = min(ds)
         pk = _peaks(best, d_min)
         if len(pk) == 0:
@@ -216,6 +222,8 @@ def _detect_with(img, ds, kernels, *, passes, profiles=None, model_iterations=3)
         for c in np.unique(cls):
             sel = cls == c
             rc[sel] = _refine(corrs[c], pk[sel], ds[c])
+        if len(ds) > 1:
+            cls = edge_class(img, rc[:, 1], rc[:, 0], ds)
         if k < passes:
             profiles = []
             for c, d in enumerate(ds):
@@ -234,6 +242,41 @@ def _detect_with(img, ds, kernels, *, passes, profiles=None, model_iterations=3)
         x, y = refine_model(img, x, y, cls, ds, profiles, iterations=model_iterations)
     return {"x_px": x, "y_px": y, "size_class": cls.astype(int), "score": score,
             "profiles": profiles}
+
+
+def edge_class(image: np.ndarray, x_px, y_px, diameters_px) -> np.ndarray:
+    """Size class of each particle: the class radius r_c with the largest edge step
+    |<I>_(r_c - w, r_c) - <I>_(r_c, r_c + w)|, w = max(1.5 px, 0.15 r_c), of the particle's
+    own angular-mean profile."""
+    ds = [float(d) for d in diameters_px]
+    rmax = 0.5 * max(ds) + max(1.5, 0.075 * max(ds)) + 1.0
+    h = int(math.ceil(rmax)) + 1
+    off = np.arange(-h, h + 1)
+    oy, ox = np.meshgrid(off, off, indexing="ij")
+    x = np.asarray(x_px, float)
+    y = np.asarray(y_px, float)
+    rows, cols, ok = _gather(image.shape, x, y, h)
+    rho = np.hypot(cols - x[:, None, None], rows - y[:, None, None])
+    vals = image[rows, cols]
+    steps = []
+    for d in ds:
+        r, w = 0.5 * d, max(1.5, 0.075 * d)
+        inner = ok & (rho >= r - w) & (rho < r)
+        outer = ok & (rho >= r) & (rho < r + w)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            a = (vals * inner).sum(axis=(1, 2)) / inner.sum(axis=(1, 2))
+            b = (vals * outer).sum(axis=(1, 2)) / outer.sum(axis=(1, 2))
+        steps.append(np.abs(a - b))
+    return np.nan_to_num(np.stack(steps)).argmax(axis=0)
+
+
+def _local_norm(img: np.ndarray, kernel: np.ndarray) -> np.ndarray:
+    """sqrt of the sum of (I - local mean)^2 over the kernel's support, per pixel (FFT)."""
+    support = (kernel != 0).astype(float)
+    n = support.sum()
+    s1 = correlate(img, support)
+    s2 = correlate(img**2, support)
+    return np.sqrt(np.clip(s2 - s1**2 / n, 1e-9, None))
 
 
 def _suppress(pk, cls, ds, best):

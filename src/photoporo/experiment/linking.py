@@ -34,11 +34,14 @@ def _require(df: pd.DataFrame, cols: Sequence[str], name: str) -> None:
 def first_link(xy0: np.ndarray, xy1: np.ndarray, d_px: float) -> tuple[np.ndarray, np.ndarray]:
     """Displacement field between two frames from a first, unambiguous link.
 
-    The global shift comes from phase correlation of the two point sets drawn as images
-    (:func:`skimage.registration.phase_cross_correlation`); after removing it, features are
-    paired by mutual nearest neighbours closer than 0.5 d, and every feature of the first frame
-    gets the median displacement of its 8 nearest paired features (a local, smooth estimate
-    that follows a radial expansion as well as a translation).
+    The global shift comes from the cross-correlation of the two point sets drawn as images
+    blurred by d (:func:`skimage.registration.phase_cross_correlation` without
+    normalisation: the blur washes out the near-periodic order of a dense pack, whose lattice
+    would otherwise give equally good shifts one particle apart, and leaves the pack's
+    outline and density). Then, twice, features are paired by mutual nearest neighbours
+    closer than 0.5 d to their predicted position, and every feature of the first frame gets
+    the median displacement of its 8 nearest paired features (a local, smooth estimate that
+    follows a radial expansion as well as a translation).
 
     Returns:
         (predicted displacement (n0, 2) [px], residual |u - prediction| of the pairs [px]).
@@ -55,22 +58,25 @@ def first_link(xy0: np.ndarray, xy1: np.ndarray, d_px: float) -> tuple[np.ndarra
         ij = np.clip(np.rint((xy - lo) / scale).astype(int), 0, np.array(shape[::-1]) - 1)
         np.add.at(img, (ij[:, 1], ij[:, 0]), 1.0)
         from scipy import ndimage
-        return ndimage.gaussian_filter(img, 1.0)
+        return ndimage.gaussian_filter(img, d_px / scale)
 
-    shift, _, _ = phase_cross_correlation(raster(xy1), raster(xy0), upsample_factor=4)
-    g = -np.asarray(shift)[::-1] * scale  # (dx, dy) moving frame 0 onto frame 1
+    shift, _, _ = phase_cross_correlation(raster(xy1), raster(xy0), upsample_factor=4,
+                                          normalization=None)
+    pred = np.tile(np.asarray(shift)[::-1] * scale, (len(xy0), 1))  # (dx, dy): 0 -> 1
     t1 = cKDTree(xy1)
-    dist, j = t1.query(xy0 + g)
-    back = cKDTree(xy0 + g).query(xy1[j])[1]
-    pair = (back == np.arange(len(xy0))) & (dist < 0.5 * d_px)
-    if pair.sum() < 3:
-        return np.tile(g, (len(xy0), 1)), np.array([np.inf])
-    u = xy1[j[pair]] - xy0[pair]
-    k = min(8, int(pair.sum()))
-    _, nb = cKDTree(xy0[pair]).query(xy0, k=k)
-    nb = nb.reshape(len(xy0), -1)
-    pred = np.median(u[nb], axis=1)
-    resid = np.hypot(*(u - pred[pair]).T)
+    resid = np.array([np.inf])
+    for _ in range(2):
+        dist, j = t1.query(xy0 + pred)
+        back = cKDTree(xy0 + pred).query(xy1[j])[1]
+        pair = (back == np.arange(len(xy0))) & (dist < 0.5 * d_px)
+        if pair.sum() < 3:
+            return pred, np.array([np.inf])
+        u = xy1[j[pair]] - xy0[pair]
+        k = min(8, int(pair.sum()))
+        _, nb = cKDTree(xy0[pair]).query(xy0, k=k)
+        nb = nb.reshape(len(xy0), -1)
+        pred = np.median(u[nb], axis=1)
+        resid = np.hypot(*(u - pred[pair]).T)
     return pred, resid
 
 

@@ -29,8 +29,8 @@ def fit_circle(x, y) -> tuple[float, float, float]:
     return float(xc), float(yc), float(np.sqrt(c + xc**2 + yc**2))
 
 
-def find_centre(tracks: pd.DataFrame, *, method: str = "pack", n_sectors: int = 72
-                ) -> tuple[float, float]:
+def find_centre(tracks: pd.DataFrame, *, method: str = "pack", n_sectors: int = 72,
+                frame_shape: tuple[int, int] | None = None) -> tuple[float, float]:
     """Estimate the injection centre (x_px, y_px) from the particle positions.
 
     Methods:
@@ -41,7 +41,10 @@ def find_centre(tracks: pd.DataFrame, *, method: str = "pack", n_sectors: int = 
         d/7 of the truth, which moves u_r by only (error) x (u/r).
         ``"displacement"``: the point the displacements between the first and last frames
         radiate from, by least squares on u x (X - c) = 0 (needs a measurable expansion and
-        ``particle`` ids).
+        ``particle`` ids). The answer is checked: a centre outside the frame
+        (``frame_shape``, or the particles' extent), a motion below 0.1 px rms, or a residual
+        (the rms of u's component across the radius from the centre) above half the rms
+        motion is an error asking for ``--centre``.
     """
     _require(tracks, ("frame", "x_px", "y_px"), "tracks")
     f0 = tracks[tracks["frame"] == tracks["frame"].min()]
@@ -74,7 +77,25 @@ def find_centre(tracks: pd.DataFrame, *, method: str = "pack", n_sectors: int = 
             msg = "tracks show no expansion to find the centre from; give --centre X_PX,Y_PX."
             raise ValueError(msg)
         sol, *_ = np.linalg.lstsq(A, uy * X - ux * Y, rcond=None)
-        return float(sol[0]), float(sol[1])
+        cx, cy = float(sol[0]), float(sol[1])
+        if frame_shape is not None:
+            lo, hi = np.zeros(2), np.array([frame_shape[1], frame_shape[0]], float)
+        else:
+            lo, hi = np.array([X.min(), Y.min()]), np.array([X.max(), Y.max()])
+        u_rms = float(np.sqrt(np.mean(ux**2 + uy**2)))
+        rho = np.hypot(X - cx, Y - cy)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            perp = (ux * (Y - cy) - uy * (X - cx)) / np.where(rho > 0, rho, np.nan)
+        resid = float(np.sqrt(np.nanmean(perp**2)))
+        if not (np.all(np.array([cx, cy]) >= lo) and np.all(np.array([cx, cy]) <= hi)):
+            msg = (f"centre_method = 'displacement' gives a centre ({cx:.1f}, {cy:.1f}) px "
+                   "outside the frame; give --centre X_PX,Y_PX.")
+            raise ValueError(msg)
+        if u_rms < 0.1 or resid > 0.5 * u_rms:
+            msg = (f"centre_method = 'displacement' is unreliable here (motion {u_rms:.2f} px "
+                   f"rms, residual {resid:.2f} px across the radius); give --centre X_PX,Y_PX.")
+            raise ValueError(msg)
+        return cx, cy
     msg = f"method = {method!r} is not valid; valid methods are 'pack', 'displacement'."
     raise ValueError(msg)
 

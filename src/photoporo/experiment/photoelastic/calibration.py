@@ -14,6 +14,9 @@ from ...exact import pressurised_cylinder
 from ...progress import progress_bar
 from ..frames import FrameSequence, select_channel
 from ..radial import annulus_mean, pixel_radii_m, radial_average_image, radial_bin_edges
+from .intensity import squared_gradient
+
+MEASURES = ("intensity", "G2")
 
 
 def theoretical_delta_sigma(r_m, *, P_inj_pa: float, r_inner_m: float, R_m: float, K_pa: float,
@@ -176,7 +179,8 @@ def calibrate_from_frames(frames, table: pd.DataFrame, *, centre_px: tuple[float
                           pixel_size_m: float, R_m: float, K_pa: float, nu: float,
                           bin_width_m: float = 1.0e-3, channel: str = "blue",
                           background: np.ndarray | None = None, intercept: bool = False,
-                          confidence: float = 0.95, quiet: bool = True) -> Calibration:
+                          confidence: float = 0.95, measure: str = "intensity",
+                          quiet: bool = True) -> Calibration:
     """:func:`calibrate_F` from darkfield calibration frames (per-pixel radial averages).
 
     Args:
@@ -186,10 +190,17 @@ def calibrate_from_frames(frames, table: pd.DataFrame, *, centre_px: tuple[float
         R_m, K_pa, nu: the pack (outer radius [m], drained bulk modulus [Pa], Poisson ratio).
         bin_width_m: radial bin width [m].
         background: optional unloaded-pack intensity (rows, cols), subtracted.
+        measure: ``"intensity"`` (I = F |delta sigma'|, F in counts/Pa) or ``"G2"`` (the
+            squared gradient of :func:`~.intensity.squared_gradient`, G2 = F_G |delta sigma'|,
+            F_G in counts^2/px^2/Pa; linear in the stress only below the first fringe, as in
+            Howell, Behringer & Veje 1999: check the profiles' residuals).
 
     F from per-pixel averages includes the dark gaps between the disks: use it with per-pixel
     fields (as the paper's Fig. 8); per-particle disk means need an F calibrated the same way.
     """
+    if measure not in MEASURES:
+        msg = f"measure = {measure!r} is not valid; valid are {', '.join(MEASURES)}."
+        raise ValueError(msg)
     t = _check_table(table)
     seq = FrameSequence.open(frames)
     edges = radial_bin_edges(r_max_m=R_m, bin_width_m=bin_width_m)
@@ -204,6 +215,8 @@ def calibrate_from_frames(frames, table: pd.DataFrame, *, centre_px: tuple[float
             img = select_channel(seq[f], channel)
             if background is not None:
                 img = img - background
+            if measure == "G2":
+                img = squared_gradient(img)
             if r_px is None:
                 r_px = pixel_radii_m(img.shape, centre_px=centre_px, pixel_size_m=pixel_size_m)
             p = radial_average_image(img, centre_px=centre_px, pixel_size_m=pixel_size_m,

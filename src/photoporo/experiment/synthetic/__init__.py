@@ -32,21 +32,23 @@ from .fields import AffineField, CylinderField, uniform_dilation
 from .packing import disk_packing, image_geometry, metres_to_pixels, pixels_to_metres
 from .render import (
     AMBER,
+    APPEARANCES,
     DISK_BASE,
     LENS_SPOT_SIGMA,
     OIL,
     WATER,
     intensity_field,
     particle_mask,
+    render_appearance,
     render_brightfield,
     render_darkfield,
 )
 from .textures import chain_texture, stripe_texture
 
 __all__ = [
-    "AMBER", "DISK_BASE", "LENS_SPOT_SIGMA", "OIL", "WATER", "AffineField", "CylinderField",
-    "SyntheticCalibration", "SyntheticExperiment", "chain_texture", "disk_packing",
-    "image_geometry", "intensity_field", "metres_to_pixels", "particle_mask", "pixels_to_metres",
-    "render_brightfield", "render_darkfield", "stripe_texture", "synthetic_calibration",
-    "synthetic_experiment", "uniform_dilation",
+    "AMBER", "APPEARANCES", "DISK_BASE", "LENS_SPOT_SIGMA", "OIL", "WATER", "AffineField",
+    "CylinderField", "SyntheticCalibration", "SyntheticExperiment", "chain_texture",
+    "disk_packing", "image_geometry", "intensity_field", "metres_to_pixels", "particle_mask",
+    "pixels_to_metres", "render_appearance", "render_brightfield", "render_darkfield",
+    "stripe_texture", "synthetic_calibration", "synthetic_experiment", "uniform_dilation",
 ]

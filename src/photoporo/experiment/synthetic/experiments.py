@@ -9,7 +9,7 @@ import pandas as pd
 
 from ...exact import pressurised_cylinder
 from .packing import disk_packing, image_geometry, metres_to_pixels
-from .render import _finish, render_brightfield, render_darkfield
+from .render import _finish, render_appearance, render_brightfield, render_darkfield
 from .textures import chain_texture
 
 
@@ -47,6 +47,8 @@ def synthetic_experiment(displacement_field, *, amplitudes, pixel_size_m: float 
                          noise_std: float = 2.0, F_per_pa: float | None = None,
                          chain_contrast: float = 0.5, chain_wavelength_m: float | None = None,
                          invasion_radii_m=None, colour: bool = True,
+                         appearance: str | None = None, size_fractions=None,
+                         translation_m=None, margin_px: int = 8,
                          rng: np.random.Generator | None = None) -> SyntheticExperiment:
     """Render a sequence in which a packing is moved by ``amplitudes[k] * displacement_field``.
 
@@ -58,6 +60,13 @@ def synthetic_experiment(displacement_field, *, amplitudes, pixel_size_m: float 
         pixel_size_m: [m/px]. frame_rate_hz: [1/s]. cell_radius_m, particle_diameter_m,
             port_radius_m, packing_fraction: the packing (see :func:`disk_packing`).
         blur_sigma_px, noise_std: image quality (see :func:`render_brightfield`).
+        appearance: None (the lens-spot frames of :func:`render_brightfield`) or a look of
+            :func:`render_appearance` ("lens", "flat", "rim", "dark"; greyscale frames).
+            Several diameters (a sequence ``particle_diameter_m``) need an appearance.
+        size_fractions: number fraction of each diameter (see :func:`disk_packing`).
+        translation_m: optional (n_frames, 2) rigid shift (x, y) [m] added to every
+            particle in each frame (moves no strain; tests linking of large motions).
+        margin_px: frame margin around the cell [px].
         F_per_pa: if given, also render darkfield frames with blue intensity
             I = F |delta sigma'| (1 + c cos phi) [counts] per disk: the stress-optic law with
             a force-chain texture of contrast c = ``chain_contrast`` (see :func:`chain_texture`).
@@ -71,33 +80,47 @@ def synthetic_experiment(displacement_field, *, amplitudes, pixel_size_m: float 
     amplitudes = np.asarray(amplitudes, dtype=float)
     pack = disk_packing(cell_radius_m=cell_radius_m, particle_diameter_m=particle_diameter_m,
                         port_radius_m=port_radius_m, packing_fraction=packing_fraction, rng=rng)
-    shape, centre = image_geometry(cell_radius_m, pixel_size_m)
+    shape, centre = image_geometry(cell_radius_m, pixel_size_m, margin_px=margin_px)
     X, Y = pack["X_m"].to_numpy(), pack["Y_m"].to_numpy()
     ux, uy = displacement_field.displacement(X, Y)
     exx, exy, eyy = displacement_field.strain(X, Y)
     dsig = np.asarray(displacement_field.delta_sigma(X, Y), dtype=float)
     texture = chain_texture(X, Y, np.sign(np.nan_to_num(dsig)), contrast=chain_contrast,
-                            wavelength_m=chain_wavelength_m or 3.0 * particle_diameter_m,
+                            wavelength_m=chain_wavelength_m or 3.0 * float(
+                                np.max(particle_diameter_m)),
                             cell_radius_m=cell_radius_m)
-    d_px = particle_diameter_m / pixel_size_m
+    d_each_px = pack["d_m"].to_numpy() / pixel_size_m
+    d_px = float(d_each_px.max())
+    if appearance is None and np.ptp(d_each_px) > 0:
+        appearance = "lens"
+    shifts = (np.zeros((len(amplitudes), 2)) if translation_m is None
+              else np.asarray(translation_m, float).reshape(len(amplitudes), 2))
     r_pix = np.hypot(*(np.indices(shape, dtype=float) - np.array(centre)[::-1, None, None])) \
         * pixel_size_m
     rows, bright, dark = [], [], []
     for k, s in enumerate(amplitudes):
-        x, y = X + s * ux, Y + s * uy
+        x, y = X + s * ux + shifts[k, 0], Y + s * uy + shifts[k, 1]
         xp, yp = metres_to_pixels(x, y, centre_px=centre, pixel_size_m=pixel_size_m)
         invaded = None if invasion_radii_m is None else r_pix <= invasion_radii_m[k]
-        bright.append(render_brightfield(xp, yp, shape=shape, particle_diameter_px=d_px,
-                                         blur_sigma_px=blur_sigma_px, noise_std=noise_std,
-                                         invaded=invaded, colour=colour, rng=rng))
+        if appearance is None:
+            bright.append(render_brightfield(xp, yp, shape=shape, particle_diameter_px=d_px,
+                                             blur_sigma_px=blur_sigma_px,
+                                             noise_std=noise_std, invaded=invaded,
+                                             colour=colour, rng=rng))
+        else:
+            bright.append(render_appearance(xp, yp, d_each_px, shape=shape,
+                                            appearance=appearance,
+                                            blur_sigma_px=blur_sigma_px,
+                                            noise_std=noise_std, rng=rng))
         inten = (np.nan_to_num(F_per_pa * np.abs(s * dsig)) * texture
                  if F_per_pa is not None else None)
         if F_per_pa is not None:
             dark.append(render_darkfield(xp, yp, inten, shape=shape, particle_diameter_px=d_px,
                                          rng=rng))
-        rr = np.hypot(x, y) - np.hypot(X, Y)
+        rr = np.hypot(x - shifts[k, 0], y - shifts[k, 1]) - np.hypot(X, Y)
         rows.append(pd.DataFrame({
             "particle": pack["particle"].to_numpy(), "frame": k, "t_s": k / frame_rate_hz,
+            "d_m": pack["d_m"].to_numpy(),
             "X_m": X, "Y_m": Y, "x_m": x, "y_m": y, "x_px": xp, "y_px": yp,
             "u_x_m": s * ux, "u_y_m": s * uy, "u_r_m": rr,
             "eps_xx": s * exx, "eps_xy": s * exy, "eps_yy": s * eyy, "eps_kk": s * (exx + eyy),
@@ -107,10 +130,11 @@ def synthetic_experiment(displacement_field, *, amplitudes, pixel_size_m: float 
     return SyntheticExperiment(
         brightfield=np.stack(bright), darkfield=np.stack(dark) if dark else None,
         truth=pd.concat(rows, ignore_index=True), centre_px=centre, pixel_size_m=pixel_size_m,
-        frame_rate_hz=frame_rate_hz, particle_diameter_m=particle_diameter_m,
+        frame_rate_hz=frame_rate_hz, particle_diameter_m=float(np.max(particle_diameter_m)),
         amplitudes=amplitudes,
         meta={"cell_radius_m": cell_radius_m, "port_radius_m": port_radius_m,
-              "packing_fraction": packing_fraction, "n_particles": len(pack)})
+              "packing_fraction": packing_fraction, "n_particles": len(pack),
+              "appearance": appearance or "lens"})
 
 
 @dataclass

@@ -137,3 +137,64 @@ def intensity_field(func, *, shape: tuple[int, int], centre_px: tuple[float, flo
     rows, cols = np.indices(shape, dtype=float)
     x, y = pixels_to_metres(cols, rows, centre_px=centre_px, pixel_size_m=pixel_size_m)
     return np.asarray(func(x, y), dtype=float)
+
+
+APPEARANCES = ("lens", "flat", "rim", "dark")
+
+
+def _appearance_profile(appearance: str, radius_px: float, support_px: float):
+    """(profile of rho / support, background, amplitude) of a particle look [counts]."""
+    edge = max(0.6, 0.04 * radius_px)  # soft edge half-width [px]
+
+    def cover(rho):
+        return np.clip(0.5 - (rho * support_px - radius_px) / (2 * edge), 0.0, 1.0)
+
+    if appearance == "lens":
+        def prof(rho):
+            return cover(rho) * (DISK_BASE + (1 - DISK_BASE) * _lens_spot(rho * support_px
+                                                                          / radius_px))
+        return prof, OIL[0], 200.0
+    if appearance == "flat":
+        return cover, 20.0, 180.0
+    if appearance == "rim":
+        def prof(rho):
+            r = rho * support_px / radius_px
+            rim = np.clip((r - 0.72) / 0.08, 0.0, 1.0)  # dark ring over the outer ~25 %
+            return cover(rho) * (1.0 - 1.3 * rim)
+        return prof, 120.0, 100.0
+    if appearance == "dark":
+        def prof(rho):
+            r = np.clip(rho * support_px / radius_px, 0.0, 1.0)
+            return -cover(rho) * (0.75 + 0.2 * r**2)  # darker towards the rim
+        return prof, 225.0, 200.0
+    msg = f"appearance = {appearance!r} is not valid; valid are {', '.join(APPEARANCES)}."
+    raise ValueError(msg)
+
+
+def render_appearance(x_px, y_px, diameter_px, *, shape: tuple[int, int],
+                      appearance: str = "flat", blur_sigma_px: float = 1.0,
+                      noise_std: float = 2.0, rng: np.random.Generator | None = None
+                      ) -> np.ndarray:
+    """A greyscale brightfield frame of disks of a given look (uint8).
+
+    Looks: ``"lens"`` (a bright spot in a dim disk, like :func:`render_brightfield`),
+    ``"flat"`` (evenly lit disks with a soft edge on a dark background), ``"rim"`` (bright
+    disks with a dark rim on mid-grey), ``"dark"`` (dark particles, darkest at the rim, on a
+    bright background: analyse with ``invert``).
+
+    Args:
+        x_px, y_px: centres [px]. diameter_px: d [px], one value or one per disk.
+        shape: (rows, cols). blur_sigma_px, noise_std, rng: as :func:`render_brightfield`.
+    """
+    rng = np.random.default_rng() if rng is None else rng
+    x_px, y_px = np.asarray(x_px, float), np.asarray(y_px, float)
+    d_each = np.broadcast_to(np.asarray(diameter_px, float), x_px.shape)
+    img = None
+    for d in np.unique(d_each):
+        sel = d_each == d
+        a = 0.5 * d
+        support = a + 2.0
+        prof, bg, amp = _appearance_profile(appearance, a, support)
+        layer = _splat(shape, x_px[sel], y_px[sel], support, prof)
+        img = (np.full(tuple(shape), bg) if img is None else img) + amp * layer
+    return _finish(img, blur_sigma_px=blur_sigma_px, noise_std=noise_std, rng=rng)
