@@ -197,8 +197,12 @@ def locate_particles(frames, *, particle_diameter_m, pixel_size_m: float,
             raise ValueError(msg)
         img = img0 if i == 0 else select_channel(seq[i], channel)
         cls = f["size_class"].to_numpy(int)
-        f["symmetry"] = symmetry_score(img, f["x_px"], f["y_px"],
-                                       d_px=float(np.min(np.asarray(ds_px)[cls])))
+        sym = np.empty(len(f))
+        for c in np.unique(cls):
+            sel = cls == c
+            sym[sel] = symmetry_score(img, f["x_px"].to_numpy()[sel],
+                                      f["y_px"].to_numpy()[sel], d_px=ds_px[c])
+        f["symmetry"] = sym
         if chosen == "template":  # a gap or a pore is not centrosymmetric; a disk is
             keep = f["symmetry"].to_numpy() >= MIN_SYMMETRY
             f, cls = f[keep].reset_index(drop=True), cls[keep]

@@ -7,7 +7,8 @@ what is likely wrong. :func:`check_features` runs them all; the analysis writes 
 Checks (thresholds in brackets):
 
 - **count**: with ``cell_radius_m``, the median count per frame against
-  N = phi R^2 / (d/2)^2, phi the packing fraction (default 0.83, the paper's) [outside
+  N = phi ((R - d/2)^2 - (r0 + d/2)^2) / (d/2)^2 (centres lie a radius inside the wall and
+  outside the port r0), phi the packing fraction (default 0.83, the paper's) [outside
   0.7-1.3 N]; always, the packing fraction implied by the features, N pi d^2/4 over the
   convex hull's area [above 0.92 (denser than a triangular lattice: duplicates) or below
   0.45 (missed particles, or a wrong d or pixel size)].
@@ -18,7 +19,8 @@ Checks (thresholds in brackets):
 - **scale**: the median nearest-neighbour distance over d [outside 0.85-1.6: a dense pack's
   neighbours touch, so a wrong pixel size or diameter shows here]; with ``cell_radius_m``, the
   cell's diameter in pixels against the frame [> 1.05 x the larger side: larger than the
-  frame; < 0.25 x the smaller side: much smaller than the frame].
+  frame; the particles' extent outside 0.75-1.3 x 2R; < 0.25 x the smaller side: much
+  smaller than the frame].
 - **centring**: fraction of features whose disk is not centrosymmetric about them
   (``symmetry`` < 0.5) [> 5 %]: features on rims or in gaps.
 """
@@ -45,14 +47,14 @@ def pixel_locking(values) -> float:
 
 def check_features(features: pd.DataFrame, *, pixel_size_m: float,
                    frame_shape: tuple[int, int] | None = None,
-                   cell_radius_m: float | None = None,
+                   cell_radius_m: float | None = None, port_radius_m: float = 0.0,
                    packing_fraction: float = PAPER_PACKING_FRACTION) -> dict:
     """Run every check on located features (``frame``, ``x_px``, ``y_px``, ``d_m``).
 
     Args:
         features: as :func:`~photoporo.experiment.locate_particles` returns.
         pixel_size_m: [m/px]. frame_shape: (rows, cols) of the frames.
-        cell_radius_m: the cell's radius R [m], if known.
+        cell_radius_m: the cell's radius R [m], if known. port_radius_m: r0 [m] (default 0).
         packing_fraction: phi for the expected count [-].
 
     Returns:
@@ -67,7 +69,10 @@ def check_features(features: pd.DataFrame, *, pixel_size_m: float,
     n_med = float(counts.median())
     out["count_median"] = n_med
     if cell_radius_m:
-        n_exp = packing_fraction * (cell_radius_m / (0.5 * float(np.mean(d_m)))) ** 2
+        dm = float(np.mean(d_m))
+        area = (cell_radius_m - 0.5 * dm) ** 2 - (port_radius_m + 0.5 * dm) ** 2 \
+            if port_radius_m else (cell_radius_m - 0.5 * dm) ** 2
+        n_exp = packing_fraction * area / (0.5 * dm) ** 2
         out["count_expected"] = n_exp
         if not 0.7 * n_exp <= n_med <= 1.3 * n_exp:
             warn.append(f"count: {n_med:.0f} particles per frame against {n_exp:.0f} expected "
@@ -116,6 +121,11 @@ def check_features(features: pd.DataFrame, *, pixel_size_m: float,
         if cell_px > 1.05 * max(frame_shape[:2]):
             warn.append(f"scale: the cell (2R = {cell_px:.0f} px) is larger than the frame "
                         f"{frame_shape[1]}x{frame_shape[0]} px; check --pixel-size-m.")
+        elif len(xy) >= 3 and not 0.75 <= (
+                2 * np.max(np.hypot(*(xy - xy.mean(axis=0)).T)) + np.mean(d0)) / cell_px <= 1.3:
+            ext = 2 * np.max(np.hypot(*(xy - xy.mean(axis=0)).T)) + np.mean(d0)
+            warn.append(f"scale: the particles span {ext:.0f} px but the cell (2R = "
+                        f"{cell_px:.0f} px) should; check --pixel-size-m.")
         elif cell_px < 0.25 * min(frame_shape[:2]):
             warn.append(f"scale: the cell (2R = {cell_px:.0f} px) is much smaller than the "
                         f"frame {frame_shape[1]}x{frame_shape[0]} px; check --pixel-size-m.")
