@@ -113,17 +113,34 @@ def _trackpy():
 
 
 def _peaks(corr: np.ndarray, d_px: float) -> np.ndarray:
-    from skimage.feature import peak_local_max
+    """Local maxima (row, col) of ``corr`` at least ~0.4 d apart, above 40 % of the 95th
+    percentile of the peaks (and 20 % of the map's 99.5th percentile).
 
-    top = float(np.percentile(corr, 99.5))
+    A maximum filter over a (2m+1)^2 square, m = int(0.4 d) (separable, so cheap), marks the
+    pixels that are the largest within m; of plateaus and near ties closer than m only the
+    higher (then the first) is kept.
+    """
+    top = float(np.percentile(corr[::3, ::3], 99.5))
     if not top > 0:
         return np.empty((0, 2), int)
-    pk = peak_local_max(corr, min_distance=max(1, int(0.4 * d_px)), threshold_abs=0.2 * top,
-                        exclude_border=False)
+    m = max(1, int(0.4 * d_px))
+    mx = ndimage.maximum_filter(corr, size=2 * m + 1, mode="nearest")
+    pk = np.argwhere((corr == mx) & (corr > 0.2 * top))
     if len(pk) == 0:
         return pk
     h = corr[pk[:, 0], pk[:, 1]]
-    return pk[h > 0.4 * np.percentile(h, 95)]
+    keep = h > 0.4 * np.percentile(h, 95)
+    pk, h = pk[keep], h[keep]
+    if len(pk) > 1:  # ties on a plateau: keep one per neighbourhood
+        from scipy.spatial import cKDTree
+
+        pairs = cKDTree(pk).query_pairs(m, output_type="ndarray")
+        if len(pairs):
+            drop = np.where(h[pairs[:, 0]] >= h[pairs[:, 1]], pairs[:, 1], pairs[:, 0])
+            ok = np.ones(len(pk), bool)
+            ok[drop] = False
+            pk = pk[ok]
+    return pk
 
 
 def _refine(corr: np.ndarray, peaks: np.ndarray, d_px: float, iterations: int = 3
@@ -201,7 +218,7 @@ def detect_with_profiles(image: np.ndarray, diameters_px, profiles, *, invert: b
     return _detect_with(img, ds, kernels, passes=0, profiles=profiles)
 
 
-def _detect_with(img, ds, kernels, *, passes, profiles=None, model_iterations=3) -> dict:
+def _detect_with(img, ds, kernels, *, passes, profiles=None, model_iterations=2) -> dict:
     for k in range(passes + 1):
         corrs = np.stack([correlate(img, ker) for ker in kernels])
         if len(ds) == 1:
@@ -352,53 +369,77 @@ def refine_model(image: np.ndarray, x_px, y_px, size_class, diameters_px, profil
         (x_px, y_px) refined.
     """
     img = np.asarray(image, float)
+    flat_img = img.ravel()
+    H, W = img.shape
     x = np.asarray(x_px, float).copy()
     y = np.asarray(y_px, float).copy()
     cls = np.asarray(size_class, int)
     ds = [float(d) for d in np.atleast_1d(diameters_px)]
     amp = np.ones(len(x))
+    tables = {}
+    for c, d in enumerate(ds):
+        if profiles is None or profiles[c] is None or not (cls == c).any():
+            continue
+        g, p = profiles[c]
+        rcut = 0.5 * d + model_margin_px(d)
+        h = int(math.ceil(rcut)) + 1
+        off = np.arange(-h, h + 1)
+        oy, ox = (v.ravel() for v in np.meshgrid(off, off, indexing="ij"))
+        near = np.hypot(oy, ox) <= rcut + 0.75  # offsets that can fall inside the disk
+        step = 1.0 / 16.0  # profile look-up table [px]
+        grid = np.arange(0.0, rcut + 2.0, step)
+        P = np.interp(grid, g, p).astype(np.float32)
+        dP = np.interp(grid, g, np.gradient(p, g)).astype(np.float32)
+        tables[c] = (rcut, oy[near], ox[near], 1.0 / step, P, dP)
     for _ in range(iterations):
-        cover = np.zeros(img.shape, bool)
         parts = []
-        for c, d in enumerate(ds):
+        for c, (rcut, oy, ox, inv, P, dP) in tables.items():
             sel = np.flatnonzero(cls == c)
-            if len(sel) == 0 or profiles is None or profiles[c] is None:
-                continue
-            rcut = 0.5 * d + model_margin_px(d)
-            h = int(math.ceil(rcut)) + 1
-            rows, cols, ok = _gather(img.shape, x[sel], y[sel], h)
-            dx = cols - x[sel, None, None]
-            dy = rows - y[sel, None, None]
-            rho = np.hypot(dx, dy)
-            ok &= rho <= rcut
-            cover[rows[ok], cols[ok]] = True
-            parts.append((sel, rows, cols, ok, dx, dy, rho, profiles[c]))
-        B = float(np.median(img[~cover])) if (~cover).any() else 0.0
-        model = np.full(img.shape, B)
-        for sel, rows, cols, ok, _dx, _dy, rho, (g, p) in parts:
-            val = amp[sel, None, None] * (np.interp(rho, g, p) - B)
-            np.add.at(model, (rows[ok], cols[ok]), val[ok])
-        res = img - model
-        mad = float(np.median(np.abs(res[cover]))) if cover.any() else 0.0
+            xs, ys = x[sel], y[sel]
+            rows = np.rint(ys).astype(np.int64)[:, None] + oy[None]
+            cols = np.rint(xs).astype(np.int64)[:, None] + ox[None]
+            dx = (cols - xs[:, None]).astype(np.float32)
+            dy = (rows - ys[:, None]).astype(np.float32)
+            rho = np.sqrt(dx * dx + dy * dy)
+            ok = (rho <= rcut) & (rows >= 0) & (rows < H) & (cols >= 0) & (cols < W)
+            flat = np.where(ok, rows * W + cols, 0)
+            k = np.minimum((rho * inv).astype(np.int64), len(P) - 1)
+            parts.append((sel, flat, ok, dx, dy, rho, P[k], dP[k]))
+        if not parts:
+            break
+        n_cov = np.zeros(H * W)
+        for _sel, flat, ok, *_ in parts:
+            n_cov += np.bincount(flat[ok], minlength=H * W)
+        free = n_cov == 0
+        B = float(np.median(flat_img[free][::4])) if free.any() else 0.0
+        model = np.full(H * W, B)
+        for sel, flat, ok, _dx, _dy, _rho, prof, _dp in parts:
+            model += np.bincount(flat[ok], weights=(amp[sel, None] * (prof - B))[ok],
+                                 minlength=H * W)
+        res_img = flat_img - model
+        covered = res_img[~free]
+        mad = float(np.median(np.abs(covered[::4]))) if covered.size else 0.0
         c_t = 4.685 * 1.4826 * max(mad, 1e-6)
-        robust = np.clip(1.0 - (res / c_t) ** 2, 0.0, None) ** 2
-        for sel, rows, cols, ok, dx, dy, rho, (g, p) in parts:
-            prof = np.interp(rho, g, p) - B
-            dp = np.interp(rho, g, np.gradient(p, g))
+        for sel, flat, ok, dx, dy, rho, prof, dp in parts:
+            r = res_img[flat].astype(np.float32)
+            w = np.where(ok, np.clip(1.0 - (r / c_t) ** 2, 0.0, None) ** 2, 0.0)
             with np.errstate(invalid="ignore", divide="ignore"):
-                ux = np.where(rho > 0, dx / np.where(rho > 0, rho, 1), 0.0)
-                uy = np.where(rho > 0, dy / np.where(rho > 0, rho, 1), 0.0)
-            w = ok * robust[rows, cols]
-            Jx = -amp[sel, None, None] * dp * ux * w  # dM/dx_i
-            Jy = -amp[sel, None, None] * dp * uy * w
-            Ja = prof * w
-            r = res[rows, cols] * w
-            J = np.stack([Jx, Jy, Ja], axis=-1).reshape(len(sel), -1, 3)
-            H = np.einsum("nki,nkj->nij", J, J)
-            gvec = np.einsum("nki,nk->ni", J, r.reshape(len(sel), -1))
-            good = np.linalg.det(H) > 1e-12 * np.einsum("nii->n", H) ** 3
+                inv_rho = np.where(rho > 0, 1.0 / np.where(rho > 0, rho, 1.0), 0.0)
+            g = (-amp[sel, None]).astype(np.float32) * dp * inv_rho
+            jx, jy, ja = g * dx, g * dy, prof - np.float32(B)
+            wjx, wjy, wja = w * jx, w * jy, w * ja
+            Hm = np.empty((len(sel), 3, 3))  # sums accumulate in float64
+            Hm[:, 0, 0] = (wjx * jx).sum(1, dtype=float)
+            Hm[:, 1, 1] = (wjy * jy).sum(1, dtype=float)
+            Hm[:, 2, 2] = (wja * ja).sum(1, dtype=float)
+            Hm[:, 0, 1] = Hm[:, 1, 0] = (wjx * jy).sum(1, dtype=float)
+            Hm[:, 0, 2] = Hm[:, 2, 0] = (wjx * ja).sum(1, dtype=float)
+            Hm[:, 1, 2] = Hm[:, 2, 1] = (wjy * ja).sum(1, dtype=float)
+            gv = np.stack([(wjx * r).sum(1, dtype=float), (wjy * r).sum(1, dtype=float),
+                           (wja * r).sum(1, dtype=float)], axis=1)
+            good = np.linalg.det(Hm) > 1e-12 * np.einsum("nii->n", Hm) ** 3
             step = np.zeros((len(sel), 3))
-            step[good] = np.linalg.solve(H[good], gvec[good][..., None])[..., 0]
+            step[good] = np.linalg.solve(Hm[good], gv[good][..., None])[..., 0]
             lim = 0.25 * ds[cls[sel[0]]]
             x[sel] += np.clip(step[:, 0], -lim, lim)
             y[sel] += np.clip(step[:, 1], -lim, lim)

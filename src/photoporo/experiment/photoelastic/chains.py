@@ -14,26 +14,54 @@ SIGN_CONFIDENCE_MIN = 0.1  # |a| below which the automatic sign is left unset [-
 
 
 def smooth(image: np.ndarray, sigma_px: float) -> np.ndarray:
-    """Gaussian smoothing whose cost does not grow with ``sigma_px``.
+    """Gaussian smoothing (zero outside the image) whose cost does not grow with ``sigma_px``.
 
-    Narrow kernels use :func:`scipy.ndimage.gaussian_filter` (separable); wider ones
-    (> ``FFT_SIGMA_PX``) multiply the zero-padded image's FFT by the Gaussian's transfer
-    function (:func:`scipy.ndimage.fourier_gaussian`), padding 4 sigma so nothing wraps. Zero
-    padding is what normalised convolutions (image x mask / mask) expect.
+    Narrow kernels (sigma <= ``FFT_SIGMA_PX``) use :func:`scipy.ndimage.gaussian_filter`.
+    Wider ones average the image over f x f blocks, f = floor(sigma / 4) (a box of variance
+    f^2/12, taken off the Gaussian's so the total is sigma^2), smooth the f-times smaller
+    image with sigma' = sqrt(sigma^2 - f^2/12) / f >= 4 cells, and interpolate back
+    (bilinear): the work is ~N / f^2 and the result differs from the exact filter by
+    O((f / sigma)^2) < 1 % of its curvature term. Zero padding is what the normalised
+    convolutions here (image x mask / mask) expect.
     """
     img = np.asarray(image, float)
     if sigma_px <= FFT_SIGMA_PX:
         return ndimage.gaussian_filter(img, sigma_px, mode="constant")
-    from scipy import fft
+    f = max(1, int(sigma_px // 4))
+    small = block_mean(img, f)
+    s = np.sqrt(max(sigma_px**2 - f**2 / 12.0, 1e-12)) / f
+    return upsample(ndimage.gaussian_filter(small, s, mode="constant"), f, img.shape)
 
-    pad = int(np.ceil(4 * sigma_px))
-    shape = [fft.next_fast_len(n + 2 * pad, real=True) for n in img.shape]
-    big = np.zeros(shape)
-    big[pad:pad + img.shape[0], pad:pad + img.shape[1]] = img
-    F = fft.rfft2(big, workers=-1)
-    F = ndimage.fourier_gaussian(F, sigma_px, n=shape[1])
-    out = fft.irfft2(F, s=shape, workers=-1)
-    return out[pad:pad + img.shape[0], pad:pad + img.shape[1]]
+
+def block_mean(image: np.ndarray, f: int) -> np.ndarray:
+    """Mean over f x f blocks (the last partial blocks padded with zeros)."""
+    img = np.asarray(image, float)
+    if f == 1:
+        return img
+    H, W = img.shape
+    Hp, Wp = -(-H // f) * f, -(-W // f) * f
+    pad = np.zeros((Hp, Wp))
+    pad[:H, :W] = img
+    return pad.reshape(Hp // f, f, Wp // f, f).mean(axis=(1, 3))
+
+
+def upsample(small: np.ndarray, f: int, shape: tuple[int, int]) -> np.ndarray:
+    """Bilinear interpolation of a block grid (block centres at (i + 0.5) f - 0.5) back to
+    pixels, separable (two gathers)."""
+    if f == 1:
+        return np.asarray(small, float)[: shape[0], : shape[1]]
+    H, W = shape
+
+    def axis_weights(n, m):
+        pos = np.clip((np.arange(n) + 0.5) / f - 0.5, 0.0, m - 1.0)
+        i0 = np.minimum(np.floor(pos).astype(int), max(m - 2, 0))
+        return i0, pos - i0
+
+    sm = np.pad(small, ((0, 1), (0, 1)), mode="edge")
+    i0, wr = axis_weights(H, sm.shape[0] - 1)
+    tmp = sm[i0] * (1 - wr)[:, None] + sm[i0 + 1] * wr[:, None]
+    j0, wc = axis_weights(W, sm.shape[1] - 1)
+    return tmp[:, j0] * (1 - wc)[None] + tmp[:, j0 + 1] * wc[None]
 
 
 def polar_structure_tensor(image: np.ndarray, *, centre_px: tuple[float, float],
@@ -127,8 +155,22 @@ def chain_anisotropy(image: np.ndarray, *, centre_px: tuple[float, float],
         mask: the pack's pixels, e.g. :func:`pack_mask` of the particle positions (default:
             where the smoothed intensity exceeds 5 % of its maximum, which lets the dark port
             and wall into the window and biases a towards +1 near them: give a mask).
+
+    With a gradient scale of 5 px or more the image and mask are first averaged over q x q
+    blocks, q = floor(gradient_sigma_px / 2.5), and all scales divided by q (the texture is
+    resolved on q-pixel blocks; the cost falls by q^2 and no longer grows with d).
     """
     norm = 0.75 * integration_sigma_px if normalise_sigma_px is None else normalise_sigma_px
+    q = int(gradient_sigma_px // 2.5)
+    if q >= 2:  # the texture is smooth on the gradient scale: work on q x q blocks
+        img = block_mean(image, q)
+        m_small = None if mask is None else block_mean(np.asarray(mask, float), q) > 0.5
+        c = ((centre_px[0] + 0.5) / q - 0.5, (centre_px[1] + 0.5) / q - 0.5)
+        a = chain_anisotropy(img, centre_px=c, gradient_sigma_px=gradient_sigma_px / q,
+                             integration_sigma_px=integration_sigma_px / q,
+                             normalise_sigma_px=norm / q, mask=m_small)
+        full = upsample(a, q, np.shape(image))
+        return full if mask is None else np.where(np.asarray(mask, bool), full, 0.0)
     if mask is None:
         sm = smooth(np.asarray(image, float), norm)
         mask = sm > 0.05 * max(float(sm.max()), 1e-300)
