@@ -104,7 +104,7 @@ def analyze_experiment(
         packing_fraction: expected 2-D packing fraction for the count check [-].
         invasion: also measure the invasion front (RGB brightfield frames).
         snapshot_frames: frames whose per-pixel delta sigma' field is kept for figures.
-        workers: frames located in parallel.
+        workers: frames located (and their stress analysed) in parallel, threads.
         quiet: no progress bars.
     """
     px = _check_positive("pixel_size_m", pixel_size_m, "m")
@@ -175,7 +175,7 @@ def analyze_experiment(
             particle_diameter_px=d_px, channel=darkfield_channel,
             radius_fraction=float(intensity_radius_fraction), F_per_pa=F_per_pa, sign=sign,
             background_frame=darkfield_background_frame, bin_edges_m=edges,
-            snapshot_frames=snapshot_frames, quiet=quiet)
+            snapshot_frames=snapshot_frames, workers=workers, quiet=quiet)
         if F_per_pa is not None:
             columns.append("delta_sigma_eff_pa")
         columns.append("G2")
