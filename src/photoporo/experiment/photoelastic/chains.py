@@ -128,6 +128,35 @@ def normalised_texture(image: np.ndarray, *, sigma_px: float, mask: np.ndarray |
     return out
 
 
+def radial_detrend(image: np.ndarray, *, centre_px: tuple[float, float], mask: np.ndarray,
+                   degree: int = 2) -> np.ndarray:
+    """``image`` divided by a smooth fit of its radial decay: log I against log r, a
+    polynomial of ``degree`` fitted to the 1-px azimuthal means inside ``mask``.
+
+    |delta sigma'| falls like r^-2 from the port: neighbours along the radius differ in
+    brightness, which would read as texture across the radius (circumferential chains) where
+    there are none. A power law is exactly linear in log r; a quadratic in log r cannot follow
+    a ring texture of a few diameters' wavelength, which survives.
+    """
+    img = np.asarray(image, float)
+    m = np.asarray(mask, bool) & (img > 0)
+    rows, cols = np.indices(img.shape, dtype=float)
+    r = np.hypot(cols - centre_px[0], rows - centre_px[1])
+    if m.sum() < 10:
+        return img
+    b = r[m].astype(int)
+    n = np.bincount(b)
+    s = np.bincount(b, weights=np.log(img[m]))
+    good = n > 0
+    rb = np.flatnonzero(good) + 0.5
+    if len(rb) <= degree + 1:
+        return img
+    coef = np.polynomial.polynomial.polyfit(np.log(rb), s[good] / n[good], degree,
+                                            w=np.sqrt(n[good]))
+    trend = np.exp(np.polynomial.polynomial.polyval(np.log(np.maximum(r, 0.5)), coef))
+    return np.where(m, img / trend, 0.0)
+
+
 def chain_anisotropy(image: np.ndarray, *, centre_px: tuple[float, float],
                      gradient_sigma_px: float = 2.0, integration_sigma_px: float = 10.0,
                      normalise_sigma_px: float | None = None, mask: np.ndarray | None = None
@@ -137,8 +166,9 @@ def chain_anisotropy(image: np.ndarray, *, centre_px: tuple[float, float],
     .. math:: a = \\frac{\\langle g_r^2\\rangle - \\langle g_\\theta^2\\rangle}
                         {\\langle g_r^2\\rangle + \\langle g_\\theta^2\\rangle}
 
-    computed on the relative fluctuation :func:`normalised_texture` (so the overall radial
-    decay of the intensity and the pack's edges do not count). Bright chains vary across, not
+    computed on the relative fluctuation :func:`normalised_texture` of the radially detrended
+    image (:func:`radial_detrend`), so that the overall radial decay of the intensity and
+    the pack's edges do not count. Bright chains vary across, not
     along, themselves: a > 0 means the texture varies along the radius, i.e. the chains run
     circumferentially (the paper's positive delta sigma'); a < 0 means radial chains
     (negative). |a| near 0: no preferred direction (the sign is then unreliable).
@@ -175,7 +205,8 @@ def chain_anisotropy(image: np.ndarray, *, centre_px: tuple[float, float],
         sm = smooth(np.asarray(image, float), norm)
         mask = sm > 0.05 * max(float(sm.max()), 1e-300)
     mask = np.asarray(mask, bool)
-    tex = normalised_texture(image, sigma_px=norm, mask=mask)
+    tex = normalised_texture(radial_detrend(image, centre_px=centre_px, mask=mask),
+                             sigma_px=norm, mask=mask)
     # gradients within 2 sigma of the mask's edge see the edge, not the chains: leave them out
     inner = ndimage.distance_transform_edt(mask) > 2.0 * gradient_sigma_px
     m = inner.astype(float)
