@@ -16,17 +16,16 @@ from skimage.transform import downscale_local_mean
 LOOKS = ("lens", "flat", "rim", "dark")
 
 
-def random_pack(n_target: int, d_px: float, size_px: int, rng, *, tries: int = 40000):
+def random_pack(n_target: int, d_px: float, size_px: int, rng, *, tries: int = 6000):
     """Random sequential addition of non-overlapping disks (gap >= 0.05 d) in a square."""
-    pts = []
+    pts = np.empty((0, 2))
     lo, hi = 1.5 * d_px, size_px - 1.5 * d_px
-    for _ in range(tries):
-        p = rng.uniform(lo, hi, 2)
-        if all((p[0] - q[0]) ** 2 + (p[1] - q[1]) ** 2 >= (1.05 * d_px) ** 2 for q in pts):
-            pts.append(p)
+    for p in rng.uniform(lo, hi, (tries, 2)):
+        if len(pts) == 0 or np.min(((pts - p) ** 2).sum(axis=1)) >= (1.05 * d_px) ** 2:
+            pts = np.vstack([pts, p])
             if len(pts) >= n_target:
                 break
-    return np.array(pts)
+    return pts
 
 
 def draw(xy, d_px, size_px, look, rng, *, ss=4, blur=1.0, noise=3.0):

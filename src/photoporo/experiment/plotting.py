@@ -22,10 +22,30 @@ LABELS = {
 SCALE = {"u_r_m": 1e3, "delta_sigma_eff_pa": 1e-3, "D2_min_m2": 1e6}
 
 
-def _panels(n: int, *, height: float = 2.6, width: float = 2.6) -> tuple[Figure, list]:
+def _panels(n: int, *, height: float = 2.6, width: float = 2.6, sharey: bool = False
+            ) -> tuple[Figure, list]:
     fig = Figure(figsize=(max(width * n, 3.5), height), layout="constrained")
-    axes = fig.subplots(1, n, squeeze=False)[0]
+    axes = fig.subplots(1, n, squeeze=False, sharey=sharey)[0]
     return fig, list(axes)
+
+
+def dot_size(df: pd.DataFrame, *, span_m: float, panel_in: float) -> float:
+    """Scatter marker area [pt^2] whose diameter is ~0.9 of a particle's on the panel.
+
+    The diameter is the ``d_m`` column's median, else the median neighbour distance. At the
+    paper's pack (d = 2 mm, 2R = 106 mm, 3 in panels) this is ~9 pt^2 (a 3-pt dot), at least
+    4 pt^2 so sparse or tiny packs stay visible.
+    """
+    d = float(df["d_m"].median()) if "d_m" in df.columns and df["d_m"].notna().any() else None
+    if d is None and len(df) > 3:
+        from scipy.spatial import cKDTree
+
+        xy = df[["x_m", "y_m"]].to_numpy(float)
+        d = float(np.median(cKDTree(xy).query(xy, k=2)[0][:, 1]))
+    if not d or not span_m > 0:
+        return 6.0
+    d_pt = 0.9 * d / span_m * panel_in * 72.0 * 0.85  # ~85 % of the panel is the axes
+    return max(4.0, d_pt**2)
 
 
 def snapshot_frames(frames: Sequence[int], n: int = 5) -> list[int]:
@@ -48,15 +68,25 @@ def plot_particle_field(df: pd.DataFrame, column: str, *, frames: Sequence[int],
         cmap: a diverging colormap, centred on 0.
     """
     s = SCALE.get(column, 1.0)
-    fig, axes = _panels(len(frames))
+    panel = 3.0
+    fig, axes = _panels(len(frames), height=panel, width=panel)
     sub = df[df["frame"].isin(frames)]
+    span = 2.0 * R_m if R_m else float(np.ptp(sub["x_m"])) if len(sub) else 1.0
+    size = dot_size(sub, span_m=span, panel_in=panel)
     vmax = float(np.nanmax(np.abs(sub[column] * s))) if len(sub) else 1.0
     vmax = vmax if np.isfinite(vmax) and vmax > 0 else 1.0
     sc = None
     for ax, f in zip(axes, frames, strict=True):
         g = df[df["frame"] == f]
-        sc = ax.scatter(g["x_m"] * 1e3, g["y_m"] * 1e3, c=g[column] * s, s=3, cmap=cmap,
-                        vmin=-vmax, vmax=vmax, linewidths=0)
+        unset = ~np.isfinite(g[column].to_numpy(float))
+        sc = ax.scatter(g["x_m"][~unset] * 1e3, g["y_m"][~unset] * 1e3,
+                        c=g[column][~unset] * s, s=size, cmap=cmap, vmin=-vmax, vmax=vmax,
+                        linewidths=0)
+        if unset.any():  # e.g. delta sigma' where the automatic sign has no confidence
+            ax.scatter(g["x_m"][unset] * 1e3, g["y_m"][unset] * 1e3, s=size, c="0.6",
+                       marker="x", linewidths=0.5,
+                       label=f"unset ({100 * unset.mean():.0f} %)")
+            ax.legend(fontsize=6, loc="lower right", handletextpad=0.2, borderpad=0.2)
         if R_m:
             th = np.linspace(0, 2 * np.pi, 200)
             ax.plot(R_m * 1e3 * np.cos(th), R_m * 1e3 * np.sin(th), "k-", lw=0.5)
@@ -76,7 +106,7 @@ def plot_radial_comparison(df: pd.DataFrame, column: str, *, frames: Sequence[in
                            model_column: str | None = None) -> Figure:
     """Particle values against r/R (black dots) with the model (red dashed), per frame.
 
-    The paper's Figs. 5b, 6b, 8b.
+    The paper's Figs. 5b, 6b, 8b; the panels share their y-axis.
 
     Args:
         df: per-particle table with ``frame``, ``r_m`` and ``column`` (None rows skipped).
@@ -89,11 +119,12 @@ def plot_radial_comparison(df: pd.DataFrame, column: str, *, frames: Sequence[in
     """
     s = SCALE.get(column, 1.0)
     mcol = model_column or column
-    fig, axes = _panels(len(frames), width=2.8)
+    fig, axes = _panels(len(frames), width=2.8, sharey=True)
     for ax, f in zip(axes, frames, strict=True):
         g = df[df["frame"] == f] if df is not None and column in df.columns else None
         if g is not None and len(g):
-            ax.plot(g["r_m"] / R_m, g[column] * s, "k.", ms=1.5, alpha=0.5, label="particles")
+            ax.plot(g["r_m"] / R_m, g[column] * s, "k.", ms=2.5, alpha=0.5, mec="none",
+                    label="particles")
         if profile is not None and f"{column}_mean" in profile.columns:
             p = profile[profile["frame"] == f]
             ax.plot(p["r_m"] / R_m, p[f"{column}_mean"] * s, "k-", lw=1.2, label="experiment")
@@ -123,7 +154,11 @@ def plot_calibration(cal) -> Figure:
     prof = cal.profiles
     fig, (ax_i, ax_s) = _panels(2, height=3.0, width=3.6)
     frames = sorted(prof["frame"].unique())
-    colours = [(0.2 + 0.6 * i / max(len(frames) - 1, 1),) * 3 for i in range(len(frames))]
+    from matplotlib import colormaps
+
+    # dark to mid viridis: the lightest curve stays visible on white
+    colours = [colormaps["viridis"](0.8 * i / max(len(frames) - 1, 1))
+               for i in range(len(frames))]
     for f, c in zip(frames, colours, strict=True):
         p = prof[(prof["frame"] == f) & prof["used"]]
         P = p["P_inj_pa"].iloc[0] if len(p) else np.nan
