@@ -14,6 +14,12 @@ radially symmetric pattern about its centre. The detector
 4. refines all centres at once by least squares against a model image of every particle
    drawn with the learned profiles (:func:`refine_model`), which removes the pull of the
    neighbours' edges (0.1-0.25 px after step 2, ~0.01-0.03 px after step 4 on dense packs).
+   Two Gauss-Newton steps below d = 40 px (``LARGE_DISK_PX``). From 40 px on, a sharp edge
+   is a small fraction of a disk's pixels and a profile pooled about centres a pixel off is
+   blurred: the refinement iterates to convergence (at most 6 steps) and, on the learning
+   frame, learns the profiles again about the refined centres and refines once more
+   (measured: flat 150-px disks 0.76 px -> 0.01 px; the same schedule below 40 px made small
+   dark disks worse, 0.07 -> 0.11 px, so it is not used there).
 
 All correlations are FFT-based (:func:`scipy.signal.fftconvolve`), so the cost per frame does
 not grow with d. With several size classes, each particle takes the class whose edge shows the
@@ -31,6 +37,7 @@ import numpy as np
 from scipy import ndimage, signal
 
 PROFILE_STEP_PX = 0.5  # radial bin of the learned profile [px]
+LARGE_DISK_PX = 40.0  # from this d on, the model refinement re-learns and converges [px]
 
 
 def support_radius_px(d_px: float) -> float:
@@ -256,7 +263,15 @@ def _detect_with(img, ds, kernels, *, passes, profiles=None, model_iterations=2)
     score = best[pk[:, 0], pk[:, 1]]
     x, y = rc[:, 1], rc[:, 0]
     if profiles is not None and model_iterations > 0:
-        x, y = refine_model(img, x, y, cls, ds, profiles, iterations=model_iterations)
+        large = min(ds) >= LARGE_DISK_PX
+        its = 6 if large else model_iterations
+        x, y = refine_model(img, x, y, cls, ds, profiles, iterations=its)
+        if large and passes > 0:  # re-learn the profiles about the refined centres, refine
+            profiles = [p if p is None or (cls == c).sum() < 3 else
+                        radial_profile(img, x[cls == c], y[cls == c],
+                                       rmax_px=support_radius_px(ds[c]) + 1.0)
+                        for c, p in enumerate(profiles)]
+            x, y = refine_model(img, x, y, cls, ds, profiles, iterations=its)
     return {"x_px": x, "y_px": y, "size_class": cls.astype(int), "score": score,
             "profiles": profiles}
 
@@ -352,7 +367,7 @@ def _gather(shape, x, y, h):
 
 
 def refine_model(image: np.ndarray, x_px, y_px, size_class, diameters_px, profiles, *,
-                 iterations: int = 3) -> tuple[np.ndarray, np.ndarray]:
+                 iterations: int = 3, tol_px: float = 0.01) -> tuple[np.ndarray, np.ndarray]:
     """Least-squares refinement of all centres against a model image of every particle.
 
     The frame is modelled as M = B + sum_j a_j (P_j(|p - x_j|) - B) over each particle's disk
@@ -364,6 +379,9 @@ def refine_model(image: np.ndarray, x_px, y_px, size_class, diameters_px, profil
     position and amplitude a against the residual I - M, which already contains its
     neighbours: their pull on the centre (their edges inside the template's window) is
     removed rather than averaged in.
+
+    The iterations stop (after at least two) when 90 % of the centres moved less than
+    ``tol_px`` in the last one, or after ``iterations``.
 
     Returns:
         (x_px, y_px) refined.
@@ -391,7 +409,7 @@ def refine_model(image: np.ndarray, x_px, y_px, size_class, diameters_px, profil
         P = np.interp(grid, g, p).astype(np.float32)
         dP = np.interp(grid, g, np.gradient(p, g)).astype(np.float32)
         tables[c] = (rcut, oy[near], ox[near], 1.0 / step, P, dP)
-    for _ in range(iterations):
+    for it in range(iterations):
         parts = []
         for c, (rcut, oy, ox, inv, P, dP) in tables.items():
             sel = np.flatnonzero(cls == c)
@@ -420,6 +438,7 @@ def refine_model(image: np.ndarray, x_px, y_px, size_class, diameters_px, profil
         covered = res_img[~free]
         mad = float(np.median(np.abs(covered[::4]))) if covered.size else 0.0
         c_t = 4.685 * 1.4826 * max(mad, 1e-6)
+        moves = []
         for sel, flat, ok, dx, dy, rho, prof, dp in parts:
             r = res_img[flat].astype(np.float32)
             w = np.where(ok, np.clip(1.0 - (r / c_t) ** 2, 0.0, None) ** 2, 0.0)
@@ -441,7 +460,10 @@ def refine_model(image: np.ndarray, x_px, y_px, size_class, diameters_px, profil
             step = np.zeros((len(sel), 3))
             step[good] = np.linalg.solve(Hm[good], gv[good][..., None])[..., 0]
             lim = 0.25 * ds[cls[sel[0]]]
+            moves.append(np.hypot(step[:, 0], step[:, 1]))
             x[sel] += np.clip(step[:, 0], -lim, lim)
             y[sel] += np.clip(step[:, 1], -lim, lim)
             amp[sel] = np.clip(amp[sel] + step[:, 2], 0.2, 5.0)
+        if it >= 1 and moves and np.percentile(np.concatenate(moves), 90) < tol_px:
+            break
     return x, y
