@@ -132,3 +132,20 @@ def test_auto_detector_prefers_template_on_flat_disks():
 def test_bad_diameter_lists(bad):
     with pytest.raises(ValueError, match="particle_diameter_m"):
         locate_particles(np.zeros((1, 20, 20)), particle_diameter_m=bad, pixel_size_m=PX)
+
+
+@pytest.mark.parametrize("look", ["flat", "dark"])
+def test_independent_large_sharp_disks(look):
+    """d = 120 px, sharp edges (blur 1 px): the regime where a blurred learned profile used to
+    leave 0.7 px errors (the refinement re-learns it from d = 40 px on)."""
+    d_px = 120
+    rng = np.random.default_rng(5)
+    xy = random_pack(30, d_px, 10 * d_px, rng)
+    img = draw(xy, d_px, 10 * d_px, look, rng, ss=2)
+    feats = locate_particles(img[None], particle_diameter_m=d_px * PX, pixel_size_m=PX,
+                             invert=(look == "dark"))
+    import pandas as pd
+
+    frac, med, _, _ = _match(feats, pd.DataFrame({"x_px": xy[:, 0], "y_px": xy[:, 1]}), d_px)
+    assert frac >= 0.99
+    assert med < 0.1
