@@ -18,9 +18,11 @@ def add_commands(sub) -> None:
     p = sub.add_parser("simulate", help="run the two-phase poroelastic injection model")
     p.add_argument("--config", help="TOML case file ([parameters] and [numerics] tables)")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                   help="set a parameter or numerical setting (SI units), repeatable")
+                   help="set a parameter or numerical setting, repeatable: a bare number is SI, "
+                   "or give a unit: --set Q=\"100 mL/min\" --set K=\"200 kPa\"")
     p.add_argument("--cells", type=int, help="number of cells")
     p.add_argument("--t-end", type=float, help="end time [s]")
+    p.add_argument("--max-wall-s", type=float, help="give up after this wall time [s]")
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
@@ -55,24 +57,32 @@ def case_from_args(args: argparse.Namespace):
         elif name in n_names:
             n_changes[name] = parse_value(Numerics, name, text)
         else:
+            from ..units import with_hint
+
             msg = (f"unknown name {name} in --set; valid names are "
                    f"{', '.join(sorted(p_names))} (parameters) and "
                    f"{', '.join(sorted(n_names))} (numerics).")
-            raise ValueError(msg)
+            raise ValueError(with_hint(msg, [name], [*Parameters.__dataclass_fields__,
+                                                     *Numerics.__dataclass_fields__]))
     if args.cells is not None:
         n_changes["cells"] = args.cells
     if args.t_end is not None:
         n_changes["t_end"] = args.t_end
+    if getattr(args, "max_wall_s", None) is not None:
+        n_changes["max_wall_s"] = args.max_wall_s
     return params.replace(**p_changes), numerics.replace(**n_changes)
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
     """``photoporo simulate``: run one case, write run.nc, summary.json and the figures."""
     from ..model import ModelValidityWarning, simulate
+    from ..precheck import PlausibilityWarning, plausibility
     from ..progress import progress_bar
     from ..results import summary, write_run, write_summary
 
     params, numerics = case_from_args(args)
+    for w in plausibility(params):  # before the run: a likely unit mistake
+        print(f"photoporo: warning: {w}", file=sys.stderr)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     with progress_bar(total=numerics.t_end, desc="simulate", quiet=args.quiet,
@@ -84,6 +94,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ModelValidityWarning)
+            warnings.simplefilter("ignore", PlausibilityWarning)  # printed above
             ds = simulate(params, numerics, progress=progress)
     write_run(ds, out / "run.nc")
     write_summary(ds, out / "summary.json")
@@ -95,26 +106,42 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     for w in s["validity_warnings"]:
         print(f"photoporo: warning: {w}", file=sys.stderr)
     if not args.quiet:
-        print(format_summary(s, out))
+        from ..paper import paper_values
+
+        print(format_summary(s, out, figures=not args.no_figures, paper=paper_values(params)))
     return 0
 
 
-def format_summary(s: dict, out: Path | None = None) -> str:
-    """The summary lines printed after a run."""
+def format_summary(s: dict, out: Path | None = None, *, figures: bool = True,
+                   paper: dict | None = None) -> str:
+    """The summary lines printed after a run; ``paper`` (:func:`photoporo.paper.paper_values`)
+    adds the paper's value beside each headline number for Table 1's case."""
     bt = s["breakthrough_time_s"]
+    ratio = s["max_hoop_effective_stress_over_K"]
+    bt_paper = hoop_paper = ""
+    if paper:
+        bt_paper = (f"   (paper's model {paper['breakthrough_time_s']:.2g} s, its experiment "
+                    f"~{paper['breakthrough_experiment_s']:.2g} s)")
+        hoop_paper = (f"   (paper's law 0.73 q~^0.17 = "
+                      f"{paper['max_hoop_effective_stress_over_K']:.3g})")
     lines = [
-        f"breakthrough time        {bt:.4g} s" if bt is not None and math.isfinite(bt)
+        f"breakthrough time        {bt:.4g} s{bt_paper}" if bt is not None and math.isfinite(bt)
         else "breakthrough time        none before t_end",
         f"peak injection pressure  {s['peak_P_inj_Pa'] / 1e3:.4g} kPa at "
         f"{s['peak_P_inj_time_s']:.3g} s",
         f"max hoop stress at port  {s['max_hoop_effective_stress_Pa'] / 1e3:.4g} kPa "
-        f"(sigma'_t,max / K = {s['max_hoop_effective_stress_over_K']:.4g})",
+        f"(sigma'_t,max / K = {ratio:.4g}){hoop_paper}",
         f"q~ = eta_o Q/(2 pi k0 M R) {s['q_tilde']:.4g}",
         f"water balance error      {s['water_balance_relative_error']:.2e}",
         f"cells {s['cells']}, steps {s['steps']}, wall time {s['wall_time_s']:.2f} s",
     ]
+    if paper:
+        lines.append("the paper's numbers differ from this model's: see docs/reproduction.md "
+                     "(the accuracy quoted there is numerical convergence, not agreement)")
     if out is not None:
-        lines.append(f"wrote {out / 'run.nc'}, {out / 'summary.json'} and figures")
+        what = [str(out / "run.nc"), str(out / "summary.json")]
+        lines.append(f"wrote {', '.join(what)} and figures" if figures
+                     else f"wrote {' and '.join(what)}")
     return "\n".join(lines)
 
 
