@@ -9,6 +9,60 @@ from scipy import ndimage
 
 from .intensity import delta_sigma_from_intensity
 
+FFT_SIGMA_PX = 4.0  # Gaussians wider than this are applied in Fourier space [px]
+SIGN_CONFIDENCE_MIN = 0.1  # |a| below which the automatic sign is left unset [-]
+
+
+def smooth(image: np.ndarray, sigma_px: float) -> np.ndarray:
+    """Gaussian smoothing (zero outside the image) whose cost does not grow with ``sigma_px``.
+
+    Narrow kernels (sigma <= ``FFT_SIGMA_PX``) use :func:`scipy.ndimage.gaussian_filter`.
+    Wider ones average the image over f x f blocks, f = floor(sigma / 4) (a box of variance
+    f^2/12, taken off the Gaussian's so the total is sigma^2), smooth the f-times smaller
+    image with sigma' = sqrt(sigma^2 - f^2/12) / f >= 4 cells, and interpolate back
+    (bilinear): the work is ~N / f^2 and the result differs from the exact filter by
+    O((f / sigma)^2) < 1 % of its curvature term. Zero padding is what the normalised
+    convolutions here (image x mask / mask) expect.
+    """
+    img = np.asarray(image, float)
+    if sigma_px <= FFT_SIGMA_PX:
+        return ndimage.gaussian_filter(img, sigma_px, mode="constant")
+    f = max(1, int(sigma_px // 4))
+    small = block_mean(img, f)
+    s = np.sqrt(max(sigma_px**2 - f**2 / 12.0, 1e-12)) / f
+    return upsample(ndimage.gaussian_filter(small, s, mode="constant"), f, img.shape)
+
+
+def block_mean(image: np.ndarray, f: int) -> np.ndarray:
+    """Mean over f x f blocks (the last partial blocks padded with zeros)."""
+    img = np.asarray(image, float)
+    if f == 1:
+        return img
+    H, W = img.shape
+    Hp, Wp = -(-H // f) * f, -(-W // f) * f
+    pad = np.zeros((Hp, Wp))
+    pad[:H, :W] = img
+    return pad.reshape(Hp // f, f, Wp // f, f).mean(axis=(1, 3))
+
+
+def upsample(small: np.ndarray, f: int, shape: tuple[int, int]) -> np.ndarray:
+    """Bilinear interpolation of a block grid (block centres at (i + 0.5) f - 0.5) back to
+    pixels, separable (two gathers)."""
+    if f == 1:
+        return np.asarray(small, float)[: shape[0], : shape[1]]
+    H, W = shape
+
+    def axis_weights(n, m):
+        pos = np.clip((np.arange(n) + 0.5) / f - 0.5, 0.0, m - 1.0)
+        i0 = np.minimum(np.floor(pos).astype(int), max(m - 2, 0))
+        return i0, pos - i0
+
+    sm = np.pad(small, ((0, 1), (0, 1)), mode="edge")
+    i0, wr = axis_weights(H, sm.shape[0] - 1)
+    tmp = sm[i0] * (1 - wr)[:, None] + sm[i0 + 1] * wr[:, None]
+    j0, wc = axis_weights(W, sm.shape[1] - 1)
+    return tmp[:, j0] * (1 - wc)[None] + tmp[:, j0 + 1] * wc[None]
+
 
 def polar_structure_tensor(image: np.ndarray, *, centre_px: tuple[float, float],
                            gradient_sigma_px: float, integration_sigma_px: float,
@@ -32,13 +86,13 @@ def polar_structure_tensor(image: np.ndarray, *, centre_px: tuple[float, float],
     g_r = g_row * er_r + g_col * er_c
     g_t = -g_row * er_c + g_col * er_r
     if weights is None:
-        return (ndimage.gaussian_filter(g_r**2, integration_sigma_px),
-                ndimage.gaussian_filter(g_t**2, integration_sigma_px))
+        return (smooth(g_r**2, integration_sigma_px),
+                smooth(g_t**2, integration_sigma_px))
     w = np.asarray(weights, float)
-    den = ndimage.gaussian_filter(w, integration_sigma_px)
+    den = smooth(w, integration_sigma_px)
     den = np.where(den > 0, den, 1.0)
-    return (ndimage.gaussian_filter(g_r**2 * w, integration_sigma_px) / den,
-            ndimage.gaussian_filter(g_t**2 * w, integration_sigma_px) / den)
+    return (smooth(g_r**2 * w, integration_sigma_px) / den,
+            smooth(g_t**2 * w, integration_sigma_px) / den)
 
 
 def pack_mask(shape: tuple[int, int], x_px, y_px, *, particle_diameter_px: float,
@@ -63,15 +117,44 @@ def normalised_texture(image: np.ndarray, *, sigma_px: float, mask: np.ndarray |
     """
     img = np.asarray(image, float)
     if mask is None:
-        sm = ndimage.gaussian_filter(img, sigma_px)
+        sm = smooth(img, sigma_px)
         mask = sm > min_fraction * max(float(sm.max()), 1e-300)
     m = np.asarray(mask, float)
-    num = ndimage.gaussian_filter(img * m, sigma_px)
-    den = ndimage.gaussian_filter(m, sigma_px)
+    num = smooth(img * m, sigma_px)
+    den = smooth(m, sigma_px)
     with np.errstate(invalid="ignore", divide="ignore"):
         local = num / den
         out = np.where((m > 0) & (local > 0), img / np.where(local > 0, local, 1.0) - 1.0, 0.0)
     return out
+
+
+def radial_detrend(image: np.ndarray, *, centre_px: tuple[float, float], mask: np.ndarray,
+                   degree: int = 2) -> np.ndarray:
+    """``image`` divided by a smooth fit of its radial decay: log I against log r, a
+    polynomial of ``degree`` fitted to the 1-px azimuthal means inside ``mask``.
+
+    |delta sigma'| falls like r^-2 from the port: neighbours along the radius differ in
+    brightness, which would read as texture across the radius (circumferential chains) where
+    there are none. A power law is exactly linear in log r; a quadratic in log r cannot follow
+    a ring texture of a few diameters' wavelength, which survives.
+    """
+    img = np.asarray(image, float)
+    m = np.asarray(mask, bool) & (img > 0)
+    rows, cols = np.indices(img.shape, dtype=float)
+    r = np.hypot(cols - centre_px[0], rows - centre_px[1])
+    if m.sum() < 10:
+        return img
+    b = r[m].astype(int)
+    n = np.bincount(b)
+    s = np.bincount(b, weights=np.log(img[m]))
+    good = n > 0
+    rb = np.flatnonzero(good) + 0.5
+    if len(rb) <= degree + 1:
+        return img
+    coef = np.polynomial.polynomial.polyfit(np.log(rb), s[good] / n[good], degree,
+                                            w=np.sqrt(n[good]))
+    trend = np.exp(np.polynomial.polynomial.polyval(np.log(np.maximum(r, 0.5)), coef))
+    return np.where(m, img / trend, 0.0)
 
 
 def chain_anisotropy(image: np.ndarray, *, centre_px: tuple[float, float],
@@ -83,8 +166,9 @@ def chain_anisotropy(image: np.ndarray, *, centre_px: tuple[float, float],
     .. math:: a = \\frac{\\langle g_r^2\\rangle - \\langle g_\\theta^2\\rangle}
                         {\\langle g_r^2\\rangle + \\langle g_\\theta^2\\rangle}
 
-    computed on the relative fluctuation :func:`normalised_texture` (so the overall radial
-    decay of the intensity and the pack's edges do not count). Bright chains vary across, not
+    computed on the relative fluctuation :func:`normalised_texture` of the radially detrended
+    image (:func:`radial_detrend`), so that the overall radial decay of the intensity and
+    the pack's edges do not count. Bright chains vary across, not
     along, themselves: a > 0 means the texture varies along the radius, i.e. the chains run
     circumferentially (the paper's positive delta sigma'); a < 0 means radial chains
     (negative). |a| near 0: no preferred direction (the sign is then unreliable).
@@ -101,13 +185,28 @@ def chain_anisotropy(image: np.ndarray, *, centre_px: tuple[float, float],
         mask: the pack's pixels, e.g. :func:`pack_mask` of the particle positions (default:
             where the smoothed intensity exceeds 5 % of its maximum, which lets the dark port
             and wall into the window and biases a towards +1 near them: give a mask).
+
+    With a gradient scale of 5 px or more the image and mask are first averaged over q x q
+    blocks, q = floor(gradient_sigma_px / 2.5), and all scales divided by q (the texture is
+    resolved on q-pixel blocks; the cost falls by q^2 and no longer grows with d).
     """
     norm = 0.75 * integration_sigma_px if normalise_sigma_px is None else normalise_sigma_px
+    q = int(gradient_sigma_px // 2.5)
+    if q >= 2:  # the texture is smooth on the gradient scale: work on q x q blocks
+        img = block_mean(image, q)
+        m_small = None if mask is None else block_mean(np.asarray(mask, float), q) > 0.5
+        c = ((centre_px[0] + 0.5) / q - 0.5, (centre_px[1] + 0.5) / q - 0.5)
+        a = chain_anisotropy(img, centre_px=c, gradient_sigma_px=gradient_sigma_px / q,
+                             integration_sigma_px=integration_sigma_px / q,
+                             normalise_sigma_px=norm / q, mask=m_small)
+        full = upsample(a, q, np.shape(image))
+        return full if mask is None else np.where(np.asarray(mask, bool), full, 0.0)
     if mask is None:
-        sm = ndimage.gaussian_filter(np.asarray(image, float), norm)
+        sm = smooth(np.asarray(image, float), norm)
         mask = sm > 0.05 * max(float(sm.max()), 1e-300)
     mask = np.asarray(mask, bool)
-    tex = normalised_texture(image, sigma_px=norm, mask=mask)
+    tex = normalised_texture(radial_detrend(image, centre_px=centre_px, mask=mask),
+                             sigma_px=norm, mask=mask)
     # gradients within 2 sigma of the mask's edge see the edge, not the chains: leave them out
     inner = ndimage.distance_transform_edt(mask) > 2.0 * gradient_sigma_px
     m = inner.astype(float)
@@ -119,10 +218,16 @@ def chain_anisotropy(image: np.ndarray, *, centre_px: tuple[float, float],
         return np.where((tot > 0) & mask, (Jr - Jt) / np.where(tot > 0, tot, 1.0), 0.0)
 
 
-def chain_sign(anisotropy, *, threshold: float = 0.0) -> np.ndarray:
-    """+1 where a > threshold (circumferential chains), -1 where a < -threshold, else 0."""
+def chain_sign(anisotropy, *, threshold: float = 0.0, unset=0.0) -> np.ndarray:
+    """+1 where a > threshold (circumferential chains), -1 where a < -threshold, else
+    ``unset`` (0, or NaN to leave delta sigma' unset where the sign is not known).
+
+    The confidence of the sign is |a|; :data:`SIGN_CONFIDENCE_MIN` = 0.1 is the threshold the
+    analysis uses (with synthetic chain textures |a| is 0.3-0.6 where the chains are
+    resolved and falls below 0.1 where they are not, e.g. within ~2 d of the port).
+    """
     a = np.asarray(anisotropy, float)
-    return np.where(a > threshold, 1.0, np.where(a < -threshold, -1.0, 0.0))
+    return np.where(a > threshold, 1.0, np.where(a < -threshold, -1.0, unset))
 
 
 def particle_chain_anisotropy(image: np.ndarray, positions: pd.DataFrame, *,
