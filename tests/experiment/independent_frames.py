@@ -28,12 +28,28 @@ def random_pack(n_target: int, d_px: float, size_px: int, rng, *, tries: int = 6
     return pts
 
 
+def random_pack_sizes(n_target: int, sizes_px, size_px: int, rng, *, tries: int = 8000):
+    """Random sequential addition of disks of several sizes (each drawn with equal odds; gap
+    >= 0.05 of the mean of the pair). Returns (xy, d_px per disk)."""
+    sizes = np.asarray(sizes_px, float)
+    pts, ds = np.empty((0, 2)), np.empty(0)
+    lo, hi = 1.5 * sizes.max(), size_px - 1.5 * sizes.max()
+    for p, d in zip(rng.uniform(lo, hi, (tries, 2)), rng.choice(sizes, tries), strict=True):
+        if len(pts) == 0 or np.all(np.sqrt(((pts - p) ** 2).sum(axis=1))
+                                   >= 1.05 * 0.5 * (ds + d)):
+            pts, ds = np.vstack([pts, p]), np.r_[ds, d]
+            if len(pts) >= n_target:
+                break
+    return pts, ds
+
+
 def draw(xy, d_px, size_px, look, rng, *, ss=4, blur=1.0, noise=3.0):
-    """A greyscale uint8 frame of disks at ``xy`` (x = column, y = row, pixel centres)."""
+    """A greyscale uint8 frame of disks at ``xy`` (x = column, y = row, pixel centres);
+    ``d_px`` one diameter or one per disk."""
     big = np.full((size_px * ss, size_px * ss), {"flat": 25.0, "rim": 128.0, "dark": 230.0,
                                                  "lens": 10.0}[look])
-    R = 0.5 * d_px * ss
-    for x, y in xy:
+    radii = np.broadcast_to(0.5 * np.asarray(d_px, float) * ss, (len(xy),))
+    for (x, y), R in zip(xy, radii, strict=True):
         cx, cy = (x + 0.5) * ss - 0.5, (y + 0.5) * ss - 0.5
         rr, cc = disk((cy, cx), R, shape=big.shape)
         rho2 = ((rr - cy) ** 2 + (cc - cx) ** 2) / R**2

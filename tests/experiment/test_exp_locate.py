@@ -9,7 +9,7 @@ expansion) and from an independent scikit-image route (tests/experiment/independ
 
 import numpy as np
 import pytest
-from independent_frames import LOOKS, draw, random_pack
+from independent_frames import LOOKS, draw, random_pack, random_pack_sizes
 from scipy.spatial import cKDTree
 
 from photoporo.experiment import link_particles, locate_particles, synthetic
@@ -78,18 +78,44 @@ def test_independent_frames(look, d_px):
     assert pixel_locking(feats["x_px"]) < 0.35  # ~0.12 +- 0.07 for uniform fractions, n ~ 60
 
 
-@pytest.mark.parametrize("look", ["flat", "dark"])
-def test_polydisperse_size_classes(look):
-    sizes = [1.4e-3, 2.0e-3]
-    field = synthetic.uniform_dilation(0.0)
+PAIRS = [((14, 20), 0.014), ((40, 57), 0.03)]  # bidisperse sizes [px], cell radius [m]
+
+
+@pytest.mark.parametrize("look", LOOKS)
+@pytest.mark.parametrize(("sizes_px", "R_m"), PAIRS)
+def test_polydisperse_size_classes(look, sizes_px, R_m):
+    """Bidisperse packs of every look (photoporo's renderer): >= 99 % of the particles located
+    and given the right class. The lens spot's and the dark rim's inner edges used to win over
+    the disk's edge (46 % right); the class is now the scale of the particle's own profile."""
+    sizes = [s * PX for s in sizes_px]
     exp = synthetic.synthetic_experiment(
-        field, amplitudes=[0.0], pixel_size_m=PX, cell_radius_m=0.014,
-        particle_diameter_m=sizes, appearance=look, rng=np.random.default_rng(4))
-    feats = locate_particles(exp.brightfield, particle_diameter_m="0.0014,0.002",
+        synthetic.uniform_dilation(0.0), amplitudes=[0.0], pixel_size_m=PX,
+        cell_radius_m=R_m, particle_diameter_m=sizes, appearance=look,
+        rng=np.random.default_rng(4))
+    feats = locate_particles(exp.brightfield, particle_diameter_m=",".join(map(str, sizes)),
                              pixel_size_m=PX, invert=(look == "dark"))
-    frac, med, idx, ok = _match(feats, exp.truth, 14)
+    frac, med, idx, ok = _match(feats, exp.truth, min(sizes_px))
     assert frac >= 0.99 and med < 0.1
-    right = feats["d_m"].to_numpy()[idx] == exp.truth["d_m"].to_numpy()
+    right = np.isclose(feats["d_m"].to_numpy()[idx], exp.truth["d_m"].to_numpy())
+    assert np.mean(right & ok) >= 0.99
+
+
+@pytest.mark.parametrize("look", LOOKS)
+@pytest.mark.parametrize("sizes_px", [(14, 20), (40, 57)])
+def test_polydisperse_size_classes_independent(look, sizes_px):
+    """The same on scikit-image frames (random sequential addition, other profiles)."""
+    import pandas as pd
+
+    rng = np.random.default_rng(sizes_px[0] + len(look))
+    size = int(8 * sizes_px[1])
+    xy, d_true = random_pack_sizes(90, sizes_px, size, rng)
+    img = draw(xy, d_true, size, look, rng)
+    feats = locate_particles(img[None], particle_diameter_m=",".join(
+        str(s * PX) for s in sizes_px), pixel_size_m=PX, invert=(look == "dark"))
+    truth = pd.DataFrame({"x_px": xy[:, 0], "y_px": xy[:, 1]})
+    frac, _, idx, ok = _match(feats, truth, min(sizes_px))
+    assert frac >= 0.99
+    right = np.isclose(feats["d_m"].to_numpy()[idx], d_true * PX)
     assert np.mean(right & ok) >= 0.99
 
 

@@ -22,9 +22,9 @@ radially symmetric pattern about its centre. The detector
    dark disks worse, 0.07 -> 0.11 px, so it is not used there).
 
 All correlations are FFT-based (:func:`scipy.signal.fftconvolve`), so the cost per frame does
-not grow with d. With several size classes, each particle takes the class whose edge shows the
-strongest intensity step at its radius (:func:`edge_class`: whatever the look, a disk's
-boundary is where its own light ends), and each class learns its own template.
+not grow with d. With several size classes, each particle takes the class at whose scale the
+pack's pooled, radius-normalised profile matches its own profile best
+(:func:`photoporo.experiment.sizeclass.profile_class`), and each class learns its own template.
 Darker-than-background particles: ``invert``.
 """
 
@@ -35,6 +35,8 @@ import math
 
 import numpy as np
 from scipy import ndimage, signal
+
+from .sizeclass import profile_class
 
 PROFILE_STEP_PX = 0.5  # radial bin of the learned profile [px]
 LARGE_DISK_PX = 40.0  # from this d on, the model refinement re-learns and converges [px]
@@ -247,7 +249,7 @@ def _detect_with(img, ds, kernels, *, passes, profiles=None, model_iterations=2)
             sel = cls == c
             rc[sel] = _refine(corrs[c], pk[sel], ds[c])
         if len(ds) > 1:
-            cls = edge_class(img, rc[:, 1], rc[:, 0], ds)
+            cls = profile_class(img, rc[:, 1], rc[:, 0], ds)
         if k < passes:
             profiles = []
             for c, d in enumerate(ds):
@@ -274,32 +276,6 @@ def _detect_with(img, ds, kernels, *, passes, profiles=None, model_iterations=2)
             x, y = refine_model(img, x, y, cls, ds, profiles, iterations=its)
     return {"x_px": x, "y_px": y, "size_class": cls.astype(int), "score": score,
             "profiles": profiles}
-
-
-def edge_class(image: np.ndarray, x_px, y_px, diameters_px) -> np.ndarray:
-    """Size class of each particle: the class radius r_c with the largest edge step
-    |<I>_(r_c - w, r_c) - <I>_(r_c, r_c + w)|, w = max(1.5 px, 0.15 r_c), of the particle's
-    own angular-mean profile."""
-    ds = [float(d) for d in diameters_px]
-    rmax = 0.5 * max(ds) + max(1.5, 0.075 * max(ds)) + 1.0
-    h = int(math.ceil(rmax)) + 1
-    off = np.arange(-h, h + 1)
-    oy, ox = np.meshgrid(off, off, indexing="ij")
-    x = np.asarray(x_px, float)
-    y = np.asarray(y_px, float)
-    rows, cols, ok = _gather(image.shape, x, y, h)
-    rho = np.hypot(cols - x[:, None, None], rows - y[:, None, None])
-    vals = image[rows, cols]
-    steps = []
-    for d in ds:
-        r, w = 0.5 * d, max(1.5, 0.075 * d)
-        inner = ok & (rho >= r - w) & (rho < r)
-        outer = ok & (rho >= r) & (rho < r + w)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            a = (vals * inner).sum(axis=(1, 2)) / inner.sum(axis=(1, 2))
-            b = (vals * outer).sum(axis=(1, 2)) / outer.sum(axis=(1, 2))
-        steps.append(np.abs(a - b))
-    return np.nan_to_num(np.stack(steps)).argmax(axis=0)
 
 
 def _local_norm(img: np.ndarray, kernel: np.ndarray) -> np.ndarray:
@@ -355,15 +331,6 @@ def symmetry_score(image: np.ndarray, x_px, y_px, *, d_px: float) -> np.ndarray:
     den = np.sqrt((a**2).sum(axis=1) * (b**2).sum(axis=1))
     with np.errstate(invalid="ignore", divide="ignore"):
         return np.where(den > 0, (a * b).sum(axis=1) / np.where(den > 0, den, 1.0), 0.0)
-
-
-def _gather(shape, x, y, h):
-    off = np.arange(-h, h + 1)
-    oy, ox = np.meshgrid(off, off, indexing="ij")
-    cols = np.rint(x).astype(int)[:, None, None] + ox[None]
-    rows = np.rint(y).astype(int)[:, None, None] + oy[None]
-    ok = (rows >= 0) & (rows < shape[0]) & (cols >= 0) & (cols < shape[1])
-    return np.clip(rows, 0, shape[0] - 1), np.clip(cols, 0, shape[1] - 1), ok
 
 
 def refine_model(image: np.ndarray, x_px, y_px, size_class, diameters_px, profiles, *,
