@@ -175,3 +175,24 @@ def test_independent_large_sharp_disks(look):
     frac, med, _, _ = _match(feats, pd.DataFrame({"x_px": xy[:, 0], "y_px": xy[:, 1]}), d_px)
     assert frac >= 0.99
     assert med < 0.1
+
+
+@pytest.mark.parametrize("sizes_px", [(20,), (14, 20)])
+def test_compiled_model_refinement_matches_numpy(sizes_px):
+    """The numba passes of refine_model against the numpy reference (float32 temporaries
+    there, float64 here: agreement to 2e-3 px, 50x below the 0.1 px accuracy target)."""
+    from photoporo.experiment.detect import detect_template, refine_model
+
+    sizes = [s * PX for s in sizes_px]
+    exp = synthetic.synthetic_experiment(
+        synthetic.uniform_dilation(0.0), amplitudes=[0.0], pixel_size_m=PX,
+        cell_radius_m=0.01, particle_diameter_m=sizes if len(sizes) > 1 else sizes[0],
+        appearance="rim", rng=np.random.default_rng(3))
+    img = exp.brightfield[0].astype(float)
+    r = detect_template(img, list(sizes_px))
+    x0, y0 = r["x_px"] + 0.3, r["y_px"] - 0.2  # start off the optimum
+    out = [refine_model(img, x0, y0, r["size_class"], list(sizes_px), r["profiles"],
+                        iterations=3, compiled=c) for c in (False, True)]
+    assert np.max(np.abs(out[0][0] - out[1][0])) < 2e-3
+    assert np.max(np.abs(out[0][1] - out[1][1])) < 2e-3
+    assert np.max(np.abs(out[1][0] - x0)) > 0.1  # the refinement did move the centres

@@ -334,7 +334,8 @@ def symmetry_score(image: np.ndarray, x_px, y_px, *, d_px: float) -> np.ndarray:
 
 
 def refine_model(image: np.ndarray, x_px, y_px, size_class, diameters_px, profiles, *,
-                 iterations: int = 3, tol_px: float = 0.01) -> tuple[np.ndarray, np.ndarray]:
+                 iterations: int = 3, tol_px: float = 0.01, compiled: bool = True
+                 ) -> tuple[np.ndarray, np.ndarray]:
     """Least-squares refinement of all centres against a model image of every particle.
 
     The frame is modelled as M = B + sum_j a_j (P_j(|p - x_j|) - B) over each particle's disk
@@ -348,7 +349,9 @@ def refine_model(image: np.ndarray, x_px, y_px, size_class, diameters_px, profil
     removed rather than averaged in.
 
     The iterations stop (after at least two) when 90 % of the centres moved less than
-    ``tol_px`` in the last one, or after ``iterations``.
+    ``tol_px`` in the last one, or after ``iterations``. ``compiled`` runs the two passes of
+    each step with numba (:mod:`.modelfit_numba`, the same arithmetic in float64; the numpy
+    code below is the reference and the fallback).
 
     Returns:
         (x_px, y_px) refined.
@@ -376,6 +379,14 @@ def refine_model(image: np.ndarray, x_px, y_px, size_class, diameters_px, profil
         P = np.interp(grid, g, p).astype(np.float32)
         dP = np.interp(grid, g, np.gradient(p, g)).astype(np.float32)
         tables[c] = (rcut, oy[near], ox[near], 1.0 / step, P, dP)
+    if compiled and tables:
+        try:
+            from . import modelfit_numba
+        except ImportError:  # pragma: no cover - numba is a core dependency
+            modelfit_numba = None
+        if modelfit_numba is not None:
+            return _refine_compiled(modelfit_numba, flat_img, (H, W), x, y, amp, cls, ds,
+                                    tables, iterations, tol_px)
     for it in range(iterations):
         parts = []
         for c, (rcut, oy, ox, inv, P, dP) in tables.items():
@@ -432,5 +443,43 @@ def refine_model(image: np.ndarray, x_px, y_px, size_class, diameters_px, profil
             y[sel] += np.clip(step[:, 1], -lim, lim)
             amp[sel] = np.clip(amp[sel] + step[:, 2], 0.2, 5.0)
         if it >= 1 and moves and np.percentile(np.concatenate(moves), 90) < tol_px:
+            break
+    return x, y
+
+
+def _refine_compiled(mn, flat_img, shape, x, y, amp, cls, ds, tables, iterations, tol_px):
+    """:func:`refine_model`'s iterations with the compiled passes of :mod:`.modelfit_numba`."""
+    H, W = shape
+    K = len(ds)
+    empty = (0.0, np.empty(0, int), np.empty(0, int), 1.0, np.zeros(1), np.zeros(1))
+    tab = [tables.get(c, empty) for c in range(K)]
+    oys = np.concatenate([t[1] for t in tab]).astype(np.int64)
+    oxs = np.concatenate([t[2] for t in tab]).astype(np.int64)
+    offs = np.r_[0, np.cumsum([len(t[1]) for t in tab])].astype(np.int64)
+    rcuts = np.array([t[0] for t in tab], float)
+    invs = np.array([t[3] for t in tab], float)
+    Ps = np.concatenate([t[4] for t in tab]).astype(float)
+    dPs = np.concatenate([t[5] for t in tab]).astype(float)
+    plens = np.array([len(t[4]) for t in tab], np.int64)
+    poffs = np.r_[0, np.cumsum(plens)].astype(np.int64)
+    sel = np.isin(cls, list(tables))
+    cls_c = np.where(sel, cls, -1).astype(np.int64)
+    lim = 0.25 * np.asarray(ds)[np.where(sel, cls, 0)]
+    for it in range(iterations):
+        n_cov, s_p, s_a = mn.scatter_model(x, y, amp, cls_c, H, W, oys, oxs, offs, rcuts,
+                                           invs, Ps, poffs, plens)
+        free = n_cov == 0
+        B = float(np.median(flat_img[free][::4])) if free.any() else 0.0
+        res_img = flat_img - (B + s_p - B * s_a)
+        covered = res_img[~free]
+        mad = float(np.median(np.abs(covered[::4]))) if covered.size else 0.0
+        c_t = 4.685 * 1.4826 * max(mad, 1e-6)
+        st = mn.gauss_newton_steps(x, y, amp, cls_c, res_img, B, c_t, H, W, oys, oxs, offs,
+                                   rcuts, invs, Ps, dPs, poffs, plens)
+        moves = np.hypot(st[sel, 0], st[sel, 1])
+        x[sel] += np.clip(st[sel, 0], -lim[sel], lim[sel])
+        y[sel] += np.clip(st[sel, 1], -lim[sel], lim[sel])
+        amp[sel] = np.clip(amp[sel] + st[sel, 2], 0.2, 5.0)
+        if it >= 1 and moves.size and np.percentile(moves, 90) < tol_px:
             break
     return x, y

@@ -1,0 +1,98 @@
+"""Compiled (numba) passes of :func:`photoporo.experiment.detect.refine_model`.
+
+The same arithmetic as the numpy reference in ``detect.refine_model`` (float64 throughout
+instead of its float32 temporaries), particle by particle and without the (n, offsets)
+temporaries: the model's scatter (pass 1) and each particle's 3x3 normal equations (pass 2).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True, nogil=True)
+def scatter_model(x, y, amp, cls, H, W, oys, oxs, offs, rcuts, invs, Ps, poffs, plens):
+    """Per pixel: the number of particle disks covering it, sum a_j P_j and sum a_j."""
+    n_cov = np.zeros(H * W)
+    s_p = np.zeros(H * W)
+    s_a = np.zeros(H * W)
+    for j in range(len(x)):
+        c = cls[j]
+        if c < 0:
+            continue
+        r0 = int(np.rint(y[j]))
+        c0 = int(np.rint(x[j]))
+        for q in range(offs[c], offs[c + 1]):
+            row = r0 + oys[q]
+            col = c0 + oxs[q]
+            if row < 0 or row >= H or col < 0 or col >= W:
+                continue
+            dx = col - x[j]
+            dy = row - y[j]
+            rho = math.sqrt(dx * dx + dy * dy)
+            if rho > rcuts[c]:
+                continue
+            k = min(int(rho * invs[c]), plens[c] - 1)
+            f = row * W + col
+            n_cov[f] += 1.0
+            s_p[f] += amp[j] * Ps[poffs[c] + k]
+            s_a[f] += amp[j]
+    return n_cov, s_p, s_a
+
+
+@njit(cache=True, nogil=True)
+def gauss_newton_steps(x, y, amp, cls, res, B, c_t, H, W, oys, oxs, offs, rcuts, invs, Ps,
+                       dPs, poffs, plens):
+    """Per particle: the (dx, dy, da) step of its biweighted 3x3 normal equations."""
+    n = len(x)
+    out = np.zeros((n, 3))
+    for j in range(n):
+        c = cls[j]
+        if c < 0:
+            continue
+        r0 = int(np.rint(y[j]))
+        c0 = int(np.rint(x[j]))
+        hxx = hyy = haa = hxy = hxa = hya = 0.0
+        gx = gy = ga = 0.0
+        for q in range(offs[c], offs[c + 1]):
+            row = r0 + oys[q]
+            col = c0 + oxs[q]
+            if row < 0 or row >= H or col < 0 or col >= W:
+                continue
+            dx = col - x[j]
+            dy = row - y[j]
+            rho = math.sqrt(dx * dx + dy * dy)
+            if rho > rcuts[c]:
+                continue
+            k = min(int(rho * invs[c]), plens[c] - 1)
+            r = res[row * W + col]
+            u = 1.0 - (r / c_t) ** 2
+            if u <= 0.0:
+                continue
+            w = u * u
+            g = -amp[j] * dPs[poffs[c] + k] / rho if rho > 0 else 0.0
+            jx, jy, ja = g * dx, g * dy, Ps[poffs[c] + k] - B
+            hxx += w * jx * jx
+            hyy += w * jy * jy
+            haa += w * ja * ja
+            hxy += w * jx * jy
+            hxa += w * jx * ja
+            hya += w * jy * ja
+            gx += w * jx * r
+            gy += w * jy * r
+            ga += w * ja * r
+        det = (hxx * (hyy * haa - hya * hya) - hxy * (hxy * haa - hya * hxa)
+               + hxa * (hxy * hya - hyy * hxa))
+        tr = hxx + hyy + haa
+        if not det > 1e-12 * tr**3:
+            continue
+        out[j, 0] = (gx * (hyy * haa - hya * hya) - hxy * (gy * haa - hya * ga)
+                     + hxa * (gy * hya - hyy * ga)) / det
+        out[j, 1] = (hxx * (gy * haa - hya * ga) - gx * (hxy * haa - hya * hxa)
+                     + hxa * (hxy * ga - gy * hxa)) / det
+        out[j, 2] = (hxx * (hyy * ga - gy * hya) - hxy * (hxy * ga - gy * hxa)
+                     + gx * (hxy * hya - hyy * hxa)) / det
+    return out
