@@ -196,3 +196,17 @@ def test_compiled_model_refinement_matches_numpy(sizes_px):
     assert np.max(np.abs(out[0][0] - out[1][0])) < 2e-3
     assert np.max(np.abs(out[0][1] - out[1][1])) < 2e-3
     assert np.max(np.abs(out[1][0] - x0)) > 0.1  # the refinement did move the centres
+
+
+def test_compiled_symmetry_score_matches_map_coordinates():
+    """The numba symmetry score against scipy.ndimage.map_coordinates (order 1, nearest),
+    including features at and beyond the frame's edge: the same numbers to round-off."""
+    from photoporo.experiment.detect import symmetry_score
+
+    rng = np.random.default_rng(1)
+    img = rng.normal(100.0, 20.0, (60, 70))
+    x = np.r_[rng.uniform(0, 69, 40), -3.2, 71.5, 0.0]
+    y = np.r_[rng.uniform(0, 59, 40), 5.5, 61.1, 59.0]
+    ref = symmetry_score(img, x, y, d_px=9.0, compiled=False)
+    got = symmetry_score(img, x, y, d_px=9.0, compiled=True)
+    np.testing.assert_allclose(got, ref, rtol=0, atol=1e-12)

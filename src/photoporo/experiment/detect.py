@@ -308,12 +308,14 @@ def _suppress(pk, cls, ds, best):
     return pk[keep], cls[keep]
 
 
-def symmetry_score(image: np.ndarray, x_px, y_px, *, d_px: float) -> np.ndarray:
+def symmetry_score(image: np.ndarray, x_px, y_px, *, d_px: float, compiled: bool = True
+                   ) -> np.ndarray:
     """Per feature: correlation of the disk of radius d/2 about it with its 180-degree turn.
 
     A disk of any look is centrosymmetric about its true centre, so the score is near 1 for a
     well-centred feature and falls for one sitting on a rim or between particles. Patches are
-    sampled with bilinear interpolation at the sub-pixel centre.
+    sampled with bilinear interpolation at the sub-pixel centre (``compiled``: numba,
+    :func:`.modelfit_numba.symmetry_scores`; else :func:`scipy.ndimage.map_coordinates`).
     """
     img = np.asarray(image, float)
     r = 0.5 * d_px
@@ -322,6 +324,11 @@ def symmetry_score(image: np.ndarray, x_px, y_px, *, d_px: float) -> np.ndarray:
     oy, ox = np.meshgrid(off, off, indexing="ij")
     inside = np.hypot(oy, ox) <= r
     oy, ox = oy[inside], ox[inside]
+    if compiled:
+        from .modelfit_numba import symmetry_scores
+
+        return symmetry_scores(img, np.asarray(x_px, float), np.asarray(y_px, float),
+                               oy.astype(float), ox.astype(float))
     x = np.asarray(x_px, float)[:, None]
     y = np.asarray(y_px, float)[:, None]
     a = ndimage.map_coordinates(img, [y + oy, x + ox], order=1, mode="nearest")

@@ -96,3 +96,40 @@ def gauss_newton_steps(x, y, amp, cls, res, B, c_t, H, W, oys, oxs, offs, rcuts,
         out[j, 2] = (hxx * (hyy * ga - gy * hya) - hxy * (hxy * ga - gy * hxa)
                      + gx * (hxy * hya - hyy * hxa)) / det
     return out
+
+
+@njit(cache=True, nogil=True)
+def _bilinear(img, r, c):
+    """``scipy.ndimage.map_coordinates(order=1, mode="nearest")`` at one point."""
+    H, W = img.shape
+    r = min(max(r, 0.0), H - 1.0)
+    c = min(max(c, 0.0), W - 1.0)
+    r0 = min(int(math.floor(r)), H - 2) if H > 1 else 0
+    c0 = min(int(math.floor(c)), W - 2) if W > 1 else 0
+    fr, fc = r - r0, c - c0
+    r1, c1 = min(r0 + 1, H - 1), min(c0 + 1, W - 1)
+    return ((1 - fr) * ((1 - fc) * img[r0, c0] + fc * img[r0, c1])
+            + fr * ((1 - fc) * img[r1, c0] + fc * img[r1, c1]))
+
+
+@njit(cache=True, nogil=True)
+def symmetry_scores(img, x, y, oy, ox):
+    """Per feature: correlation of the patch at offsets (oy, ox) with its 180-degree turn."""
+    n, m = len(x), len(oy)
+    out = np.zeros(n)
+    a = np.empty(m)
+    b = np.empty(m)
+    for j in range(n):
+        for q in range(m):
+            a[q] = _bilinear(img, y[j] + oy[q], x[j] + ox[q])
+            b[q] = _bilinear(img, y[j] - oy[q], x[j] - ox[q])
+        am, bm = a.mean(), b.mean()
+        sab = saa = sbb = 0.0
+        for q in range(m):
+            da, db = a[q] - am, b[q] - bm
+            sab += da * db
+            saa += da * da
+            sbb += db * db
+        den = math.sqrt(saa * sbb)
+        out[j] = sab / den if den > 0 else 0.0
+    return out
