@@ -210,3 +210,18 @@ def test_compiled_symmetry_score_matches_map_coordinates():
     ref = symmetry_score(img, x, y, d_px=9.0, compiled=False)
     got = symmetry_score(img, x, y, d_px=9.0, compiled=True)
     np.testing.assert_allclose(got, ref, rtol=0, atol=1e-12)
+
+
+def test_compiled_radial_profile_matches_numpy():
+    """The numba pooled radial profile against the numpy bincount, features off the edge
+    included: equal to round-off."""
+    from photoporo.experiment.detect import radial_profile
+
+    rng = np.random.default_rng(2)
+    img = rng.normal(100.0, 20.0, (60, 70))
+    x = np.r_[rng.uniform(0, 69, 30), -3.2, 71.5]
+    y = np.r_[rng.uniform(0, 59, 30), 5.5, 61.1]
+    g0, p0 = radial_profile(img, x, y, rmax_px=7.3, compiled=False)
+    g1, p1 = radial_profile(img, x, y, rmax_px=7.3, compiled=True)
+    np.testing.assert_array_equal(g0, g1)
+    np.testing.assert_allclose(p1, p0, rtol=1e-12)

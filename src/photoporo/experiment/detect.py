@@ -86,27 +86,35 @@ def correlate(image: np.ndarray, kernel: np.ndarray) -> np.ndarray:
 
 
 def radial_profile(image: np.ndarray, x_px, y_px, *, rmax_px: float,
-                   step_px: float = PROFILE_STEP_PX) -> tuple[np.ndarray, np.ndarray]:
+                   step_px: float = PROFILE_STEP_PX, compiled: bool = True
+                   ) -> tuple[np.ndarray, np.ndarray]:
     """Mean intensity against distance from the given centres (all particles pooled).
 
     Returns (rho_grid [px], profile [counts]); bins nobody reached are interpolated.
+    ``compiled``: the sums by :func:`.modelfit_numba.pooled_profile_sums` (else numpy).
     """
     h = int(math.ceil(rmax_px)) + 1
-    off = np.arange(-h, h + 1)
-    oy, ox = np.meshgrid(off, off, indexing="ij")
     x = np.asarray(x_px, float)
     y = np.asarray(y_px, float)
-    xi, yi = np.rint(x).astype(int), np.rint(y).astype(int)
-    cols = xi[:, None, None] + ox[None]
-    rows = yi[:, None, None] + oy[None]
-    rho = np.hypot(cols - x[:, None, None], rows - y[:, None, None])
-    ok = (rows >= 0) & (rows < image.shape[0]) & (cols >= 0) & (cols < image.shape[1]) & (
-        rho <= rmax_px + step_px)
-    vals = image[rows[ok], cols[ok]]
-    b = np.floor(rho[ok] / step_px).astype(int)
     n_bins = int(math.floor(rmax_px / step_px)) + 2
-    s = np.bincount(b, weights=vals, minlength=n_bins)[:n_bins]
-    n = np.bincount(b, minlength=n_bins)[:n_bins]
+    if compiled:
+        from .modelfit_numba import pooled_profile_sums
+
+        s, n = pooled_profile_sums(np.asarray(image, float), x, y, h, rmax_px + step_px,
+                                   step_px, n_bins)
+    else:
+        off = np.arange(-h, h + 1)
+        oy, ox = np.meshgrid(off, off, indexing="ij")
+        xi, yi = np.rint(x).astype(int), np.rint(y).astype(int)
+        cols = xi[:, None, None] + ox[None]
+        rows = yi[:, None, None] + oy[None]
+        rho = np.hypot(cols - x[:, None, None], rows - y[:, None, None])
+        ok = (rows >= 0) & (rows < image.shape[0]) & (cols >= 0) & (cols < image.shape[1]) & (
+            rho <= rmax_px + step_px)
+        vals = image[rows[ok], cols[ok]]
+        b = np.floor(rho[ok] / step_px).astype(int)
+        s = np.bincount(b, weights=vals, minlength=n_bins)[:n_bins]
+        n = np.bincount(b, minlength=n_bins)[:n_bins]
     grid = (np.arange(n_bins) + 0.5) * step_px
     good = n > 0
     prof = np.interp(grid, grid[good], s[good] / n[good])

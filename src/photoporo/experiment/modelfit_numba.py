@@ -133,3 +133,29 @@ def symmetry_scores(img, x, y, oy, ox):
         den = math.sqrt(saa * sbb)
         out[j] = sab / den if den > 0 else 0.0
     return out
+
+
+@njit(cache=True, nogil=True)
+def pooled_profile_sums(img, x, y, h, rlim, step, n_bins):
+    """Sum and count of the pixels of every particle's (2h+1)^2 square per radial bin
+    (rho <= rlim, bin = floor(rho / step) < n_bins), all particles pooled."""
+    H, W = img.shape
+    s = np.zeros(n_bins)
+    n = np.zeros(n_bins)
+    for j in range(len(x)):
+        r0 = int(np.rint(y[j]))
+        c0 = int(np.rint(x[j]))
+        for row in range(r0 - h, r0 + h + 1):
+            if row < 0 or row >= H:
+                continue
+            for col in range(c0 - h, c0 + h + 1):
+                if col < 0 or col >= W:
+                    continue
+                rho = math.sqrt((col - x[j]) ** 2 + (row - y[j]) ** 2)
+                if rho > rlim:
+                    continue
+                b = int(math.floor(rho / step))
+                if b < n_bins:
+                    s[b] += img[row, col]
+                    n[b] += 1.0
+    return s, n
