@@ -250,3 +250,10 @@ def test_cli_reports_counts_and_rejects_bad_input(tmp_path, capsys):
         assert _cli([*base, *bad]) == 2
         err = capsys.readouterr().err.strip()
         assert err.count("\n") == 0 and "error" in err
+
+
+def test_compiled_squared_gradient_matches_numpy():
+    """The numba |grad I|^2 against the numpy reference, edges included: equal to round-off."""
+    img = np.random.default_rng(3).normal(100.0, 20.0, (37, 41))
+    np.testing.assert_allclose(squared_gradient(img, compiled=True),
+                               squared_gradient(img, compiled=False), rtol=1e-12, atol=1e-9)

@@ -89,7 +89,7 @@ def particle_intensity(frames, positions: pd.DataFrame, *, particle_diameter_m: 
     return pd.concat(out, ignore_index=True)
 
 
-def squared_gradient(image: np.ndarray) -> np.ndarray:
+def squared_gradient(image: np.ndarray, *, compiled: bool = True) -> np.ndarray:
     """|grad I|^2 per pixel [counts^2/px^2], the integrand of G^2.
 
     As in Howell, Behringer & Veje (1999) and the review of Daniels, Kollmer & Puckett (2017):
@@ -98,8 +98,13 @@ def squared_gradient(image: np.ndarray) -> np.ndarray:
     diagonal directions (a diagonal difference divided by its length sqrt 2), i.e.
     |grad I|^2 = (1/4) sum_k (Delta_k I / |Delta_k|)^2 x 2 (central differences here). For a
     linear ramp of slope s [counts/px] it equals s^2 whatever the ramp's direction.
+    ``compiled``: one numba pass (:mod:`.gradient_numba`); else the numpy reference below.
     """
     img = np.asarray(image, float)
+    if compiled and img.ndim == 2:
+        from .gradient_numba import squared_gradient_compiled
+
+        return squared_gradient_compiled(np.ascontiguousarray(img))
     gx = np.zeros_like(img)
     gy = np.zeros_like(img)
     gx[:, 1:-1] = 0.5 * (img[:, 2:] - img[:, :-2])
