@@ -12,6 +12,7 @@ import warnings
 from pathlib import Path
 
 from . import __version__
+from .figures import add_figure_format_option
 
 EXIT_USAGE = 2
 
@@ -30,7 +31,8 @@ def _add_simulate(sub) -> None:
     p.add_argument("--cells", type=int, help="number of cells")
     p.add_argument("--t-end", type=float, help="end time [s]")
     p.add_argument("--out", required=True, help="output folder")
-    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument("--no-figures", action="store_true", help="skip the figures")
+    add_figure_format_option(p)
     p.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     p.set_defaults(func=cmd_simulate)
 
@@ -45,6 +47,7 @@ def _add_plot(sub) -> None:
     p = sub.add_parser("plot", help="redraw the figures of a run.nc")
     p.add_argument("run", help="path of a run.nc file")
     p.add_argument("--out", help="output folder (default: the run's folder)")
+    add_figure_format_option(p)
     p.set_defaults(func=cmd_plot)
 
 
@@ -100,7 +103,7 @@ def cmd_simulate(args) -> int:
     write_run(ds, out / "run.nc")
     write_summary(ds, out / "summary.json")
     if not args.no_figures:
-        write_run_figures(ds, out)
+        write_run_figures(ds, out, fmt=args.figure_format)
     s = summary(ds)
     for w in s["validity_warnings"]:
         print(f"photoporo: warning: {w}", file=sys.stderr)
@@ -140,7 +143,7 @@ def cmd_plot(args) -> int:
 
     ds = read_run(args.run)
     out = Path(args.out) if args.out else Path(args.run).parent
-    for path in write_run_figures(ds, out):
+    for path in write_run_figures(ds, out, fmt=args.figure_format):
         print(path)
     return 0
 

@@ -1,20 +1,29 @@
-"""Figures of a model run: the paper's Fig. 4 and the model curves of Fig. 5b, 6b and 8b."""
+"""Figures of a model run: the paper's Fig. 4 and the model curves of Fig. 5b, 6b and 8b.
+
+Every function returns a :class:`matplotlib.figure.Figure` built without pyplot, so importing
+this module never selects a matplotlib backend (a notebook keeps its own; the command line
+chooses a non-interactive one). In a notebook the returned figure displays itself; save it with
+:func:`photoporo.figures.save_figure`.
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+import xarray as xr
+from matplotlib import colormaps
+from matplotlib.cm import ScalarMappable
+from matplotlib.colors import Normalize
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import xarray as xr  # noqa: E402
-
-from .files import save_figure_atomic  # noqa: E402
+from .figures import DEFAULT_FORMAT, save_figure
 
 SNAPSHOT_TIMES = (0.2, 1.2, 2.2, 3.2, 4.2)  # [s] the paper's snapshots (Figs. 3, 5, 6, 8)
 PROFILE_TIMES = tuple(0.75 * k for k in range(1, 9))  # [s] Fig. 4b, c: 0.75 s to 6 s
+INTERIOR_R_OVER_R = 0.95  # profiles' y-limits come from r/R <= this (the drained wall's layer
+#                           of a few cells would otherwise set them); the wall value is marked
+ML_PER_MIN = 1e-6 / 60.0  # [m^3/s] per mL/min
 
 
 def _nearest_times(ds: xr.Dataset, times) -> list[float]:
@@ -26,10 +35,29 @@ def _nearest_times(ds: xr.Dataset, times) -> list[float]:
     return sorted(set(out))
 
 
-def figure_pressure_saturation(ds: xr.Dataset):
-    """Fig. 4: P_inj(t), and p(r), S_w(r) at 8 times from 0.75 s to 6 s."""
+def case_label(ds: xr.Dataset) -> str:
+    """A one-line description of a run's case from its attributes (rate, oil, stiffness)."""
+    a = ds.attrs
+    parts = []
+    if "Q" in a:
+        parts.append(f"Q = {float(a['Q']) / ML_PER_MIN:.4g} mL/min")
+    if "eta_o" in a:
+        parts.append(f"$\\eta_o$ = {float(a['eta_o']):.4g} Pa s")
+    if "K" in a:
+        parts.append(f"K = {float(a['K']) / 1e3:.4g} kPa")
+    if "q_tilde" in a:
+        parts.append(f"$\\tilde q$ = {float(a['q_tilde']):.3g}")
+    parts.append(f"{ds.sizes['r']} cells")
+    return ", ".join(parts)
+
+
+def figure_pressure_saturation(ds: xr.Dataset) -> Figure:
+    """Fig. 4: P_inj(t), and p(r), S_w(r) at 8 times from 0.75 s to 6 s (colour = time)."""
     R = float(ds.attrs["R"])
-    fig, axes = plt.subplots(1, 3, figsize=(13, 3.8), constrained_layout=True)
+    fig = Figure(figsize=(12.0, 3.9))
+    axes = fig.subplots(1, 3)
+    fig.subplots_adjust(left=0.055, right=0.915, bottom=0.14, top=0.83, wspace=0.27)
+    fig.suptitle(case_label(ds), fontsize=10)
     ax = axes[0]
     ax.plot(ds.t_series, ds.P_inj_series / 1e3, "k--", lw=1.5, label="model")
     bt = float(ds.attrs["breakthrough_time_s"])
@@ -40,63 +68,131 @@ def figure_pressure_saturation(ds: xr.Dataset):
     if snaps:
         Ps = np.interp(snaps, ds.t_series, ds.P_inj_series)
         ax.plot(snaps, Ps / 1e3, "o", mfc="none", mec="C3", label="snapshots")
-    ax.set(xlabel="t [s]", ylabel=r"$P_{\mathrm{inj}}$ [kPa]", title="(a) injection pressure")
+    ax.set(xlabel="t [s]", ylabel=r"$P_{\mathrm{inj}}$ [kPa]")
+    ax.set_title("(a) injection pressure", y=1.0)  # a fixed y skips the automatic placement
     ax.legend(frameon=False, fontsize=8)
     times = _nearest_times(ds, PROFILE_TIMES)
-    shades = plt.cm.Greys(np.linspace(0.3, 1.0, max(len(times), 1)))
-    for c, tt in zip(shades, times, strict=False):
+    cmap = colormaps["viridis"]
+    norm = Normalize(vmin=0.0, vmax=float(ds.t.values[-1]) or 1.0)
+    r = ds.r.values / R
+    for tt in times:
         sel = ds.sel(t=tt)
-        axes[1].plot(ds.r / R, sel.p / 1e3, color=c, label=f"{tt:.2f} s")
-        axes[2].plot(ds.r / R, sel.S_w, color=c)
-    axes[1].set(xlabel="r / R", ylabel="p [kPa]", title="(b) pore pressure")
-    axes[2].set(xlabel="r / R", ylabel=r"$S_w$", title="(c) water saturation", ylim=(0, 1))
+        c = cmap(norm(tt))
+        axes[1].plot(r, sel.p.values / 1e3, color=c, lw=1.3)
+        axes[2].plot(r, sel.S_w.values, color=c, lw=1.3)
+    axes[1].set(xlabel="r / R", ylabel="p [kPa]")
+    axes[1].set_title("(b) pore pressure", y=1.0)
+    axes[2].set(xlabel="r / R", ylabel=r"$S_w$", ylim=(0, 1))
+    axes[2].set_title("(c) water saturation", y=1.0)
+    cax = fig.add_axes((0.93, 0.14, 0.012, 0.69))
+    cb = fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), cax=cax)
+    cb.set_label("t [s]   (black line: breakthrough)" if np.isfinite(bt) else "t [s]")
     if times:
-        axes[1].legend(frameon=False, fontsize=7)
+        cb.set_ticks(times)
+        cb.set_ticklabels([f"{tt:.2f}" for tt in times])
+    if np.isfinite(bt) and bt <= norm.vmax:
+        cax.axhline(bt, color="k", lw=2.0)
     return fig
 
 
+def _interior_limits(r_over_R: np.ndarray, values: np.ndarray) -> tuple[float, float]:
+    """y-limits from the interior (r/R <= INTERIOR_R_OVER_R), 10 % padding, 0 included."""
+    inner = values[..., r_over_R <= INTERIOR_R_OVER_R]
+    inner = inner[np.isfinite(inner)]
+    if inner.size == 0:
+        return -1.0, 1.0
+    lo, hi = min(float(inner.min()), 0.0), max(float(inner.max()), 0.0)
+    pad = 0.1 * (hi - lo) or 1.0
+    return lo - pad, hi + pad
+
+
 def figure_profiles(ds: xr.Dataset, name: str, *, scale: float = 1.0, ylabel: str = "",
-                    title: str = "", times=SNAPSHOT_TIMES, experiment=None):
+                    title: str = "", times=SNAPSHOT_TIMES, experiment=None, unit: str = "",
+                    interior_limits: bool = True, fig: Figure | None = None) -> Figure:
     """One panel per snapshot time of a radial profile (model: dashed line).
 
-    ``experiment`` optionally maps each time to (r [m], values) drawn as dots.
+    The y-limits come from the interior (r/R <= 0.95) of every panel when ``interior_limits``:
+    the few cells at the drained outer wall, where the strain reaches -0.78 in the paper case,
+    would otherwise squash the +-0.1 of dilation and compaction. A wall value beyond the
+    limits is marked with a triangle on the axis at r = R and printed in the panel (``unit``
+    follows it). ``experiment`` optionally maps each time to (r [m], values) drawn as dots.
+    ``fig``: a figure made by this function for the same times, redrawn in place (cheaper
+    than a new one; :func:`write_run_figures` draws its three profile figures this way).
     """
     R = float(ds.attrs["R"])
     times = _nearest_times(ds, times)
     n = max(len(times), 1)
-    fig, axes = plt.subplots(1, n, figsize=(2.8 * n, 2.8), sharey=True, constrained_layout=True,
-                             squeeze=False)
+    if fig is None or len(fig.axes) != n:
+        fig = Figure(figsize=(2.3 * n + 0.5, 2.8))
+        axes = fig.subplots(1, n, sharey=True, squeeze=False)[0]
+        fig.subplots_adjust(left=0.8 / (2.3 * n + 0.5), right=0.985, bottom=0.17, top=0.76,
+                            wspace=0.08)
+    else:
+        axes = fig.axes
+        for ax in axes:
+            for artist in [*ax.lines, *ax.texts]:
+                artist.remove()
+            ax.set_autoscaley_on(True)
     var = ds[name]
     rdim = "r_node" if "r_node" in var.dims else "r"
-    for ax, tt, roman in zip(axes[0], times, ("i", "ii", "iii", "iv", "v", "vi", "vii"),
-                             strict=False):
+    r = ds[rdim].values / R
+    profiles = [var.sel(t=tt).values * scale for tt in times]
+    lims = _interior_limits(r, np.array(profiles)) if interior_limits and profiles else None
+    for ax, tt, v, roman in zip(axes, times, profiles, ("i", "ii", "iii", "iv", "v", "vi",
+                                                        "vii"), strict=False):
         if experiment is not None and tt in experiment:
             r_e, v_e = experiment[tt]
             ax.plot(np.asarray(r_e) / R, np.asarray(v_e) * scale, "k.", ms=2, alpha=0.5)
-        ax.plot(ds[rdim] / R, var.sel(t=tt) * scale, "r--", lw=1.5)
+        ax.plot(r, v, "r--", lw=1.5)
         ax.axhline(0.0, color="0.7", lw=0.5)
-        ax.set(xlabel="r / R", title=f"{roman}) t = {tt:.1f} s")
-    axes[0][0].set_ylabel(ylabel)
-    fig.suptitle(title)
+        ax.set_xlabel("r / R")
+        ax.set_title(f"{roman}) t = {tt:.1f} s", y=1.0, fontsize=10)  # fixed y: no auto layout
+        if lims is not None:
+            _mark_wall(ax, r, v, lims, unit)
+    for ax in axes:
+        ax.relim()
+    axes[0].autoscale_view()
+    if lims is not None:
+        axes[0].set_ylim(*lims)
+    axes[0].set_ylabel(ylabel)
+    fig.suptitle(f"{title}\n{case_label(ds)}" if title else case_label(ds), fontsize=9)
     return fig
 
 
-def write_run_figures(ds: xr.Dataset, out_dir: str | Path) -> list[Path]:
-    """Write the run's PNG figures into ``out_dir`` and return their paths."""
+def _mark_wall(ax, r: np.ndarray, v: np.ndarray, lims: tuple[float, float], unit: str) -> None:
+    """A triangle on the axis edge at the wall and the wall value, when it is off the axis."""
+    lo, hi = lims
+    wall = float(v[-1])
+    if lo <= wall <= hi or not np.isfinite(wall):
+        return
+    below = wall < lo
+    ax.plot([r[-1]], [lo if below else hi], "v" if below else "^", color="C3", ms=7,
+            clip_on=False, zorder=5)
+    ax.text(0.97, 0.95, f"at r = R: {wall:.3g}{unit}", transform=ax.transAxes, ha="right",
+            va="top", fontsize=8, color="C3")
+
+
+def write_run_figures(ds: xr.Dataset, out_dir: str | Path, *,
+                      fmt: str = DEFAULT_FORMAT) -> list[Path]:
+    """Write the run's figures into ``out_dir`` (``fmt``: png, pdf or svg); return the paths.
+
+    The three profile figures are drawn in one figure object, one after the other.
+    """
     out_dir = Path(out_dir)
-    specs = [
-        ("fig4_pressure_saturation.png", lambda: figure_pressure_saturation(ds)),
-        ("fig5b_displacement.png", lambda: figure_profiles(
-            ds, "u_r", scale=1e3, ylabel=r"$u_r$ [mm]", title="radial displacement (model)")),
-        ("fig6b_volumetric_strain.png", lambda: figure_profiles(
-            ds, "eps_kk", ylabel=r"$\epsilon_{kk}$", title="volumetric strain (model)")),
-        ("fig8b_effective_stress.png", lambda: figure_profiles(
-            ds, "delta_sigma_eff", scale=1e-3, ylabel=r"$\delta\sigma'$ [kPa]",
-            title="signed effective stress difference (model)")),
+    paths = [save_figure(figure_pressure_saturation(ds), out_dir / "fig4_pressure_saturation",
+                         fmt=fmt, tight=False, palette=True)]
+    profiles = [
+        ("fig5b_displacement", {"name": "u_r", "scale": 1e3, "ylabel": r"$u_r$ [mm]",
+                                "title": "radial displacement (model)", "unit": " mm",
+                                "interior_limits": False}),
+        ("fig6b_volumetric_strain", {"name": "eps_kk", "ylabel": r"$\epsilon_{kk}$",
+                                     "title": "volumetric strain (model)"}),
+        ("fig8b_effective_stress", {"name": "delta_sigma_eff", "scale": 1e-3,
+                                    "ylabel": r"$\delta\sigma'$ [kPa]", "unit": " kPa",
+                                    "title": "signed effective stress difference (model)"}),
     ]
-    paths = []
-    for fname, make in specs:
-        fig = make()
-        paths.append(save_figure_atomic(fig, out_dir / fname))
-        plt.close(fig)
+    fig = None
+    for stem, kwargs in profiles:
+        fig = figure_profiles(ds, fig=fig, **kwargs)
+        paths.append(save_figure(fig, out_dir / stem, fmt=fmt, tight=False, palette=True))
     return paths
