@@ -68,11 +68,11 @@ def plot_tensile_strength(C, sigma_tilde_c, fit: pdg.LinearFit | None = None, *,
     c_hi = max(float(np.nanmax(C)) if C.size else 0.046, 0.046)
     c = np.linspace(0.0, c_hi * 1.05, 100)
     if fit is not None:
-        ax.plot(100 * c, fit.predict(c), "-", color="C0",
-                label=f"fit {fit.alpha:.4g} C + {fit.beta:.3g}")
+        ax.plot(100 * c, fit.predict(c), "-", color="C0",  # legends in C [%] like the axis
+                label=f"fit {fit.alpha / 100:.4g} C[%] + {fit.beta:.3g}")
     if show_paper:
         ax.plot(100 * c, pdg.PAPER_LINEAR_ALPHA * c + pdg.PAPER_LINEAR_BETA, "--", color="k",
-                label=f"paper {pdg.PAPER_LINEAR_ALPHA} C + {pdg.PAPER_LINEAR_BETA}")
+                label=f"paper {pdg.PAPER_LINEAR_ALPHA / 100:.4g} C[%] + {pdg.PAPER_LINEAR_BETA}")
     ax.set_xlabel("polymer content C [%]")
     ax.set_ylabel(r"$\tilde\sigma'_c = P^{frac}_{inj}/K$")
     ax.legend(fontsize=7)
@@ -106,15 +106,19 @@ def plot_phase_diagram(classified: pd.DataFrame, *, fit_lin=None, fit_pow=None,
                 label="experiments")
     c_hi = max(float(classified["C"].max()) if len(classified) else 0.046, 0.046)
     c = np.linspace(0.0, c_hi * 1.05, 200)
-    if fit_lin is not None and fit_pow is not None:
+    if fit_lin is not None and fit_pow is not None:  # legends in C [%] like the axis
         a, b, n = pdg.crossover_coefficients(fit_lin, fit_pow)
         ax.plot(100 * c, pdg.crossover(c, fit_lin, fit_pow), "-", color="C2",
-                label=f"fitted crossover ({a:.4g} C + {b:.3g})^{n:.3g}")
+                label=f"fitted crossover ({a / 100:.4g} C[%] + {b:.3g})^{n:.3g}")
     if show_paper:
         ax.plot(100 * c, pdg.paper_crossover(c), "--", color="k",
-                label=f"paper ({pdg.PAPER_CROSSOVER_A} C + {pdg.PAPER_CROSSOVER_B})"
-                      f"^{pdg.PAPER_CROSSOVER_N}")
+                label=f"paper ({pdg.PAPER_CROSSOVER_A / 100:.4g} C[%] + "
+                      f"{pdg.PAPER_CROSSOVER_B})^{pdg.PAPER_CROSSOVER_N}")
+    q = classified["q_tilde"].to_numpy(dtype=float) if len(classified) else np.array([])
+    q = q[np.isfinite(q) & (q > 0)]
     ax.set_yscale("log")
+    if q.size:  # the data's range (half a decade of margin), not the lines': they reach 1e5
+        ax.set_ylim(q.min() / 10 ** 0.5, q.max() * 10 ** 0.5)
     ax.set_xlabel("polymer content C [%]")
     ax.set_ylabel(r"$\tilde q = \eta_o Q / (2\pi k_0 M R)$")
     ax.legend(fontsize=7)
