@@ -31,7 +31,7 @@ import numpy as np
 import pandas as pd
 
 import photoporo as pp
-from photoporo import phase_diagram as pdg
+from photoporo import phase as pdg
 from photoporo.experiment import synthetic
 from photoporo.experiment.frames import write_frames
 
