@@ -1,7 +1,9 @@
-"""Command line of the experiment analysis: ``photoporo analyze``, ``calibrate`` and ``compare``.
+"""Commands ``photoporo analyze``, ``calibrate`` and ``compare``: the analysis of experiments.
 
-Thin: parse, call the API, write files atomically. Bad input raises :class:`ValueError` with a
-one-line message; ``photoporo.cli.main`` prints it and exits with code 2.
+Thin: parse, call :mod:`photoporo.experiment` (tracking, strain, photoelasticity, comparison),
+write files atomically. The experiment package (trackpy, scikit-image, pandas) is imported inside
+the commands, never while the parser is built. Bad input raises :class:`ValueError` with a
+one-line message; :func:`photoporo.cli.main` prints it and exits with code 2.
 """
 
 from __future__ import annotations
@@ -9,9 +11,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import pandas as pd
-
-from ..files import save_figure_atomic, write_csv_atomic, write_json_atomic
+from ..figures import add_figure_format_option, figure_format, save_figure
+from ..files import write_csv_atomic, write_json_atomic
 
 
 def _pair(name: str, text: str | None) -> tuple[float, float] | None:
@@ -44,16 +45,16 @@ def _sign(text: str):
     raise ValueError(msg)
 
 
-def _save(fig, path: Path) -> None:
-    save_figure_atomic(fig, path)
+def _save(args: argparse.Namespace, fig, path: Path) -> None:
+    save_figure(fig, path, fmt=figure_format(args))
 
 
 # ---- analyze ---------------------------------------------------------------------------------
 def run_analyze(args: argparse.Namespace) -> int:
     """``photoporo analyze``: tables and figures of an experiment."""
-    from .analysis import analyze_experiment, write_analysis
-    from .frames import FrameSequence
-    from .plotting import (
+    from ..experiment.analysis import analyze_experiment, write_analysis
+    from ..experiment.frames import FrameSequence
+    from ..experiment.plotting import (
         plot_image_fields,
         plot_invasion,
         plot_particle_field,
@@ -88,26 +89,28 @@ def run_analyze(args: argparse.Namespace) -> int:
     p = res.particles
     frames = snapshot_frames(p["frame"].unique()) if snaps is None else snaps
     R = res.meta["cell_radius_m"]
-    _save(plot_particle_field(p, "u_r_m", frames=frames, R_m=R), out / "fig5a_u_r_field.png")
-    _save(plot_particle_field(p, "eps_kk", frames=frames, R_m=R), out / "fig6a_eps_kk_field.png")
-    _save(plot_radial_comparison(p, "u_r_m", frames=frames, R_m=R, profile=res.radial),
+    _save(args, plot_particle_field(p, "u_r_m", frames=frames, R_m=R),
+          out / "fig5a_u_r_field.png")
+    _save(args, plot_particle_field(p, "eps_kk", frames=frames, R_m=R),
+          out / "fig6a_eps_kk_field.png")
+    _save(args, plot_radial_comparison(p, "u_r_m", frames=frames, R_m=R, profile=res.radial),
           out / "fig5b_u_r_radial.png")
-    _save(plot_radial_comparison(p, "eps_kk", frames=frames, R_m=R, profile=res.radial),
+    _save(args, plot_radial_comparison(p, "eps_kk", frames=frames, R_m=R, profile=res.radial),
           out / "fig6b_eps_kk_radial.png")
     if "delta_sigma_eff_pa" in p.columns:
-        _save(plot_particle_field(p, "delta_sigma_eff_pa", frames=frames, R_m=R),
+        _save(args, plot_particle_field(p, "delta_sigma_eff_pa", frames=frames, R_m=R),
               out / "fig8a_delta_sigma_particles.png")
-        _save(plot_radial_comparison(p, "delta_sigma_eff_pa", frames=frames, R_m=R,
+        _save(args, plot_radial_comparison(p, "delta_sigma_eff_pa", frames=frames, R_m=R,
                                      profile=res.stress_radial),
               out / "fig8b_delta_sigma_radial.png")
     if res.stress_fields:
         times = {f: f / res.meta["frame_rate_hz"] for f in res.stress_fields}
-        _save(plot_image_fields(res.stress_fields, pixel_size_m=res.meta["pixel_size_m"],
+        _save(args, plot_image_fields(res.stress_fields, pixel_size_m=res.meta["pixel_size_m"],
                                 centre_px=tuple(res.meta["centre_px"]),
                                 label=r"$\delta\sigma'$ [kPa]", scale=1e-3, times_s=times),
               out / "fig8a_delta_sigma_field.png")
     if res.invasion is not None:
-        _save(plot_invasion(res.invasion), out / "fig_invasion.png")
+        _save(args, plot_invasion(res.invasion), out / "fig_invasion.png")
     if not args.quiet:
         print(f"analysed {res.meta['n_particles']} particles in {res.meta['n_frames']} frames; "
               f"wrote {out}")
@@ -117,9 +120,11 @@ def run_analyze(args: argparse.Namespace) -> int:
 # ---- calibrate -------------------------------------------------------------------------------
 def run_calibrate(args: argparse.Namespace) -> int:
     """``photoporo calibrate``: F from calibration frames and a table of pressures and radii."""
-    from .frames import FrameSequence, select_channel
-    from .photoelastic import calibrate_from_frames
-    from .plotting import plot_calibration
+    import pandas as pd
+
+    from ..experiment.frames import FrameSequence, select_channel
+    from ..experiment.photoelastic import calibrate_from_frames
+    from ..experiment.plotting import plot_calibration
 
     table_path = Path(args.table)
     if not table_path.is_file():
@@ -157,7 +162,7 @@ def run_calibrate(args: argparse.Namespace) -> int:
         **cal.to_dict(), "centre_px": list(centre), "pixel_size_m": args.pixel_size_m,
         "R_m": args.R_m, "K_pa": args.K_pa, "nu": args.nu, "bin_width_m": args.bin_width_m})
     write_csv_atomic(cal.profiles, out / "calibration_profiles.csv")
-    _save(plot_calibration(cal), out / "fig7_calibration.png")
+    _save(args, plot_calibration(cal), out / "fig7_calibration.png")
     if not args.quiet:
         print(f"F = {cal.F_per_pa:.6g} +- {cal.F_std_per_pa:.2g} counts/Pa "
               f"({100 * cal.confidence:.0f}% CI [{cal.ci_low_per_pa:.6g}, "
@@ -170,9 +175,9 @@ def run_compare(args: argparse.Namespace) -> int:
     """``photoporo compare``: experiment particles (dots) against the model (dashed)."""
     import xarray as xr
 
-    from .analysis import read_analysis
-    from .compare import model_profiles, run_radius
-    from .plotting import plot_radial_comparison, snapshot_frames
+    from ..experiment.analysis import read_analysis
+    from ..experiment.compare import model_profiles, run_radius
+    from ..experiment.plotting import plot_radial_comparison, snapshot_frames
 
     res = read_analysis(args.analysis)
     run = Path(args.run)
@@ -199,12 +204,12 @@ def run_compare(args: argparse.Namespace) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     write_csv_atomic(model, out / "model_profiles.csv")
-    _save(plot_radial_comparison(p, "u_r_m", frames=frames, R_m=R, model=model),
+    _save(args, plot_radial_comparison(p, "u_r_m", frames=frames, R_m=R, model=model),
           out / "fig5b_u_r_compare.png")
-    _save(plot_radial_comparison(p, "eps_kk", frames=frames, R_m=R, model=model),
+    _save(args, plot_radial_comparison(p, "eps_kk", frames=frames, R_m=R, model=model),
           out / "fig6b_eps_kk_compare.png")
     if "delta_sigma_eff_pa" in p.columns:
-        _save(plot_radial_comparison(p, "delta_sigma_eff_pa", frames=frames, R_m=R,
+        _save(args, plot_radial_comparison(p, "delta_sigma_eff_pa", frames=frames, R_m=R,
                                      model=model, profile=res.stress_radial),
               out / "fig8b_delta_sigma_compare.png")
     if not args.quiet:
@@ -215,7 +220,7 @@ def run_compare(args: argparse.Namespace) -> int:
 # ---- parser ----------------------------------------------------------------------------------
 def add_commands(subparsers) -> None:
     """Add ``analyze``, ``calibrate`` and ``compare`` to an argparse subparsers object."""
-    from ..parameters import Parameters
+    from ..parameters import Parameters  # numpy only: cheap
 
     par = Parameters()
     a = subparsers.add_parser(
@@ -251,6 +256,7 @@ def add_commands(subparsers) -> None:
     a.add_argument("--format", default="csv", choices=("csv", "parquet"))
     a.add_argument("--out", required=True, help="output folder")
     a.add_argument("--quiet", action="store_true", help="no progress bars or summary")
+    add_figure_format_option(a)
     a.set_defaults(func=run_analyze)
 
     c = subparsers.add_parser(
@@ -271,6 +277,7 @@ def add_commands(subparsers) -> None:
     c.add_argument("--intercept", action="store_true", help="also fit an intensity offset")
     c.add_argument("--out", required=True, help="output folder")
     c.add_argument("--quiet", action="store_true", help="no progress bars or summary")
+    add_figure_format_option(c)
     c.set_defaults(func=run_calibrate)
 
     m = subparsers.add_parser(
@@ -284,4 +291,5 @@ def add_commands(subparsers) -> None:
                    help="model time = experiment time + offset [s]")
     m.add_argument("--out", required=True, help="output folder")
     m.add_argument("--quiet", action="store_true", help="no summary")
+    add_figure_format_option(m)
     m.set_defaults(func=run_compare)
