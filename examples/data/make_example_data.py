@@ -10,12 +10,13 @@ Writes, next to this script (or into OUT_DIR):
 * ``tensile.csv`` and ``traces/*.csv``: six injection-pressure traces (100 Hz, 6 s, 1 kPa white
   noise): a concave rise to a fracture onset at P_f = K (28.23 C + 0.37) (the paper's Fig. 9c
   law, K = 200 kPa) and a drop to 0.8 P_f, for ``photoporo phase-diagram tensile``.
-* ``frames/bright``, ``frames/dark``: four frames of a small synthetic pack (R = 20 mm, d = 2 mm,
-  0.2 mm pixels) moved by the drained pressurised-cylinder solution at 0, 1/3, 2/3 and 1 of
-  P = 10 kPa, with darkfield frames I = F |delta sigma'| (F = 5e-3 counts/Pa)
+* ``frames/bright``, ``frames/dark``: three frames of a small synthetic pack (R = 15 mm,
+  d = 2 mm, 0.1 mm pixels) moved by the drained pressurised-cylinder solution at 0, 1/2 and 1
+  of P = 10 kPa, with darkfield frames I = F |delta sigma'| (F = 5e-3 counts/Pa)
   (:func:`photoporo.experiment.synthetic.synthetic_experiment`), for ``photoporo analyze``.
-* ``calibration/dark`` and ``calibration/calibration.csv``: three calibration frames with
-  F = 5e-3 counts/Pa (:func:`photoporo.experiment.synthetic.synthetic_calibration`), for
+* ``calibration/dark`` and ``calibration/calibration.csv``: three calibration frames
+  (0.2 mm pixels) with F = 5e-3 counts/Pa
+  (:func:`photoporo.experiment.synthetic.synthetic_calibration`), for
   ``photoporo calibrate``.
 
 Everything is seeded: a rerun gives the same numbers. Run:
@@ -36,9 +37,10 @@ from photoporo.experiment import synthetic
 from photoporo.experiment.frames import write_frames
 
 # the synthetic experiment (shared by the docs, the notebooks and the tests)
-PIXEL_SIZE_M = 2.0e-4  # [m/px]
+PIXEL_SIZE_M = 1.0e-4  # [m/px] (the paper's; coarser pixels make the tracking much worse)
 PARTICLE_DIAMETER_M = 2.0e-3  # [m]
-CELL_RADIUS_M = 0.02  # [m]
+CELL_RADIUS_M = 0.015  # [m]
+CALIBRATION_PIXEL_SIZE_M = 2.0e-4  # [m/px] (a smooth field: coarse pixels suffice)
 PORT_RADIUS_M = 4.0e-3  # [m]
 FRAME_RATE_HZ = 10.0  # [1/s]
 F_PER_PA = 5.0e-3  # [counts/Pa] stress-optic coefficient
@@ -94,7 +96,7 @@ def main(out: Path) -> None:
     field = synthetic.CylinderField(P_pa=P_PA, r0_m=PORT_RADIUS_M, R_m=CELL_RADIUS_M,
                                     K_pa=K_PA, nu=NU)
     exp = synthetic.synthetic_experiment(
-        field, amplitudes=np.linspace(0.0, 1.0, 4), pixel_size_m=PIXEL_SIZE_M,
+        field, amplitudes=np.linspace(0.0, 1.0, 3), pixel_size_m=PIXEL_SIZE_M,
         frame_rate_hz=FRAME_RATE_HZ, cell_radius_m=CELL_RADIUS_M,
         particle_diameter_m=PARTICLE_DIAMETER_M, port_radius_m=PORT_RADIUS_M,
         noise_std=1.0, F_per_pa=F_PER_PA, colour=False, rng=rng)
@@ -103,7 +105,8 @@ def main(out: Path) -> None:
 
     cal = synthetic.synthetic_calibration(
         pressures_pa=[5e3, 10e3, 15e3], inner_radii_m=[4.0e-3, 4.2e-3, 4.4e-3],
-        F_per_pa=F_PER_PA, R_m=CELL_RADIUS_M, K_pa=K_PA, nu=NU, pixel_size_m=PIXEL_SIZE_M,
+        F_per_pa=F_PER_PA, R_m=CELL_RADIUS_M, K_pa=K_PA, nu=NU,
+        pixel_size_m=CALIBRATION_PIXEL_SIZE_M,
         noise_std=1.0, rng=rng)
     write_frames(out / "calibration" / "dark", cal.darkfield)
     cal.table.to_csv(out / "calibration" / "calibration.csv", index=False)
