@@ -15,7 +15,7 @@ class AffineField:
     """A uniform displacement gradient: u = E X (X about the centre), so eps = sym(E) exactly.
 
     Args:
-        E: 2x2 displacement gradient [[du_x/dX, du_x/dY], [du_y/dX, du_y/dY]] [-].
+        E: 2x2 displacement gradient ``[[du_x/dX, du_x/dY], [du_y/dX, du_y/dY]]`` [-].
     """
 
     E: tuple[tuple[float, float], tuple[float, float]]

@@ -1,0 +1,58 @@
+# The documentation site: `mkdocs build` (into site/) or `mkdocs serve`; needs the docs extra.
+site_name: photoporo
+site_description: Photoporomechanics of fluid injection into cohesive granular packs
+repo_url: https://github.com/photoporo/photoporo
+docs_dir: docs
+site_dir: site
+exclude_docs: |
+  api_pages.py
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - content.code.copy
+hooks:
+  - docs/api_pages.py          # one API reference page per module, from the docstrings
+plugins:
+  - search
+  - mkdocs-jupyter:            # the example notebooks, rendered as stored (not executed)
+      execute: false
+      include_source: true
+      include: ["*.ipynb"]
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [src]
+          options:
+            docstring_style: google
+            docstring_options:
+              warnings: false  # the docstrings group parameters ("x_px, y_px: ...")
+            show_source: false
+            show_root_heading: true
+            show_root_full_path: true
+            members_order: source
+            filters: ["!^_"]
+            show_if_no_docstring: false
+            heading_level: 2
+markdown_extensions:
+  - tables
+  - admonition
+  - toc:
+      permalink: true
+  - pymdownx.superfences
+  - pymdownx.highlight
+nav:
+  - Home: index.md
+  - Guides:
+      - Experiment analysis: experiment.md
+      - Phase diagrams and sweeps: phase_diagram.md
+      - Design and numerical method: design.md
+  - Verification:
+      - Exact-solution tests: verification.md
+      - Derivations: verification_exact.md
+      - Reproduction of the paper: reproduction.md
+  - Notebooks:
+      - A tour of the model: notebooks/model_tour.ipynb
+      - A synthetic experiment beside the model: notebooks/experiment_vs_model.ipynb
+  - API reference: api/index.md
