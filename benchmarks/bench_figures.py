@@ -33,6 +33,7 @@ def main() -> None:
     ap.add_argument("--run", help="a run.nc to draw (default: simulate the paper case)")
     ap.add_argument("--repeat", type=int, default=3, help="timed calls after the first")
     ap.add_argument("--figure-format", default="png", choices=["png", "pdf", "svg"])
+    ap.add_argument("--dpi", type=float, default=None, help="png resolution (default: 300)")
     args = ap.parse_args()
     ds = _load(args.run)
     t0 = time.process_time()
@@ -43,8 +44,11 @@ def main() -> None:
 
     t_import = time.process_time() - t0
     kwargs = {}
-    if "fmt" in inspect.signature(write_run_figures).parameters:
+    accepted = inspect.signature(write_run_figures).parameters  # also times older versions
+    if "fmt" in accepted:
         kwargs["fmt"] = args.figure_format
+    if args.dpi is not None and "dpi" in accepted:
+        kwargs["dpi"] = args.dpi
     times = []
     with tempfile.TemporaryDirectory() as tmp:
         for _ in range(args.repeat + 1):
@@ -53,7 +57,8 @@ def main() -> None:
             times.append(time.process_time() - t0)
         sizes = {p.name: p.stat().st_size for p in paths}
     print(f"paper case, {ds.sizes['r']} cells, {ds.sizes['t']} output times; "
-          f"CPU seconds (time.process_time)")
+          f"{args.figure_format} {kwargs.get('dpi', 'default')} dpi; CPU seconds "
+          "(time.process_time)")
     print(f"import matplotlib + photoporo.plotting  {t_import:.3f} s")
     print(f"{len(paths)} figures, first call          {times[0]:.3f} s")
     print(f"{len(paths)} figures, median of {args.repeat}         "

@@ -17,7 +17,7 @@ from matplotlib.cm import ScalarMappable
 from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 
-from .figures import DEFAULT_FORMAT, save_figure
+from .figures import DEFAULT_DPI, DEFAULT_FORMAT, save_figure
 
 SNAPSHOT_TIMES = (0.2, 1.2, 2.2, 3.2, 4.2)  # [s] the paper's snapshots (Figs. 3, 5, 6, 8)
 PROFILE_TIMES = tuple(0.75 * k for k in range(1, 9))  # [s] Fig. 4b, c: 0.75 s to 6 s
@@ -172,15 +172,16 @@ def _mark_wall(ax, r: np.ndarray, v: np.ndarray, lims: tuple[float, float], unit
             va="top", fontsize=8, color="C3")
 
 
-def write_run_figures(ds: xr.Dataset, out_dir: str | Path, *,
-                      fmt: str = DEFAULT_FORMAT) -> list[Path]:
+def write_run_figures(ds: xr.Dataset, out_dir: str | Path, *, fmt: str = DEFAULT_FORMAT,
+                      dpi: float = DEFAULT_DPI) -> list[Path]:
     """Write the run's figures into ``out_dir`` (``fmt``: png, pdf or svg); return the paths.
 
+    ``dpi``: resolution of the png files [dots per inch] (300 by default).
     The three profile figures are drawn in one figure object, one after the other.
     """
     out_dir = Path(out_dir)
     paths = [save_figure(figure_pressure_saturation(ds), out_dir / "fig4_pressure_saturation",
-                         fmt=fmt, tight=False, palette=True)]
+                         fmt=fmt, dpi=dpi, tight=False, palette=True)]
     profiles = [
         ("fig5b_displacement", {"name": "u_r", "scale": 1e3, "ylabel": r"$u_r$ [mm]",
                                 "title": "radial displacement (model)", "unit": " mm",
@@ -194,5 +195,6 @@ def write_run_figures(ds: xr.Dataset, out_dir: str | Path, *,
     fig = None
     for stem, kwargs in profiles:
         fig = figure_profiles(ds, fig=fig, **kwargs)
-        paths.append(save_figure(fig, out_dir / stem, fmt=fmt, tight=False, palette=True))
+        paths.append(save_figure(fig, out_dir / stem, fmt=fmt, dpi=dpi, tight=False,
+                                 palette=True))
     return paths
