@@ -6,7 +6,8 @@ finds the run an earlier line wrote), with ``examples/`` linked into it, and ``p
 ``python`` pointing at this interpreter and the package under test. A line whose comment says
 ``slow`` runs only with ``-m slow``; ``python -m pip install ... &&`` prefixes are dropped
 (the suite must never reinstall the package), a line that is only an install is skipped, and
-so is ``python -m pytest`` (the suite itself).
+so is a line that runs ``python -m pytest`` (the suite itself; CI runs it); a command that an
+earlier document already runs, the same, is run once.
 """
 
 from __future__ import annotations
@@ -51,6 +52,7 @@ def _split_comment(line: str) -> tuple[str, str]:
 
 
 def _cases():
+    seen: dict[str, str] = {}
     for doc in DOCUMENTS:
         for k, line in enumerate(documented_commands(doc.read_text())):
             command, comment = _split_comment(line)
@@ -58,8 +60,11 @@ def _cases():
             marks = [pytest.mark.slow] if re.search(r"\bslow\b", comment) else []
             if not command:
                 marks.append(pytest.mark.skip(reason="an install command"))
-            elif re.match(r"(python\s+-m\s+)?pytest\b", command):
+            elif re.search(r"(^|&&|;)\s*(python\s+-m\s+)?pytest\b", command):
                 marks.append(pytest.mark.skip(reason="the test suite itself"))
+            elif command in seen and seen[command] != doc.name:
+                marks.append(pytest.mark.skip(reason=f"the same command runs for {seen[command]}"))
+            seen.setdefault(command, doc.name)
             yield pytest.param(doc.name, command, marks=marks,
                                id=f"{doc.name}:{k}:{command[:40]}")
 
@@ -107,3 +112,5 @@ def test_the_extraction_finds_commands_and_marks():
     assert _split_comment("echo '#x' # c") == ("echo '#x'", "c")
     assert INSTALL.sub("", "python -m pip install -e '.[dev]' && python -m pytest") == \
         "python -m pytest"
+    ids = [p.id for p in _cases()]
+    assert not any("pip install" in i for i in ids)
