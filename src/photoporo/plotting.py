@@ -59,14 +59,15 @@ def figure_pressure_saturation(ds: xr.Dataset) -> Figure:
     fig.subplots_adjust(left=0.055, right=0.915, bottom=0.14, top=0.83, wspace=0.27)
     fig.suptitle(case_label(ds), fontsize=10)
     ax = axes[0]
-    ax.plot(ds.t_series, ds.P_inj_series / 1e3, "k--", lw=1.5, label="model")
+    ts, P = ds.t_series.values, ds.P_inj_series.values  # numpy (xarray arithmetic is slower)
+    ax.plot(ts, P / 1e3, "k--", lw=1.5, label="model")
     bt = float(ds.attrs["breakthrough_time_s"])
     if np.isfinite(bt):
-        Pbt = float(np.interp(bt, ds.t_series, ds.P_inj_series))
+        Pbt = float(np.interp(bt, ts, P))
         ax.plot([bt], [Pbt / 1e3], "kx", ms=10, mew=2, label=f"breakthrough {bt:.2f} s")
     snaps = _nearest_times(ds, SNAPSHOT_TIMES)
     if snaps:
-        Ps = np.interp(snaps, ds.t_series, ds.P_inj_series)
+        Ps = np.interp(snaps, ts, P)
         ax.plot(snaps, Ps / 1e3, "o", mfc="none", mec="C3", label="snapshots")
     ax.set(xlabel="t [s]", ylabel=r"$P_{\mathrm{inj}}$ [kPa]")
     ax.set_title("(a) injection pressure", y=1.0)  # a fixed y skips the automatic placement
@@ -75,11 +76,12 @@ def figure_pressure_saturation(ds: xr.Dataset) -> Figure:
     cmap = colormaps["viridis"]
     norm = Normalize(vmin=0.0, vmax=float(ds.t.values[-1]) or 1.0)
     r = ds.r.values / R
+    t_all, p_all, S_all = ds.t.values, ds.p.values, ds.S_w.values  # numpy: no xarray indexing
     for tt in times:
-        sel = ds.sel(t=tt)
+        i = int(np.argmin(np.abs(t_all - tt)))
         c = cmap(norm(tt))
-        axes[1].plot(r, sel.p.values / 1e3, color=c, lw=1.3)
-        axes[2].plot(r, sel.S_w.values, color=c, lw=1.3)
+        axes[1].plot(r, p_all[i] / 1e3, color=c, lw=1.3)
+        axes[2].plot(r, S_all[i], color=c, lw=1.3)
     axes[1].set(xlabel="r / R", ylabel="p [kPa]")
     axes[1].set_title("(b) pore pressure", y=1.0)
     axes[2].set(xlabel="r / R", ylabel=r"$S_w$", ylim=(0, 1))
@@ -136,7 +138,8 @@ def figure_profiles(ds: xr.Dataset, name: str, *, scale: float = 1.0, ylabel: st
     var = ds[name]
     rdim = "r_node" if "r_node" in var.dims else "r"
     r = ds[rdim].values / R
-    profiles = [var.sel(t=tt).values * scale for tt in times]
+    t_all, v_all = ds.t.values, var.transpose("t", rdim).values
+    profiles = [v_all[int(np.argmin(np.abs(t_all - tt)))] * scale for tt in times]
     lims = _interior_limits(r, np.array(profiles)) if interior_limits and profiles else None
     for ax, tt, v, roman in zip(axes, times, profiles, ("i", "ii", "iii", "iv", "v", "vi",
                                                         "vii"), strict=False):
