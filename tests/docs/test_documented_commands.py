@@ -1,12 +1,13 @@
-"""Every shell command of README.md and docs/*.md runs as written (on the shipped example data).
+"""Every shell command of README.md, docs/*.md and examples/data/README.md runs as written.
 
-The commands are the lines of the fenced ``bash`` blocks (backslash continuations joined).
-They run in order, one working folder per document (so ``photoporo plot results/q50/run.nc``
-finds the run an earlier line wrote), with ``examples/`` linked into it, and ``photoporo`` and
-``python`` pointing at this interpreter and the package under test. A line whose comment says
-``slow`` runs only with ``-m slow``; ``python -m pip install ... &&`` prefixes are dropped
+The commands are the lines of the fenced ``bash`` blocks (backslash continuations joined), on
+the shipped example data. They run in order, one working folder per document (so
+``photoporo plot results/q50/run.nc`` finds the run an earlier line wrote), with ``examples/``
+linked into it, and ``photoporo`` and ``python`` pointing at this interpreter and the package
+under test. A line whose comment says ``slow`` runs only with ``-m slow``; one whose comment
+says ``not run by the tests`` never runs. ``python -m pip install ... &&`` prefixes are dropped
 (the suite must never reinstall the package), a line that is only an install is skipped, and
-so is a line that runs ``python -m pytest`` (the suite itself; CI runs it); a command that an
+so is a line that runs ``python -m pytest`` (the suite itself; CI runs it). A command that an
 earlier document already runs, the same, is run once.
 """
 
@@ -21,7 +22,8 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-DOCUMENTS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+DOCUMENTS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md")),
+             ROOT / "examples" / "data" / "README.md"]
 FENCE = re.compile(r"^```(?:bash|sh)\s*\n(.*?)^```", re.S | re.M)
 INSTALL = re.compile(r"^\s*(?:python\s+-m\s+)?pip\s+install\b[^&]*(?:&&\s*)?")
 
@@ -53,20 +55,22 @@ def _split_comment(line: str) -> tuple[str, str]:
 
 def _cases():
     seen: dict[str, str] = {}
-    for doc in DOCUMENTS:
-        for k, line in enumerate(documented_commands(doc.read_text())):
+    for path in DOCUMENTS:
+        doc = path.relative_to(ROOT).as_posix()
+        for k, line in enumerate(documented_commands(path.read_text())):
             command, comment = _split_comment(line)
             command = INSTALL.sub("", command).strip()
             marks = [pytest.mark.slow] if re.search(r"\bslow\b", comment) else []
-            if not command:
+            if "not run by the tests" in comment:
+                marks.append(pytest.mark.skip(reason="marked: not run by the tests"))
+            elif not command:
                 marks.append(pytest.mark.skip(reason="an install command"))
             elif re.search(r"(^|&&|;)\s*(python\s+-m\s+)?pytest\b", command):
                 marks.append(pytest.mark.skip(reason="the test suite itself"))
-            elif command in seen and seen[command] != doc.name:
+            elif command in seen and seen[command] != doc:
                 marks.append(pytest.mark.skip(reason=f"the same command runs for {seen[command]}"))
-            seen.setdefault(command, doc.name)
-            yield pytest.param(doc.name, command, marks=marks,
-                               id=f"{doc.name}:{k}:{command[:40]}")
+            seen.setdefault(command, doc)
+            yield pytest.param(doc, command, marks=marks, id=f"{doc}:{k}:{command[:40]}")
 
 
 @pytest.fixture(scope="module")
@@ -82,7 +86,7 @@ def workdirs(tmp_path_factory):
 
     def get(doc: str) -> tuple[Path, dict]:
         if doc not in dirs:
-            d = tmp_path_factory.mktemp(doc.replace(".", "_"))
+            d = tmp_path_factory.mktemp(re.sub(r"\W", "_", doc))
             (d / "examples").symlink_to(ROOT / "examples")
             dirs[doc] = d
         env = dict(os.environ, PATH=f"{bin_dir}{os.pathsep}{os.environ['PATH']}",
