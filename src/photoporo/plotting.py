@@ -2,7 +2,7 @@
 
 Every function returns a :class:`matplotlib.figure.Figure` built without pyplot, so importing
 this module never selects a matplotlib backend (a notebook keeps its own; the command line
-chooses a non-interactive one). In a notebook the returned figure displays itself; save it with
+needs no display). In a notebook the returned figure displays itself; save it with
 :func:`photoporo.figures.save_figure`.
 """
 
@@ -18,12 +18,12 @@ from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 
 from .figures import DEFAULT_DPI, DEFAULT_FORMAT, save_figure
+from .parameters import ML_PER_MIN
 
 SNAPSHOT_TIMES = (0.2, 1.2, 2.2, 3.2, 4.2)  # [s] the paper's snapshots (Figs. 3, 5, 6, 8)
 PROFILE_TIMES = tuple(0.75 * k for k in range(1, 9))  # [s] Fig. 4b, c: 0.75 s to 6 s
 INTERIOR_R_OVER_R = 0.95  # profiles' y-limits come from r/R <= this (the drained wall's layer
 #                           of a few cells would otherwise set them); the wall value is marked
-ML_PER_MIN = 1e-6 / 60.0  # [m^3/s] per mL/min
 
 
 def _nearest_times(ds: xr.Dataset, times) -> list[float]:
