@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 from typing import Any
 
-from tqdm.auto import tqdm
+from tqdm import tqdm  # the terminal bar (tqdm.auto warns in a notebook without ipywidgets)
 
 
 def progress_bar(*, total: float | None, desc: str, quiet: bool = False, unit: str = "it",
