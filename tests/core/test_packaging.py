@@ -13,7 +13,7 @@ import pytest
 ROOT = Path(__file__).parents[2]
 PYPROJECT = tomllib.loads((ROOT / "pyproject.toml").read_text())
 # distribution name -> the module it provides, where they differ
-MODULE_OF = {"scikit-image": "skimage", "dask": "dask", "netCDF4": "netCDF4"}
+MODULE_OF = {"scikit-image": "skimage", "dask": "dask", "netCDF4": "netCDF4", "pillow": "PIL"}
 # used without an import statement: xarray's netCDF engine (write_run: engine="netcdf4")
 USED_WITHOUT_IMPORT = {"netCDF4"}
 
