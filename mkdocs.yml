@@ -46,7 +46,8 @@ nav:
   - Home: index.md
   - Guides:
       - Experiment analysis: experiment.md
-      - Phase diagrams and sweeps: phase_diagram.md
+      - Phase diagrams: phase_diagram.md
+      - Parameter sweeps: sweeps.md
       - Design and numerical method: design.md
   - Verification:
       - Exact-solution tests: verification.md

@@ -5,11 +5,12 @@
 :func:`photoporo.results.summary`), and returns one tidy :class:`pandas.DataFrame`: a row per
 case with its inputs, its derived dimensionless groups and its scalar results.
 
-Execution: serially (``workers=1``), on local processes (:class:`ProcessPoolExecutor`, spawn
-context; the default), or on a Dask cluster (``client=`` a :class:`distributed.Client`, or
-``scheduler=`` an address ``tcp://HOST:PORT``, or ``scheduler="local"`` for a fresh
-:class:`distributed.LocalCluster`). Each case is deterministic, so all three give identical
-numbers (``wall_time_s`` aside).
+Execution: serially (``workers=1``), on local processes (``workers=N``: one pool for the whole
+sweep, see :mod:`~photoporo.sweeps.processes`), on whichever of the two is estimated faster
+(``workers=None``, the default: see :mod:`~photoporo.sweeps.executors`), or on a Dask cluster
+(``client=`` a :class:`distributed.Client`, or ``scheduler=`` an address ``tcp://HOST:PORT``,
+or ``scheduler="local"`` for a fresh :class:`distributed.LocalCluster`). Each case is
+deterministic, so all of them give identical numbers (``wall_time_s`` aside).
 
 A case id is the first 16 hex digits of the SHA-256 of the case's full inputs (all parameters,
 all numerical settings, the runner's name), so rerunning the same sweep skips every finished
@@ -51,16 +52,18 @@ from .executors import (
     SCHEDULER_TIMEOUT_S,
     dask_client,
     default_workers,
+    iter_auto,
     iter_dask,
-    iter_processes,
     iter_serial,
 )
+from .processes import iter_processes
 from .runners import DemoRunner, Runner, demo_runner, runner_name, simulate_summary
 from .store import (
     RESULT_COLUMNS,
     dataset_for,
     folder_lock,
     load_finished,
+    make_table,
     read_results,
     table_row,
     write_case,
@@ -127,7 +130,9 @@ def sweep(base: Parameters, vary: Mapping[str, Sequence[Any]] | Sequence[Mapping
         "error": the runner raised, recorded; "failed": the worker died, not recorded),
         ``from_cache``, every parameter and numerical setting, ``q_tilde`` [-], ``T_pe_s``
         [s], the :data:`RESULT_COLUMNS` and any other scalar result, ``error_type``,
-        ``error_message``, ``dataset_file`` (and ``dataset``).
+        ``error_message``, ``dataset_file`` (and ``dataset``). ``attrs["executor"]`` says
+        where the cases ran (for example "processes x2 (fork)", or "serial (a pool would not
+        pay: ...)").
     """
     numerics = numerics or Numerics()
     runner = runner or simulate_summary
@@ -149,7 +154,14 @@ def sweep(base: Parameters, vary: Mapping[str, Sequence[Any]] | Sequence[Mapping
 
 def _sweep_locked(cases, out, rname, base, numerics, workers, client, scheduler,
                   keep_datasets, quiet, runner, mode, retry_errors) -> pd.DataFrame:
-    finished = load_finished(out, require_dataset=keep_datasets) if out is not None else {}
+    refused: list[str] = []
+    finished = (load_finished(out, require_dataset=keep_datasets, refused=refused)
+                if out is not None else {})
+    if refused:
+        warnings.warn(f"{len(refused)} case file(s) in {out / 'cases'} are not reused (another "
+                      f"format version than {CASE_FORMAT}, or inputs that do not match the "
+                      f"id), for example {refused[0]}; their cases are computed anew.",
+                      RuntimeWarning, stacklevel=3)
     if retry_errors:
         finished = {k: v for k, v in finished.items() if v.get("status") == "ok"}
     if out is not None:
@@ -166,14 +178,20 @@ def _sweep_locked(cases, out, rname, base, numerics, workers, client, scheduler,
     bar = progress_bar(total=len(cases), desc="sweep", quiet=quiet, unit="case",
                        initial=len(cases) - len(todo))
     try:
+        info: dict[str, str] = {"executor": "none (every case finished earlier)"}
         if not todo:
             stream: Iterable = ()
         elif use_dask:
             stream = None
+            info["executor"] = "dask"
         elif n_workers == 1 or len(todo) == 1:
             stream = iter_serial(todo, runner, keep_datasets)
+            info["executor"] = "serial"
+        elif workers is None:
+            stream = iter_auto(todo, runner, keep_datasets, n_workers, info=info)
         else:
-            stream = iter_processes(todo, runner, keep_datasets, min(n_workers, len(todo)))
+            stream = iter_processes(todo, runner, keep_datasets, min(n_workers, len(todo)),
+                                    info=info)
         if stream is None:
             with dask_client(client, scheduler, workers) as cl:
                 _consume(iter_dask(todo, runner, keep_datasets, cl), out, rname, records,
@@ -190,12 +208,13 @@ def _sweep_locked(cases, out, rname, base, numerics, workers, client, scheduler,
                       f"{failed[0]['error_message']}", RuntimeWarning, stacklevel=3)
     rows = [table_row(c, records[c.case_id][0], from_cache=records[c.case_id][1])
             for c in cases]
-    table = pd.DataFrame(rows)
+    table = make_table(rows)
     if out is not None:
         write_table(out, table)
     if keep_datasets:
         table["dataset"] = [dataset_for(out, c.case_id, datasets) for c in cases]
     table.attrs["runner"] = rname
+    table.attrs["executor"] = info["executor"]
     return table
 
 
