@@ -69,8 +69,10 @@ def toml_template(params: Parameters | None = None, numerics: Numerics | None = 
         value = getattr(numerics, f.name)
         unit = f.metadata.get("unit", "")
         doc = f.metadata.get("doc", "")
-        if value is None:
-            lines.append(f"# {f.name} = [0.0, 1.0]  # [{unit}] {doc}")
+        if value is None:  # a default decided per run: an example, commented out
+            example = {"output_times": "[0.0, 1.0]", "dt_max": "0.05",
+                       "max_wall_s": "600.0"}.get(f.name, "0.0")
+            lines.append(f"# {f.name} = {example}  # [{unit}] {doc}")
         else:
             lines.append(f"{f.name} = {_toml_value(value)}  # [{unit}] {doc}")
     return "\n".join(lines) + "\n"
