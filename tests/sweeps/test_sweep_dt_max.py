@@ -4,13 +4,12 @@ It replaces a fixed 0.05 s, which bound the slow (low-Q) runs of the Fig. 9b swe
 steps than the fast ones. The test runs a reduced Fig. 9b sweep (two oils x three rates over
 5-220 mL/min, 60 cells as in ``phase-diagram model``) both ways and asserts that the Fig. 9b
 quantity sigma'_t,max / K, its power-law fit A q~^B, and the breakthrough time at the paper's
-rates (Q >= 33 mL/min, where 0.05 s did not bind) move by less than 0.2 % (measured: 0.14 %,
-A 0.02 %, B 0.11 % on the full 24-case sweep). At 5 mL/min the breakthrough moves by 1.2 %
-(and sigma'_t,max by 0.55 % at 30 cells): there the fixed 0.05 s had resolved time 20 times
-finer than at the paper's rate; the saturation-change control dS_max, not dt_max, now sets the
-accuracy at every rate, as it already did at the paper's rate (against a time-converged run,
-dt_max = V_pore / Q / 4000, the default's breakthrough is 1.6 % late at every rate, with either
-rule; see docs/sweeps.md).
+rates (Q >= 33 mL/min, where 0.05 s did not bind) move by less than 0.2 %. Measured on the full
+24-case sweep with dS_max = 0.03: sigma'_t,max 0.008 %, A 0.0006 %, B 0.004 %, breakthrough
+<= 0.024 % from 15 mL/min up but 0.46 % at 5 mL/min, where the fixed 0.05 s had resolved time
+20 times finer than at the paper's rate (1.2 % with the former dS_max = 0.05; see
+docs/sweeps.md: against a time-converged run the saturation control dS_max, not dt_max, sets
+the accuracy at every rate).
 """
 
 import math
