@@ -137,8 +137,10 @@ class Parameters:
 
     def __post_init__(self) -> None:
         convert_fields(self)
-        for name in ("Q", "eta_w", "eta_o", "k0", "K", "M", "r0", "R", "h", "a_w", "a_o"):
+        for name in ("Q", "eta_w", "eta_o", "k0", "K", "M", "r0", "R", "h"):
             _check_range(name, getattr(self, name), 0.0, None, unit=_unit(type(self), name))
+        for name in ("a_w", "a_o"):  # below 1, dk_r/dS is infinite at the residual saturation
+            _check_range(name, getattr(self, name), 1.0, None, lo_open=False)
         for name in ("c_sys", "V_sys"):
             _check_range(name, getattr(self, name), 0.0, None, lo_open=False,
                          unit=_unit(type(self), name))
@@ -312,11 +314,12 @@ class Numerics:
             raise ValueError(msg)
         self._check_guards()
         if self.output_times is not None:
-            times = tuple(float(t) for t in self.output_times)
+            times = _output_times(self.output_times)
             for t in times:
                 _check_range("output_times", t, 0.0, self.t_end, lo_open=False, hi_open=False,
                              unit="s")
             object.__setattr__(self, "output_times", tuple(sorted(set(times))))
+        _check_run_size(self)
 
     def resolved(self, params: Parameters) -> Numerics:
         """These settings with the defaults that depend on the case filled in.
@@ -366,6 +369,46 @@ class Numerics:
 
     def replace(self, **changes: Any) -> Numerics:
         return from_mapping(type(self), {**self.to_dict(), **changes})
+
+
+#: the most output times a run may store, and the most memory their fields may take
+MAX_OUTPUT_TIMES = 100_000
+MAX_OUTPUT_BYTES = 4 * 2**30
+_FIELDS_PER_OUTPUT = 14  # float64 fields of `cells` values per output time (record + Dataset)
+
+
+def _output_times(value: Any) -> tuple[float, ...]:
+    """``output_times`` as a tuple of finite numbers (a one-line ValueError otherwise)."""
+    if isinstance(value, str | bytes) or not isinstance(value, tuple | list | np.ndarray):
+        msg = (f"output_times = {value!r} is not a list of times; give a list of numbers in "
+               "[0, t_end] s, e.g. [0.5, 1.0].")
+        raise ValueError(msg)
+    return tuple(_check_finite("output_times", t) for t in value)
+
+
+def _check_run_size(num: Numerics) -> None:
+    """More output times than memory holds is bad input (say the count and the memory)."""
+    if num.output_times is not None:
+        count = len(num.output_times) + 2.0
+        what = f"{len(num.output_times)} output_times"
+    else:
+        count = num.t_end / num.output_interval + 2.0
+        what = (f"t_end / output_interval = {num.t_end:g} s / {num.output_interval:g} s = "
+                f"{count - 2.0:.3g} output times")
+    size = count * num.cells * _FIELDS_PER_OUTPUT * 8.0
+    if count > MAX_OUTPUT_TIMES + 2 or size > MAX_OUTPUT_BYTES:
+        msg = (f"{what} would take {_bytes(size)} of memory ({num.cells} cells); valid is at "
+               f"most {MAX_OUTPUT_TIMES} output times and {_bytes(MAX_OUTPUT_BYTES)}: raise "
+               "output_interval or lower t_end.")
+        raise ValueError(msg)
+
+
+def _bytes(n: float) -> str:
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
+        if n < 1024 or unit == "PiB":
+            return f"{n:.3g} {unit}"
+        n /= 1024
+    return f"{n:.3g} EiB"  # pragma: no cover
 
 
 def _unit(cls: type, name: str) -> str:
