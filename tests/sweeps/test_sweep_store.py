@@ -1,6 +1,7 @@
 """The sweep folder: records, resume, datasets, the lock (photoporo.sweeps.store)."""
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -136,3 +137,19 @@ def test_resume_refuses_case_files_of_another_format_or_with_other_inputs(tmp_pa
     assert len(log.read_text().splitlines()) == 2
     assert json.loads(old.read_text())["format"] == sw.CASE_FORMAT  # rewritten
     assert sw.load_finished(out).keys() == set(first["case_id"])
+
+
+def test_sweep_files_get_the_permissions_of_the_umask(tmp_path):
+    """Issue 12: every file a sweep writes gets what the umask gives a new file (0644 for 022;
+    files written through photoporo.files and the lock)."""
+    old = os.umask(0o022)
+    try:
+        sw.sweep(BASE, {"eta_o": [29.13]}, numerics=NUM, runner=sw.demo_runner, workers=1,
+                 out_dir=tmp_path, keep_datasets=True, quiet=True)
+    finally:
+        os.umask(old)
+    files = [tmp_path / "manifest.json", tmp_path / "results.csv", tmp_path / ".lock",
+             *(tmp_path / "cases").iterdir()]
+    assert len(files) == 5  # the record and the Dataset of the case
+    assert {p.name: oct(p.stat().st_mode & 0o777) for p in files} == {
+        p.name: "0o644" for p in files}
