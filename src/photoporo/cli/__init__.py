@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 import warnings
 from pathlib import Path
@@ -158,6 +159,8 @@ def main(argv: list[str] | None = None) -> int:
         return int(exc.code or 0)
     if whole_process and getattr(args, "without_dask", False):
         _hide_dask()
+    if whole_process:  # the backend is chosen here only: figures are files, never windows
+        os.environ.setdefault("MPLBACKEND", "Agg")
     if debug:
         return int(args.func(args) or 0)
     with warnings.catch_warnings(record=True) as caught:
