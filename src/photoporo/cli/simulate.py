@@ -22,6 +22,7 @@ def add_commands(sub) -> None:
                    "or give a unit: --set Q=\"100 mL/min\" --set K=\"200 kPa\"")
     p.add_argument("--cells", type=int, help="number of cells")
     p.add_argument("--t-end", type=float, help="end time [s]")
+    p.add_argument("--max-wall-s", type=float, help="give up after this wall time [s]")
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
@@ -67,6 +68,8 @@ def case_from_args(args: argparse.Namespace):
         n_changes["cells"] = args.cells
     if args.t_end is not None:
         n_changes["t_end"] = args.t_end
+    if getattr(args, "max_wall_s", None) is not None:
+        n_changes["max_wall_s"] = args.max_wall_s
     return params.replace(**p_changes), numerics.replace(**n_changes)
 
 

@@ -27,9 +27,11 @@ import numpy as np
 from ..constitutive import hoop_stress_at_port
 from ..grid import RadialGrid
 from ..parameters import Numerics, Parameters
+from .anderson import Anderson
 from .coupled import CoupledNewton
-from .errors import ConvergenceError, ModelValidityError, ModelValidityWarning
+from .errors import ModelValidityError, ModelValidityWarning
 from .flow_mechanics import FlowMechanics
+from .guards import CRAWL_WINDOW, gave_up, out_of_range, validity_messages
 from .transport import RelativePermeability, Transport
 
 EVENT_TIME_TOL = 1.0e-4  # [s] breakthrough located to within this
@@ -46,6 +48,7 @@ class State:
     V_w_produced: float = 0.0  # [m^3]
     V_o_produced: float = 0.0  # [m^3]
     V_w_stored: float = 0.0  # water gained by the pack, as its water equation counts it [m^3]
+    V_o_system: float = 0.0  # oil that flowed back into the injection system and stays there [m^3]
 
 
 @dataclass
@@ -63,6 +66,7 @@ class RunRecord:
     out_Vwp: list = field(default_factory=list)
     out_Vop: list = field(default_factory=list)
     out_Vst: list = field(default_factory=list)
+    out_Vos: list = field(default_factory=list)
     series_t: list = field(default_factory=list)
     series_P: list = field(default_factory=list)
     series_hoop: list = field(default_factory=list)
@@ -85,35 +89,6 @@ class _Rejected(Exception):
         self.reason = reason
         self.residual = residual
         self.factor = factor
-
-
-class Anderson:
-    """Anderson acceleration of the fixed-point iteration S -> transport(pressure(S)).
-
-    The split flow-transport iteration converges linearly, slower for larger steps; mixing the
-    last ``depth`` iterates (Walker & Ni 2011) makes it converge in a few iterations. Iterates
-    are clipped to [0, 1].
-    """
-
-    def __init__(self, depth: int = 2) -> None:
-        self.depth = depth
-        self.xs: list[np.ndarray] = []
-        self.gs: list[np.ndarray] = []
-
-    def update(self, x: np.ndarray, gx: np.ndarray) -> np.ndarray:
-        self.xs.append(x)
-        self.gs.append(gx)
-        if len(self.xs) > self.depth + 1:
-            self.xs.pop(0)
-            self.gs.pop(0)
-        m = len(self.xs) - 1
-        if m == 0:
-            return gx
-        f = [g - x for g, x in zip(self.gs, self.xs, strict=True)]
-        dF = np.stack([f[i + 1] - f[i] for i in range(m)], axis=1)
-        dG = np.stack([self.gs[i + 1] - self.gs[i] for i in range(m)], axis=1)
-        gamma, *_ = np.linalg.lstsq(dF, f[-1], rcond=None)
-        return np.clip(gx - dG @ gamma, 0.0, 1.0)
 
 
 class Simulator:
@@ -194,6 +169,7 @@ class Simulator:
         stored = two_pi_h * float(np.sum(self.grid.volume * (phi_star * (S - st.S) + S * dzeta)))
         return State(t=st.t + dt, P=P, p=p, u=u, S=S, eps=eps,
                      V_w_stored=st.V_w_stored + stored,
+                     V_o_system=st.V_o_system + dt * two_pi_h * (Fw[0] - F[0]),
                      V_w_produced=st.V_w_produced + dt * two_pi_h * Fw[-1],
                      V_o_produced=st.V_o_produced + dt * two_pi_h * (F[-1] - Fw[-1]))
 
@@ -266,11 +242,25 @@ class Simulator:
         return float(hoop_stress_at_port(st.eps[0], st.p[0], st.P, prm.lam, prm.G, prm.b))
 
     def run(self, progress=None) -> RunRecord:
+        """Run the case to t_end; ``progress(t)`` is called as the run advances.
+
+        ``Numerics.engine = "numba"`` with the implicit coupling runs the compiled copy of this
+        loop (:mod:`.engine_numba`); everything else runs the loop below (the reference), which
+        is also the generic driver: a subclass that overrides a step method (another model)
+        always runs here, whatever the engine.
+        """
         num, prm, grid = self.num, self.params, self.grid
         N = grid.cells
         wall0 = _time.perf_counter()
         rec = RunRecord(params=prm, numerics=num, grid=grid)
         self._prev = None
+        compiled = compiled_loop() if (num.engine == "numba" and num.coupling == "implicit"
+                                       and self._is_the_linear_model()) else None
+        if compiled is not None:
+            compiled(self, rec, progress, wall0)
+            rec.wall_time = _time.perf_counter() - wall0
+            self._warn_validity(rec)
+            return rec
         S0 = np.full(N, prm.S_wi)
         st = State(t=0.0, P=0.0, p=np.zeros(N), u=np.zeros(N + 1), S=S0, eps=np.zeros(N))
         out_times = num.times()
@@ -282,6 +272,8 @@ class Simulator:
         k_out = 1
         broke = prm.S_wi > prm.S_wc  # water mobile from the start: no breakthrough event
         last_residual = math.nan
+        t_end = float(out_times[-1])
+        t_window = 0.0  # time at the start of the current crawl window
         while k_out < len(out_times):
             t_target = out_times[k_out]
             dt_prop = min(dt_prop, num.dt_max)
@@ -290,9 +282,14 @@ class Simulator:
             dt = remaining if landing else dt_prop
             try:
                 if dt < num.dt_min:
-                    msg = (f"time step {dt:.3g} s fell below dt_min = {num.dt_min:.3g} s at "
-                           f"t = {st.t:.6g} s; last residual {last_residual:.3g}")
-                    raise ConvergenceError(msg, time=st.t, residual=last_residual)
+                    msg = (f"time step {dt:.3g} s fell below dt_min = {num.dt_min:.3g} s")
+                    raise self.gave_up(msg, rec, st.t, last_residual)
+                if rec.steps + rec.rejected_steps >= num.max_steps:
+                    msg = f"passed the step budget max_steps = {num.max_steps}"
+                    raise self.gave_up(msg, rec, st.t, last_residual)
+                if num.max_wall_s is not None and _time.perf_counter() - wall0 > num.max_wall_s:
+                    msg = f"passed the wall-time budget max_wall_s = {num.max_wall_s:g} s"
+                    raise self.gave_up(msg, rec, st.t, last_residual)
                 new, new_sign, k_it, n_newton, split = self.step(st, dt, sign)
                 # step-size control
                 dS = float(np.max(np.abs(new.S - st.S)))
@@ -327,6 +324,15 @@ class Simulator:
                 st.t = float(t_target)
             P_max_seen = max(P_max_seen, abs(st.P))
             self._check_validity(rec, st)
+            if rec.steps % CRAWL_WINDOW == 0:
+                floor = (t_end - st.t) / num.max_steps
+                if st.t - t_window < CRAWL_WINDOW * floor:
+                    mean = (st.t - t_window) / CRAWL_WINDOW
+                    msg = (f"crawling: the mean step of the last {CRAWL_WINDOW} steps, "
+                           f"{mean:.3g} s, is below the floor (t_end - t)/max_steps = "
+                           f"{floor:.3g} s")
+                    raise self.gave_up(msg, rec, st.t, last_residual)
+                t_window = st.t
             self._record_series(rec, st, dt)
             if progress is not None:
                 progress(st.t)
@@ -342,6 +348,13 @@ class Simulator:
         self._warn_validity(rec)
         return rec
 
+    _COMPILED_METHODS = ("step", "step_implicit", "_phi_star", "_check_storage", "_new_state",
+                         "hoop_at_port", "_check_validity", "_record_series")
+
+    def _is_the_linear_model(self) -> bool:
+        """True unless a subclass changed what the compiled loop transcribes."""
+        return all(getattr(type(self), m) is getattr(Simulator, m) for m in self._COMPILED_METHODS)
+
     def _record_output(self, rec: RunRecord, st: State) -> None:
         rec.out_t.append(st.t)
         rec.out_P.append(st.P)
@@ -351,6 +364,7 @@ class Simulator:
         rec.out_Vwp.append(st.V_w_produced)
         rec.out_Vop.append(st.V_o_produced)
         rec.out_Vst.append(st.V_w_stored)
+        rec.out_Vos.append(st.V_o_system)
 
     def _record_series(self, rec: RunRecord, st: State, dt: float) -> None:
         rec.series_t.append(st.t)
@@ -371,6 +385,14 @@ class Simulator:
         if a[j] > rec.max_abs_strain:
             rec.max_abs_strain = float(a[j])
             rec.max_abs_strain_where = (st.t, float(self.grid.r[j]))
+        if a[j] > self.num.strain_limit or phi_eff[i] < self.num.pore_volume_limit:
+            raise out_of_range(self.num, st.t, rec.steps, float(a[j]), float(self.grid.r[j]),
+                               float(phi_eff[i]), float(self.grid.r[i]))
+
+    def gave_up(self, reason: str, rec: RunRecord, t: float, residual: float):
+        """The ConvergenceError of a run that cannot finish, with its likely cause."""
+        return gave_up(reason, self.num, t, rec.steps, residual, rec.max_abs_strain,
+                       rec.min_phi_eff)
 
     def _warn_validity(self, rec: RunRecord) -> None:
         for msg in validity_messages(rec.min_phi_eff, rec.min_phi_eff_where, rec.max_abs_strain,
@@ -378,16 +400,19 @@ class Simulator:
             warnings.warn(msg, ModelValidityWarning, stacklevel=3)
 
 
-def validity_messages(min_phi_eff: float, phi_where, max_strain: float, strain_where,
-                      strain_warning: float) -> list[str]:
-    """One-line messages for each way the run left the linear small-strain model's range."""
-    msgs = []
-    if min_phi_eff <= 0.0:
-        msgs.append(f"the Biot pore volume phi + b eps_kk + p/M fell to {min_phi_eff:.3g} <= 0 "
-                    f"(t = {phi_where[0]:.3g} s, r = {phi_where[1]:.3g} m): compaction exceeds "
-                    "the pore space, outside the linear small-strain model")
-    if max_strain > strain_warning:
-        msgs.append(f"the largest strain magnitude is {max_strain:.3g} (t = {strain_where[0]:.3g}"
-                    f" s, r = {strain_where[1]:.3g} m), above {strain_warning:g}: outside the "
-                    "small-strain range of the model")
-    return msgs
+_NUMBA_MISSING_WARNED = False
+
+
+def compiled_loop():
+    """:func:`.loop_numba.run_compiled`, or None (one warning) if numba cannot be imported."""
+    global _NUMBA_MISSING_WARNED
+    try:
+        from .engine_numba import run_compiled, warm_up_note
+    except ImportError as exc:
+        if not _NUMBA_MISSING_WARNED:
+            warnings.warn(f"numba is unavailable ({exc}); engine='numba' runs as engine='numpy'",
+                          RuntimeWarning, stacklevel=3)
+            _NUMBA_MISSING_WARNED = True
+        return None
+    warm_up_note()
+    return run_compiled
