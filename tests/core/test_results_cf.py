@@ -52,7 +52,7 @@ def test_validity_warnings_are_in_the_attributes(run, tmp_path):
 
 def test_zlib_compression_is_lossless_and_smaller(tmp_path):
     """At 100 cells x 51 times the compressed file is smaller (tiny runs pay the per-variable
-    HDF5 filter overhead of a few kB; the paper case goes from 2.02 to 1.53 MB)."""
+    HDF5 filter overhead of a few kB; the paper case goes from 2.05 to 1.55 MB)."""
     run = simulate(Parameters.paper(), Numerics(cells=100, t_end=0.5, output_interval=0.01))
     path = write_run(run, tmp_path / "run.nc")
     with netCDF4.Dataset(path) as nc:
