@@ -40,10 +40,12 @@ def test_set_wrong_dimension_and_misspelt_name(tmp_path, capsys):
 
 def test_plausibility_warning_before_the_run(tmp_path, capsys):
     """--set Q=100 (meant as mL/min): the warning names the likely unit, before the run."""
-    assert main(["simulate", "--cells", "6", "--set", "Q=100", "--set", "t_end=1e-4",
+    code = main(["simulate", "--cells", "6", "--set", "Q=100", "--set", "t_end=1e-4",
                  "--set", "dt_initial=1e-5", "--set", "output_interval=1e-4", "--no-figures",
-                 "--quiet", "--out", str(tmp_path / "o")]) == 0
+                 "--quiet", "--out", str(tmp_path / "o")])
     err = capsys.readouterr().err.splitlines()
+    # then the time loop's range guard stops the run within its first step (exit 1)
+    assert code == 1 and err[-1].startswith("photoporo: error: stopped at t = ")
     assert err[0].startswith("photoporo: warning: Q = 100 m^3/s is 6e+09 mL/min")
     assert err[0].endswith("did you mean 100 mL/min = 1.667e-06 m^3/s?")
     assert sum("did you mean" in line for line in err) == 1  # printed once, not again by simulate

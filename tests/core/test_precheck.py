@@ -9,7 +9,14 @@ import warnings
 
 import pytest
 
-from photoporo import Numerics, Parameters, PlausibilityWarning, plausibility, simulate
+from photoporo import (
+    ModelValidityError,
+    Numerics,
+    Parameters,
+    PlausibilityWarning,
+    plausibility,
+    simulate,
+)
 from photoporo.precheck import (
     drained_injection_pressure,
     expected_port_strain,
@@ -77,7 +84,9 @@ def test_groups_by_hand():
 
 
 def test_simulate_warns_before_running_and_the_paper_case_does_not():
-    with pytest.warns(PlausibilityWarning, match="did you mean 100 mL/min"):
+    # the warning comes before the run; the time loop's range guard then stops it
+    with pytest.warns(PlausibilityWarning, match="did you mean 100 mL/min"), \
+            pytest.raises(ModelValidityError, match="left its range"):
         simulate(Parameters.paper(Q=100), Numerics(cells=8, t_end=1e-4, dt_initial=1e-5,
                                                    output_interval=1e-4))
     with warnings.catch_warnings():
