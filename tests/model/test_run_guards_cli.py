@@ -29,8 +29,12 @@ def test_crawling_cases_stop_with_one_line(capsys, tmp_path, sets):
     assert cpu < 30.0
     assert rc == 1
     lines = err.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in err, err
-    assert ("left its range" in lines[0]) or ("crawling" in lines[0])
+    # one error line, last; before it only the pre-run plausibility warnings (K = 200 Pa: "did
+    # you mean 200 kPa?"), each one line
+    errors = [line for line in lines if line.startswith("photoporo: error:")]
+    assert len(errors) == 1 and lines[-1] == errors[0] and "Traceback" not in err, err
+    assert all(line.startswith("photoporo: warning:") for line in lines[:-1]), err
+    assert ("left its range" in lines[-1]) or ("crawling" in lines[-1])
 
 
 def test_max_wall_s_flag(capsys, tmp_path):
