@@ -26,7 +26,7 @@ import pandas as pd
 from photoporo import __version__
 from photoporo.files import write_csv_atomic, write_json_atomic, write_netcdf_atomic
 
-from .cases import CASE_FORMAT, Case, case_inputs, jsonable
+from .cases import CASE_FORMAT, Case, case_inputs, inputs_id, jsonable
 
 RESULT_COLUMNS = (
     "breakthrough_time_s", "peak_P_inj_Pa", "peak_P_inj_time_s", "max_hoop_effective_stress_Pa",
@@ -48,8 +48,13 @@ def case_nc(out_dir: Path, cid: str) -> Path:
     return out_dir / "cases" / f"{cid}.nc"
 
 
-def load_finished(out_dir: str | Path, *, require_dataset: bool = False) -> dict[str, dict]:
-    """The finished cases in an output folder: case id -> record (unreadable files skipped)."""
+def load_finished(out_dir: str | Path, *, require_dataset: bool = False,
+                  refused: list[str] | None = None) -> dict[str, dict]:
+    """The finished cases in an output folder: case id -> record.
+
+    A case file is reused only when it is readable, of this :data:`CASE_FORMAT`, and its
+    stored inputs give its id; the names of the other files are appended to ``refused``.
+    """
     out_dir = Path(out_dir)
     done: dict[str, dict] = {}
     folder = out_dir / "cases"
@@ -60,10 +65,14 @@ def load_finished(out_dir: str | Path, *, require_dataset: bool = False) -> dict
             continue
         try:
             record = json.loads(path.read_text())
-        except (OSError, json.JSONDecodeError):
-            continue
-        cid = record.get("case_id")
-        if cid != path.stem or record.get("format") != CASE_FORMAT:
+            cid = record["case_id"]
+            ok = (record["format"] == CASE_FORMAT and cid == path.stem
+                  and inputs_id(record["inputs"]) == cid)
+        except (OSError, ValueError, KeyError, TypeError):
+            ok = False
+        if not ok:
+            if refused is not None:
+                refused.append(path.name)
             continue
         if require_dataset and record.get("status") == "ok" and not case_nc(out_dir,
                                                                                cid).exists():
@@ -160,6 +169,22 @@ def table_row(case: Case, record: dict, *, from_cache: bool) -> dict[str, Any]:
     row["warnings"] = "; ".join(record.get("warnings", []))
     row["dataset_file"] = record.get("dataset_file", "")
     return row
+
+
+TRAILING_COLUMNS = ("error_type", "error_message", "warnings", "dataset_file")
+
+
+def make_table(rows: list[dict[str, Any]]) -> pd.DataFrame:
+    """The results table in one column order, whatever order the rows came in (fresh or from
+    an earlier run): case id, status, inputs, groups and :data:`RESULT_COLUMNS` as
+    :func:`table_row` puts them, then any other result in alphabetical order, then
+    :data:`TRAILING_COLUMNS`."""
+    if not rows:
+        return pd.DataFrame(rows)
+    lead = [k for k in rows[0] if k not in TRAILING_COLUMNS]
+    lead = lead[:lead.index(RESULT_COLUMNS[-1]) + 1]
+    extra = sorted({k for r in rows for k in r} - set(lead) - set(TRAILING_COLUMNS))
+    return pd.DataFrame(rows, columns=[*lead, *extra, *TRAILING_COLUMNS])
 
 
 def write_table(out_dir: Path, table: pd.DataFrame) -> None:
