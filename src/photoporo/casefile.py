@@ -70,8 +70,8 @@ def load_toml(path: str | Path) -> tuple[Parameters, Numerics]:
     if "output_times" in numerics:
         value = numerics["output_times"]
         if isinstance(value, str) or not isinstance(value, list | tuple):
-            msg = (f"output_times = {value!r} in {path.name} is not a list of times; give a "
-                   "list of numbers in [0, t_end] s, e.g. [0.5, 1.0].")
+            msg = (f"output_times = {value!r} is not a list of times (in {path.name}); give "
+                   "a list of numbers in [0, t_end] s, e.g. [0.5, 1.0].")
             raise ValueError(msg)
         numerics["output_times"] = tuple(value)
     return (from_mapping(Parameters, params, where=path.name),

@@ -40,6 +40,12 @@ from typing import Any
 import numpy as np
 
 from .units import convert_fields, to_si, unknown_name_message
+from .validation import MAX_OUTPUT_BYTES as MAX_OUTPUT_BYTES  # re-exported
+from .validation import MAX_OUTPUT_TIMES as MAX_OUTPUT_TIMES
+from .validation import check_positive as check_positive
+from .validation import check_range as _check_range
+from .validation import check_run_size as _check_run_size
+from .validation import output_times as _output_times
 
 ML_PER_MIN = 1e-6 / 60.0  # [m^3/s] in one mL/min
 
@@ -48,56 +54,6 @@ INJECTION_MOBILITIES = ("water", "cell")
 COUPLINGS = ("implicit", "sequential")
 WATER_STORAGE_FORMS = ("conservative", "paper")
 ENGINES = ("numba", "numpy")
-
-
-def _check_finite(name: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
-        msg = f"{name} = {value!r} is not a number; give a finite real number."
-        raise ValueError(msg)
-    value = float(value)
-    if not math.isfinite(value):
-        msg = f"{name} = {value} is not finite; give a finite real number."
-        raise ValueError(msg)
-    return value
-
-
-def _check_range(
-    name: str,
-    value: Any,
-    lo: float | None = None,
-    hi: float | None = None,
-    *,
-    lo_open: bool = True,
-    hi_open: bool = True,
-    unit: str = "",
-) -> None:
-    v = _check_finite(name, value)
-    bad = False
-    if lo is not None:
-        bad |= v <= lo if lo_open else v < lo
-    if hi is not None:
-        bad |= v >= hi if hi_open else v > hi
-    if bad:
-        left = "(" if lo_open else "["
-        right = ")" if hi_open else "]"
-        lo_s = "-inf" if lo is None else f"{lo:g}"
-        hi_s = "inf" if hi is None else f"{hi:g}"
-        u = f" {unit}" if unit else ""
-        msg = f"{name} = {v:g}{u} is out of range; valid range is {left}{lo_s}, {hi_s}{right}{u}."
-        raise ValueError(msg)
-
-
-def check_positive(name: str, value: Any, unit: str = "") -> float:
-    """``value`` as a float, or a one-line ValueError if it is not a finite number > 0."""
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        v = float("nan")
-    if not math.isfinite(v) or v <= 0:
-        u = f" {unit}" if unit else ""
-        msg = f"{name} = {value!r}{u} is out of range; valid range is (0, inf){u}."
-        raise ValueError(msg)
-    return v
 
 
 def _field_doc(default: Any, unit: str, doc: str) -> Any:
@@ -371,46 +327,6 @@ class Numerics:
         return from_mapping(type(self), {**self.to_dict(), **changes})
 
 
-#: the most output times a run may store, and the most memory their fields may take
-MAX_OUTPUT_TIMES = 100_000
-MAX_OUTPUT_BYTES = 4 * 2**30
-_FIELDS_PER_OUTPUT = 14  # float64 fields of `cells` values per output time (record + Dataset)
-
-
-def _output_times(value: Any) -> tuple[float, ...]:
-    """``output_times`` as a tuple of finite numbers (a one-line ValueError otherwise)."""
-    if isinstance(value, str | bytes) or not isinstance(value, tuple | list | np.ndarray):
-        msg = (f"output_times = {value!r} is not a list of times; give a list of numbers in "
-               "[0, t_end] s, e.g. [0.5, 1.0].")
-        raise ValueError(msg)
-    return tuple(_check_finite("output_times", t) for t in value)
-
-
-def _check_run_size(num: Numerics) -> None:
-    """More output times than memory holds is bad input (say the count and the memory)."""
-    if num.output_times is not None:
-        count = len(num.output_times) + 2.0
-        what = f"{len(num.output_times)} output_times"
-    else:
-        count = num.t_end / num.output_interval + 2.0
-        what = (f"t_end / output_interval = {num.t_end:g} s / {num.output_interval:g} s = "
-                f"{count - 2.0:.3g} output times")
-    size = count * num.cells * _FIELDS_PER_OUTPUT * 8.0
-    if count > MAX_OUTPUT_TIMES + 2 or size > MAX_OUTPUT_BYTES:
-        msg = (f"{what} would take {_bytes(size)} of memory ({num.cells} cells); valid is at "
-               f"most {MAX_OUTPUT_TIMES} output times and {_bytes(MAX_OUTPUT_BYTES)}: raise "
-               "output_interval or lower t_end.")
-        raise ValueError(msg)
-
-
-def _bytes(n: float) -> str:
-    for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
-        if n < 1024 or unit == "PiB":
-            return f"{n:.3g} {unit}"
-        n /= 1024
-    return f"{n:.3g} EiB"  # pragma: no cover
-
-
 def _unit(cls: type, name: str) -> str:
     for f in dataclasses.fields(cls):
         if f.name == name:
@@ -456,7 +372,9 @@ def parse_value(cls: type, name: str, text: str) -> Any:
     except ValueError as exc:
         if isinstance(default, float | None) and "wrong dimension" in str(exc):
             raise
-        msg = f"{name} = {text!r} is not a valid {type(default).__name__}."
+        kind = ("comma-separated list of numbers" if name == "output_times"
+                else "float" if default is None else type(default).__name__)
+        msg = f"{name} = {text!r} is not a valid {kind}."
         if isinstance(default, float | None):
             msg = msg[:-1] + " or a quantity with a unit" + str(exc)[str(exc).find(";"):]
         raise ValueError(msg) from None

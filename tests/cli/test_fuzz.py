@@ -156,7 +156,11 @@ class _Runner:
             _no_nan_in(out)
             assert all(line.startswith("photoporo: warning: ") for line in text.splitlines())
         else:
-            assert text.count("\n") == 1 and text.startswith("photoporo: error: "), (argv, text)
+            # one error line, last; before it at most the pre-run plausibility warnings
+            lines = text.splitlines()
+            assert text.endswith("\n") and lines[-1].startswith("photoporo: error: "), (argv, text)
+            assert all(line.startswith("photoporo: warning: ") for line in lines[:-1]), (argv,
+                                                                                       text)
             assert not out.exists()
         return code
 
