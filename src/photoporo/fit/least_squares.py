@@ -37,7 +37,8 @@ class FitResult:
         rms_Pa: root-mean-square residual P_model - P [Pa].
         sigma_source: "trace" (the sensor sigma column) or "residuals" (one sigma estimated
             as rms * sqrt(n / dof), then chi2 = dof by construction); sigma_Pa that estimate.
-        n_model_runs: model runs made; converged: least_squares stopped on a tolerance.
+        n_model_runs: model runs made; converged: least_squares stopped on a tolerance;
+            model_cpu_s: their CPU time, in whichever process ran them [s].
         time_s, pressure_Pa: the samples fitted; model_Pa, initial_model_Pa: the model there
             at the best and at the starting parameters [Pa].
         params: the case at the best fit.
@@ -67,6 +68,7 @@ class FitResult:
     problem: FitProblem | None = field(default=None, repr=False)
     bounds_factor: float = 1.0e3
     workers: int = 1
+    model_cpu_s: float = 0.0
 
     def interval(self, confidence: float = 0.95) -> tuple[np.ndarray, np.ndarray]:
         """(low, high) intervals of theta [SI]: exp(ln theta -+ t_{dof} se(ln theta))."""
@@ -90,6 +92,7 @@ class _Evaluator:
         self.problem, self.pool, self.progress = problem, pool, progress
         self.cache: dict[bytes, np.ndarray | None] = {}
         self.runs = 0
+        self.cpu = 0.0  # CPU time of the model runs, wherever they ran [s]
         self.best = math.inf
 
     def run(self, xs: list[np.ndarray]) -> list[np.ndarray | None]:
@@ -99,9 +102,10 @@ class _Evaluator:
             results = list(self.pool.map(_run_point, tasks))
         else:
             results = [_run_point(t) for t in tasks]
-        for x, P in zip(todo, results, strict=True):
+        for x, (P, cpu) in zip(todo, results, strict=True):
             self.cache[x.tobytes()] = P
             self.runs += 1
+            self.cpu += cpu
             if P is not None:
                 self.best = min(self.best, float(np.sqrt(np.mean((P - self.problem.pressure_Pa)
                                                                  ** 2))))
@@ -208,7 +212,7 @@ def fit_trace(trace: pd.DataFrame, params: Parameters | None = None,
         J = jac(res.x, res.fun)
         P_best = ev.run([res.x])[0]
     out = _result(prob, res, J, P_best, P0, ev.runs, warns)
-    out.bounds_factor, out.workers = bounds_factor, workers
+    out.bounds_factor, out.workers, out.model_cpu_s = bounds_factor, workers, ev.cpu
     return out
 
 

@@ -88,15 +88,20 @@ def model_pressure(params: Parameters, numerics: Numerics, times: np.ndarray) ->
     return np.interp(times, ds.t.values, ds.P_inj.values)
 
 
-def _run_point(args) -> np.ndarray | None:
-    """One model run for a process pool: (params dict, numerics, times) -> P_inj or None."""
+def _run_point(args) -> tuple[np.ndarray | None, float]:
+    """One model run for a process pool: (params dict, numerics, times) -> (P_inj or None,
+    the run's CPU time [s] in the process that ran it)."""
+    import time
+
     from photoporo.model import ConvergenceError, ModelValidityError
 
     pdict, numerics, times = args
+    c0 = time.process_time()
     try:
-        return model_pressure(Parameters(**pdict), numerics, times)
+        P = model_pressure(Parameters(**pdict), numerics, times)
     except (ConvergenceError, ModelValidityError, ValueError):
-        return None
+        P = None
+    return P, time.process_time() - c0
 
 
 @dataclass

@@ -81,6 +81,7 @@ def result_to_dict(result: FitResult) -> dict[str, Any]:
         "dof": int(result.dof),
         "rms_Pa": num(result.rms_Pa),
         "n_model_runs": int(result.n_model_runs),
+        "model_cpu_s": num(result.model_cpu_s),
         "converged": bool(result.converged),
         "message": str(result.message),
         "sigma_source": result.sigma_source,
