@@ -19,16 +19,37 @@ _TABLES = ("parameters", "numerics")
 
 
 def read_toml_file(path: str | Path, what: str) -> dict[str, Any]:
-    """The tables of a TOML file; a missing or malformed file is a one-line ValueError."""
+    """The tables of a TOML file; a missing, unreadable or malformed file is a ValueError."""
     path = Path(path)
+    name = f"config = {str(path)!r}"
     try:
-        return tomllib.loads(path.read_text())
+        return tomllib.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
-        msg = f"config = {str(path)!r} does not exist; give the path of {what}."
+        msg = f"{name} does not exist; give the path of {what}."
+        raise ValueError(msg) from None
+    except IsADirectoryError:
+        msg = f"{name} is a folder; give the path of {what}."
+        raise ValueError(msg) from None
+    except PermissionError:
+        msg = f"{name} cannot be read (permission denied); give a readable file."
+        raise ValueError(msg) from None
+    except UnicodeDecodeError as exc:
+        msg = f"{name} is not UTF-8 text (byte {exc.start}); give {what} in UTF-8."
         raise ValueError(msg) from None
     except tomllib.TOMLDecodeError as exc:
-        msg = f"config = {str(path)!r} is not valid TOML: {exc}."
+        msg = f"{name} is not valid TOML: {exc}."
         raise ValueError(msg) from None
+
+
+def _table(data: dict[str, Any], key: str, path: Path) -> dict[str, Any]:
+    """``data[key]`` (popped) as a table; a number, string or array of tables is refused."""
+    value = data.pop(key, {})
+    if not isinstance(value, dict):
+        kind = "an array of tables" if isinstance(value, list) else type(value).__name__
+        msg = (f"{key} in {path} is {kind} ({value!r:.40}); give one [{key}] table of "
+               "NAME = VALUE lines.")
+        raise ValueError(msg)
+    return dict(value)
 
 
 def load_toml(path: str | Path) -> tuple[Parameters, Numerics]:
@@ -38,8 +59,8 @@ def load_toml(path: str | Path) -> tuple[Parameters, Numerics]:
     """
     path = Path(path)
     data = read_toml_file(path, "a TOML case file")
-    params = dict(data.pop("parameters", {}))
-    numerics = dict(data.pop("numerics", {}))
+    params = _table(data, "parameters", path)
+    numerics = _table(data, "numerics", path)
     for key, value in data.items():
         if isinstance(value, dict):
             msg = (f"unknown table [{key}] in {path}; valid tables are [parameters] and "
@@ -47,7 +68,12 @@ def load_toml(path: str | Path) -> tuple[Parameters, Numerics]:
             raise ValueError(with_hint(msg, [key], _TABLES))
         params[key] = value
     if "output_times" in numerics:
-        numerics["output_times"] = tuple(numerics["output_times"])
+        value = numerics["output_times"]
+        if isinstance(value, str) or not isinstance(value, list | tuple):
+            msg = (f"output_times = {value!r} in {path.name} is not a list of times; give a "
+                   "list of numbers in [0, t_end] s, e.g. [0.5, 1.0].")
+            raise ValueError(msg)
+        numerics["output_times"] = tuple(value)
     return (from_mapping(Parameters, params, where=path.name),
             from_mapping(Numerics, numerics, where=path.name))
 

@@ -137,8 +137,10 @@ class Parameters:
 
     def __post_init__(self) -> None:
         convert_fields(self)
-        for name in ("Q", "eta_w", "eta_o", "k0", "K", "M", "r0", "R", "h", "a_w", "a_o"):
+        for name in ("Q", "eta_w", "eta_o", "k0", "K", "M", "r0", "R", "h"):
             _check_range(name, getattr(self, name), 0.0, None, unit=_unit(type(self), name))
+        for name in ("a_w", "a_o"):  # below 1, dk_r/dS is infinite at the residual saturation
+            _check_range(name, getattr(self, name), 1.0, None, lo_open=False)
         for name in ("c_sys", "V_sys"):
             _check_range(name, getattr(self, name), 0.0, None, lo_open=False,
                          unit=_unit(type(self), name))
@@ -216,6 +218,13 @@ class Parameters:
         return from_mapping(type(self), {**self.to_dict(), **changes})
 
 
+DT_MAX_FRACTION = 1.0 / 80.0
+"""Default largest time step as a fraction of the injection time V_pore / Q [-]
+(:meth:`Numerics.resolved`). Checked in tests/sweeps/test_sweep_dt_max.py: the Fig. 9b hoop
+stress, its fit and the breakthrough time move by less than 0.2 % against a small fixed
+step limit."""
+
+
 @dataclass(frozen=True, kw_only=True)
 class Numerics:
     """Numerical settings of :func:`photoporo.simulate`.
@@ -231,7 +240,8 @@ class Numerics:
     output_times: tuple[float, ...] | None = _field_doc(None, "s", "explicit output times")
     dt_initial: float = _field_doc(1.0e-4, "s", "first time step")
     dt_min: float = _field_doc(1.0e-10, "s", "smallest time step before giving up")
-    dt_max: float = _field_doc(0.05, "s", "largest time step")
+    dt_max: float | None = _field_doc(
+        None, "s", "largest time step (None: DT_MAX_FRACTION of the injection time V_pore / Q)")
     dt_growth: float = _field_doc(1.5, "1", "largest growth factor of the step between steps")
     dS_max: float = _field_doc(
         0.03, "1", "target largest saturation change per step (0.03: breakthrough and peak "
@@ -274,13 +284,16 @@ class Numerics:
             raise ValueError(msg)
         for name in ("t_end", "output_interval", "dt_initial", "dt_min", "dt_max", "coupling_tol",
                      "newton_tol", "strain_warning"):
+            if name == "dt_max" and self.dt_max is None:
+                continue
             _check_range(name, getattr(self, name), 0.0, None, unit=_unit(type(self), name))
         _check_range("dt_growth", self.dt_growth, 1.0, 10.0, hi_open=False)
         _check_range("dS_max", self.dS_max, 0.0, 1.0, hi_open=False)
         _check_range("dP_rel_max", self.dP_rel_max, 0.0, None)
-        if self.dt_min > self.dt_initial or self.dt_initial > self.dt_max:
+        dt_hi = math.inf if self.dt_max is None else self.dt_max
+        if self.dt_min > self.dt_initial or self.dt_initial > dt_hi:
             msg = (f"dt_initial = {self.dt_initial:g} s is out of range; valid range is "
-                   f"[dt_min, dt_max] = [{self.dt_min:g}, {self.dt_max:g}] s.")
+                   f"[dt_min, dt_max] = [{self.dt_min:g}, {dt_hi:g}] s.")
             raise ValueError(msg)
         for name in ("max_coupling_iterations", "max_newton_iterations"):
             v = getattr(self, name)
@@ -301,11 +314,25 @@ class Numerics:
             raise ValueError(msg)
         self._check_guards()
         if self.output_times is not None:
-            times = tuple(float(t) for t in self.output_times)
+            times = _output_times(self.output_times)
             for t in times:
                 _check_range("output_times", t, 0.0, self.t_end, lo_open=False, hi_open=False,
                              unit="s")
             object.__setattr__(self, "output_times", tuple(sorted(set(times))))
+        _check_run_size(self)
+
+    def resolved(self, params: Parameters) -> Numerics:
+        """These settings with the defaults that depend on the case filled in.
+
+        ``dt_max = None`` becomes :data:`DT_MAX_FRACTION` x V_pore / Q, the time to inject that
+        fraction of the pack's pore volume (0.0505 s on Table 1, 1.0 s at 5 mL/min; never less
+        than ``dt_min``): the step limit scales with the case's own injection time rather than
+        being a fixed time. ``dt_initial`` is then lowered to it if it is larger.
+        """
+        if self.dt_max is not None:
+            return self
+        dt_max = max(DT_MAX_FRACTION * params.pore_volume / params.Q, self.dt_min)
+        return dataclasses.replace(self, dt_max=dt_max, dt_initial=min(self.dt_initial, dt_max))
 
     def _check_guards(self) -> None:
         if self.t_end < self.dt_min:  # a run that could not take a single step
@@ -342,6 +369,46 @@ class Numerics:
 
     def replace(self, **changes: Any) -> Numerics:
         return from_mapping(type(self), {**self.to_dict(), **changes})
+
+
+#: the most output times a run may store, and the most memory their fields may take
+MAX_OUTPUT_TIMES = 100_000
+MAX_OUTPUT_BYTES = 4 * 2**30
+_FIELDS_PER_OUTPUT = 14  # float64 fields of `cells` values per output time (record + Dataset)
+
+
+def _output_times(value: Any) -> tuple[float, ...]:
+    """``output_times`` as a tuple of finite numbers (a one-line ValueError otherwise)."""
+    if isinstance(value, str | bytes) or not isinstance(value, tuple | list | np.ndarray):
+        msg = (f"output_times = {value!r} is not a list of times; give a list of numbers in "
+               "[0, t_end] s, e.g. [0.5, 1.0].")
+        raise ValueError(msg)
+    return tuple(_check_finite("output_times", t) for t in value)
+
+
+def _check_run_size(num: Numerics) -> None:
+    """More output times than memory holds is bad input (say the count and the memory)."""
+    if num.output_times is not None:
+        count = len(num.output_times) + 2.0
+        what = f"{len(num.output_times)} output_times"
+    else:
+        count = num.t_end / num.output_interval + 2.0
+        what = (f"t_end / output_interval = {num.t_end:g} s / {num.output_interval:g} s = "
+                f"{count - 2.0:.3g} output times")
+    size = count * num.cells * _FIELDS_PER_OUTPUT * 8.0
+    if count > MAX_OUTPUT_TIMES + 2 or size > MAX_OUTPUT_BYTES:
+        msg = (f"{what} would take {_bytes(size)} of memory ({num.cells} cells); valid is at "
+               f"most {MAX_OUTPUT_TIMES} output times and {_bytes(MAX_OUTPUT_BYTES)}: raise "
+               "output_interval or lower t_end.")
+        raise ValueError(msg)
+
+
+def _bytes(n: float) -> str:
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
+        if n < 1024 or unit == "PiB":
+            return f"{n:.3g} {unit}"
+        n /= 1024
+    return f"{n:.3g} EiB"  # pragma: no cover
 
 
 def _unit(cls: type, name: str) -> str:

@@ -64,7 +64,8 @@ def test_pressure_unit_identity_is_exact():
 def test_time_unit_identity_holds():
     """P_inj(mu t; Q / mu, k0 / mu) = P_inj(t; Q, k0), with every time setting scaled by mu.
 
-    The time steps scale with mu too, so the discrete runs take the same steps up to the
+    The time steps scale with mu too (dt_max = None scales by itself: it is a fraction of
+    V_pore / Q), so the discrete runs take the same steps up to the
     breakthrough (agreement to 1e-9 relative); the breakthrough event is located to a fixed
     1e-4 s (not scaled), which perturbs what follows by O(1e-4 s / t_bt): 1e-4 relative after.
     """
@@ -73,7 +74,8 @@ def test_time_unit_identity_holds():
     num = COARSE.replace(t_end=3.0, output_times=tuple(t))
     mu = 2.0
     num2 = num.replace(t_end=mu * 3.0, output_times=tuple(mu * t), dt_initial=mu * num.dt_initial,
-                       dt_min=mu * num.dt_min, dt_max=mu * num.dt_max,
+                       dt_min=mu * num.dt_min,
+                       dt_max=None if num.dt_max is None else mu * num.dt_max,
                        output_interval=mu * num.output_interval)
     P1 = model_pressure(p, num, t)
     P2 = model_pressure(p.replace(Q=p.Q / mu, k0=p.k0 / mu), num2, mu * t)

@@ -90,8 +90,13 @@ def read_trace_option(path: str | None):
     return read_pressure_trace(path)
 
 
-def report_trace(ds, trace, out: Path, *, quiet: bool = False, figure: bool = True) -> None:
-    """Draw ``trace`` on the run's Fig. 4a (fig4a_pressure_trace.png) and print the misfit."""
+def report_trace(ds, trace, out: Path, *, quiet: bool = False, figure: bool = True,
+                 shown_dir: Path | None = None) -> None:
+    """Draw ``trace`` on the run's Fig. 4a (fig4a_pressure_trace.png) and print the misfit.
+
+    ``out`` is where the figure is written (a results folder's stage, inside its transaction);
+    ``shown_dir`` is the folder named in the printed path (the final folder; default ``out``).
+    """
     from photoporo.fit.problem import trace_warnings
     from photoporo.fit.report import compare_run_to_trace, format_comparison
 
@@ -106,7 +111,7 @@ def report_trace(ds, trace, out: Path, *, quiet: bool = False, figure: bool = Tr
     if not quiet:
         print(format_comparison(comparison))
         if path is not None:
-            print(f"wrote {path}")
+            print(f"wrote {Path(shown_dir) / Path(path).name if shown_dir else path}")
 
 
 def _params_of(ds):

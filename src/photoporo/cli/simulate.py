@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
+import shutil
 import sys
 import warnings
 from pathlib import Path
@@ -76,11 +78,16 @@ def case_from_args(args: argparse.Namespace):
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
-    """``photoporo simulate``: run one case, write run.nc, summary.json and the figures."""
+    """``photoporo simulate``: run one case, write run.nc, summary.json and the figures.
+
+    The folder is written as one transaction (:mod:`photoporo.results_folder`): locked from
+    the start, every file staged aside and swapped in whole at the end.
+    """
     from ..model import ModelValidityWarning, simulate
     from ..precheck import PlausibilityWarning, plausibility
     from ..progress import progress_bar
     from ..results import summary, write_run, write_summary
+    from ..results_folder import transaction
     from .fit import read_trace_option, report_trace
 
     params, numerics = case_from_args(args)
@@ -88,24 +95,26 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     for w in plausibility(params):  # before the run: a likely unit mistake
         print(f"photoporo: warning: {w}", file=sys.stderr)
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    with progress_bar(total=numerics.t_end, desc="simulate", quiet=args.quiet,
-                      unit="s", bar_format="{l_bar}{bar}| {n:.3f}/{total:.3f} s "
-                      "[{elapsed}<{remaining}]") as bar:
+    with transaction(out, "--out") as txn:
+        with progress_bar(total=numerics.t_end, desc="simulate", quiet=args.quiet,
+                          unit="s", bar_format="{l_bar}{bar}| {n:.3f}/{total:.3f} s "
+                          "[{elapsed}<{remaining}]") as bar:
 
-        def progress(t: float) -> None:
-            bar.update(t - bar.n)
+            def progress(t: float) -> None:
+                bar.update(t - bar.n)
 
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", ModelValidityWarning)
-            warnings.simplefilter("ignore", PlausibilityWarning)  # printed above
-            ds = simulate(params, numerics, progress=progress)
-    write_run(ds, out / "run.nc")
-    write_summary(ds, out / "summary.json")
-    if not args.no_figures:
-        from ..plotting import write_run_figures
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", ModelValidityWarning)
+                warnings.simplefilter("ignore", PlausibilityWarning)  # printed above
+                ds = simulate(params, numerics, progress=progress)
+        write_run(ds, txn.stage / "run.nc")
+        write_summary(ds, txn.stage / "summary.json")
+        if not args.no_figures:
+            from ..plotting import write_run_figures
 
-        write_run_figures(ds, out)
+            write_run_figures(ds, txn.stage)
+        if trace is not None:  # the overlay belongs to the run: written inside its folder
+            report_trace(ds, trace, txn.stage, quiet=True, figure=not args.no_figures)
     s = summary(ds)
     for w in s["validity_warnings"]:
         print(f"photoporo: warning: {w}", file=sys.stderr)
@@ -113,8 +122,10 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         from ..paper import paper_values
 
         print(format_summary(s, out, figures=not args.no_figures, paper=paper_values(params)))
-    if trace is not None:
-        report_trace(ds, trace, out, quiet=args.quiet, figure=not args.no_figures)
+    if trace is not None and not args.quiet:
+        from ..fit.report import compare_run_to_trace, format_comparison
+
+        print(format_comparison(compare_run_to_trace(ds, trace)))
     return 0
 
 
@@ -160,16 +171,45 @@ def cmd_params(args: argparse.Namespace) -> int:
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
-    """``photoporo plot``: redraw the figures of a run.nc."""
+    """``photoporo plot``: redraw the figures of a run.nc.
+
+    Into the run's own folder (the default) as a transaction: the run's other files are linked
+    into the stage beside the new figures, so the folder stays one whole run.
+    """
     from ..plotting import write_run_figures
     from ..results import read_run
+    from ..results_folder import MANIFEST, read_manifest, transaction, verify
     from .fit import read_trace_option, report_trace
 
     trace = read_trace_option(args.pressure_trace)
-    ds = read_run(args.run)
-    out = Path(args.out) if args.out else Path(args.run).parent
-    for path in write_run_figures(ds, out):
+    run = Path(args.run)
+    ds = read_run(run)
+    folder = run.resolve().parent
+    out = Path(args.out).resolve() if args.out else folder
+    if out != folder:
+        if read_manifest(out) is not None:
+            msg = (f"--out = {args.out!r} is the folder of another run; give a new folder, or "
+                   "none to redraw into the run's own folder.")
+            raise ValueError(msg)
+        paths = write_run_figures(ds, out)
+        if trace is not None:
+            report_trace(ds, trace, out)
+    else:
+        verify(folder)  # the whole run, before its files are carried into the new folder
+        manifest = read_manifest(folder)
+        keep = (set(manifest["files"]) if manifest else {run.name, "summary.json"})
+        with transaction(folder, "run folder") as txn:
+            for name in sorted(keep):
+                src = folder / name
+                if name != MANIFEST and not name.startswith("fig") and src.is_file():
+                    (txn.stage / name).parent.mkdir(parents=True, exist_ok=True)
+                    try:
+                        os.link(src, txn.stage / name)
+                    except OSError:
+                        shutil.copy2(src, txn.stage / name)
+            paths = [folder / p.name for p in write_run_figures(ds, txn.stage)]
+            if trace is not None:  # inside the transaction: the overlay is one of the run's files
+                report_trace(ds, trace, txn.stage, shown_dir=folder)
+    for path in paths:
         print(path)
-    if trace is not None:
-        report_trace(ds, trace, out)
     return 0
