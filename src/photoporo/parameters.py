@@ -43,6 +43,8 @@ ML_PER_MIN = 1e-6 / 60.0  # [m^3/s] in one mL/min
 INJECTION_MOBILITIES = ("water", "cell")
 COUPLINGS = ("implicit", "sequential")
 WATER_STORAGE_FORMS = ("conservative", "paper")
+MECHANICS = ("linear", "finite-strain")  # docs/finite_strain.md
+PERMEABILITY_LAWS = ("constant", "kozeny-carman")
 
 
 def _check_finite(name: str, value: Any) -> float:
@@ -237,6 +239,11 @@ class Numerics:
     water_storage: str = _field_doc(
         "paper", "", "water storage term: 'paper' (eq. 19 as printed) or 'conservative'")
     strain_warning: float = _field_doc(0.1, "1", "strain magnitude above which to warn")
+    mechanics: str = _field_doc(
+        "linear", "", "'linear' (the paper's small-strain model) or 'finite-strain' "
+        "(neo-Hookean skeleton, conservative transport; docs/finite_strain.md)")
+    permeability: str = _field_doc(
+        "constant", "", "'constant' (k0) or 'kozeny-carman' k(n) (finite-strain only)")
 
     def __post_init__(self) -> None:
         if isinstance(self.cells, bool) or not isinstance(self.cells, int | np.integer):
@@ -272,6 +279,7 @@ class Numerics:
             msg = (f"water_storage = {self.water_storage!r} is not valid; "
                    f"choose one of {', '.join(WATER_STORAGE_FORMS)}.")
             raise ValueError(msg)
+        _check_mechanics(self)
         if self.output_times is not None:
             times = tuple(float(t) for t in self.output_times)
             for t in times:
@@ -297,6 +305,25 @@ class Numerics:
 
     def replace(self, **changes: Any) -> Numerics:
         return from_mapping(type(self), {**self.to_dict(), **changes})
+
+
+def _check_mechanics(num: Numerics) -> None:
+    """The finite-strain option's settings (one-line ValueErrors)."""
+    if num.mechanics not in MECHANICS:
+        msg = f"mechanics = {num.mechanics!r} is not valid; choose one of {', '.join(MECHANICS)}."
+        raise ValueError(msg)
+    if num.permeability not in PERMEABILITY_LAWS:
+        msg = (f"permeability = {num.permeability!r} is not valid; "
+               f"choose one of {', '.join(PERMEABILITY_LAWS)}.")
+        raise ValueError(msg)
+    if num.mechanics == "linear" and num.permeability != "constant":
+        msg = (f"permeability = {num.permeability!r} needs mechanics = 'finite-strain'; "
+               "the linear model takes permeability = 'constant'.")
+        raise ValueError(msg)
+    if num.mechanics == "finite-strain" and num.coupling != "implicit":
+        msg = (f"coupling = {num.coupling!r} is not available with mechanics = "
+               "'finite-strain'; valid choice is 'implicit'.")
+        raise ValueError(msg)
 
 
 def _unit(cls: type, name: str) -> str:

@@ -132,6 +132,9 @@ def to_dataset(rec: RunRecord) -> xr.Dataset:
     for name, value in prm.to_dict().items():
         attrs[name] = value
     ds.attrs.update(attrs)
+    if rec.numerics.mechanics == "finite-strain":
+        from .results_finite_strain import add_finite_strain_fields
+        ds = add_finite_strain_fields(ds, rec)
     return ds
 
 

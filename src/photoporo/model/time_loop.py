@@ -133,6 +133,10 @@ class Simulator:
             self.lam_inj_water if numerics.injection_mobility == "water" else None)
         # smallest pressure the relative P_inj control resolves: a tenth of the steady
         # injection pressure of pure water flow (the least resistive state of the pack)
+        self.fs = None  # the finite-strain option (docs/finite_strain.md)
+        if numerics.mechanics == "finite-strain":
+            from .finite_strain_step import FiniteStrainStepper
+            self.fs = FiniteStrainStepper(self)
         self.P_floor = 0.1 * params.Q * math.log(params.R / params.r0) / (
             2.0 * math.pi * params.h * self.lam_inj_water)
 
@@ -160,6 +164,8 @@ class Simulator:
         return sol, sign
 
     def step(self, st: State, dt: float, sign: np.ndarray):
+        if self.fs is not None:
+            return self.fs.step(st, dt, sign)
         if self.num.coupling == "implicit":
             return self.step_implicit(st, dt, sign)
         return self.step_sequential(st, dt, sign)
@@ -263,6 +269,8 @@ class Simulator:
     def hoop_at_port(self, st: State) -> float:
         """sigma'_thetatheta at r = r0 [Pa] (:func:`photoporo.constitutive.hoop_stress_at_port`)."""
         prm = self.params
+        if self.fs is not None:
+            return self.fs.hoop_at_port(st)
         return float(hoop_stress_at_port(st.eps[0], st.p[0], st.P, prm.lam, prm.G, prm.b))
 
     def run(self, progress=None) -> RunRecord:
@@ -373,6 +381,8 @@ class Simulator:
             rec.max_abs_strain_where = (st.t, float(self.grid.r[j]))
 
     def _warn_validity(self, rec: RunRecord) -> None:
+        if self.fs is not None:  # the finite-strain model guards its own range
+            return
         for msg in validity_messages(rec.min_phi_eff, rec.min_phi_eff_where, rec.max_abs_strain,
                                      rec.max_abs_strain_where, self.num.strain_warning):
             warnings.warn(msg, ModelValidityWarning, stacklevel=3)
