@@ -32,7 +32,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import get_lapack_funcs
+from scipy.linalg import get_lapack_funcs, solve_banded
 
 from ..grid import RadialGrid
 from ..parameters import Numerics, Parameters
@@ -280,6 +280,59 @@ class FiniteStrainNewton:
                 ok = (i >= 0) & (i < self.n)
                 ab[KL + KU + d, self.iS[ok]] = np.where(d == 0, 1.0, 0.0)
         return ab
+
+    def static_displacement(self, p, P_traction: float, *, u_guess=None, tol: float = 1e-12,
+                            max_iterations: int = 60) -> np.ndarray:
+        """Nodal displacement [m] of the force balance alone, for given cell pressures p [Pa].
+
+        The port's total radial stress balances ``P_traction`` [Pa]; with p = 0 this is the
+        drained pressurised annulus (:func:`photoporo.exact.finite_strain.drained_annulus`).
+        Newton's method on the tridiagonal mechanics rows (3-colour forward differences), with
+        load continuation if a full step leaves the admissible set.
+        """
+        N = self.N
+        p = np.asarray(p, dtype=float)
+        u = np.zeros(N + 1) if u_guess is None else np.array(u_guess, dtype=float)
+        dummy = dict(dt=1.0, P_old=P_traction, r0_old=self.X[0], phiL_old=np.ones(N),
+                     S_old=np.ones(N), up=np.concatenate([[0], np.arange(N - 1), [N - 1]]),
+                     inj_in=True, out_in=True)
+        cols = np.arange(N)
+        E = np.zeros((3, N))
+        E[cols % 3, cols] = 1.0
+
+        def mech(U):  # U: batch of scaled displacements (m, N)
+            x = np.empty((U.shape[0], self.n))
+            x[:, 0] = P_traction
+            x[:, self.iu] = U
+            x[:, self.ip] = p
+            x[:, self.iS] = 1.0
+            return self.residual(x, **dummy)[1] / self.H
+
+        y = u[:N] / self.s_u
+        for _ in range(max_iterations):
+            R0 = mech(y[None, :])[0]
+            if np.max(np.abs(R0)) <= tol:
+                break
+            h = FD_REL * (np.abs(y) + max(float(np.max(np.abs(y))), 1.0))
+            D = (mech(y[None, :] + E * h[None, :]) - R0[None, :])
+            ab = np.zeros((3, N))  # solve_banded layout (1, 1)
+            ab[1] = D[cols % 3, cols] / h
+            ab[0, 1:] = D[cols[1:] % 3, cols[:-1]] / h[1:]  # a[j-1, j]
+            ab[2, :-1] = D[cols[:-1] % 3, cols[1:]] / h[:-1]  # a[j+1, j]
+            dy = solve_banded((1, 1), ab, -R0)
+            for _ in range(40):
+                u_try = np.zeros(N + 1)
+                u_try[:N] = (y + dy) * self.s_u
+                if self.admissible(u_try, p):
+                    break
+                dy *= 0.5
+            y = y + dy
+        else:
+            msg = f"static finite-strain solve did not converge (residual {np.max(np.abs(R0)):.3g})"
+            raise ArithmeticError(msg)
+        out = np.zeros(N + 1)
+        out[:N] = y * self.s_u
+        return out
 
     def _typical(self, x):
         """The size below which a forward-difference step stops shrinking, per unknown."""

@@ -31,6 +31,7 @@ from .coupled import CoupledNewton
 from .errors import ConvergenceError, ModelValidityError, ModelValidityWarning
 from .flow_mechanics import FlowMechanics
 from .transport import RelativePermeability, Transport
+from .validity import VALID_OPTION, node_measures
 
 EVENT_TIME_TOL = 1.0e-4  # [s] breakthrough located to within this
 
@@ -379,6 +380,19 @@ class Simulator:
         if a[j] > rec.max_abs_strain:
             rec.max_abs_strain = float(a[j])
             rec.max_abs_strain_where = (st.t, float(self.grid.r[j]))
+        self._check_validity_nodes(rec, st)
+
+    def _check_validity_nodes(self, rec: RunRecord, st: State) -> None:
+        """The same measures at the port and the drained wall (:mod:`.validity`)."""
+        if self.fs is not None:
+            return
+        (phi_port, phi_wall), (s_port, s_wall) = node_measures(self.grid, self.params, st.P,
+                                                               st.p, st.u, st.eps)
+        for phi_n, s_n, r in ((phi_port, s_port, self.grid.r0), (phi_wall, s_wall, self.grid.R)):
+            if phi_n < rec.min_phi_eff:
+                rec.min_phi_eff, rec.min_phi_eff_where = float(phi_n), (st.t, float(r))
+            if s_n > rec.max_abs_strain:
+                rec.max_abs_strain, rec.max_abs_strain_where = float(s_n), (st.t, float(r))
 
     def _warn_validity(self, rec: RunRecord) -> None:
         if self.fs is not None:  # the finite-strain model guards its own range
@@ -395,9 +409,9 @@ def validity_messages(min_phi_eff: float, phi_where, max_strain: float, strain_w
     if min_phi_eff <= 0.0:
         msgs.append(f"the Biot pore volume phi + b eps_kk + p/M fell to {min_phi_eff:.3g} <= 0 "
                     f"(t = {phi_where[0]:.3g} s, r = {phi_where[1]:.3g} m): compaction exceeds "
-                    "the pore space, outside the linear small-strain model")
+                    f"the pore space, outside the linear small-strain model ({VALID_OPTION})")
     if max_strain > strain_warning:
         msgs.append(f"the largest strain magnitude is {max_strain:.3g} (t = {strain_where[0]:.3g}"
                     f" s, r = {strain_where[1]:.3g} m), above {strain_warning:g}: outside the "
-                    "small-strain range of the model")
+                    f"small-strain range of the model ({VALID_OPTION})")
     return msgs

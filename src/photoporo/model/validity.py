@@ -1,0 +1,36 @@
+"""Where the linear small-strain model leaves its range, measured at the nodes that matter.
+
+The linear force balance makes (lambda + 2G) eps_kk - b p uniform in r (:mod:`.flow_mechanics`),
+so the volumetric strain at a node follows from any cell's: at the drained wall (p = 0, u = 0)
+eps_kk(R) = eps_rr(R) = C/(lambda + 2G), at the port (p = P_inj) eps_kk(r0) =
+(C + b P_inj)/(lambda + 2G) with eps_tt(r0) = u0/r0. These node values do not depend on the
+grid, unlike cell-centre samples, which miss the extremes at the walls by half a cell.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+VALID_OPTION = "mechanics='finite-strain' stays valid there"
+
+
+def node_measures(grid, prm, P: float, p: np.ndarray, u: np.ndarray, eps: np.ndarray):
+    """Biot pore volume and largest strain magnitude at the port and the drained wall.
+
+    Args:
+        grid: the :class:`photoporo.grid.RadialGrid`. prm: the Parameters. P: P_inj [Pa].
+        p: cell pressures [Pa]. u: nodal displacements [m]. eps: cell volumetric strains [-].
+
+    Returns:
+        ((phi_eff_port, phi_eff_wall), (strain_port, strain_wall)) [-]: phi + b eps_kk + p/M and
+        max(|eps_rr|, |eps_tt|, |eps_kk|) at r0 and at R.
+    """
+    H = prm.lam + 2.0 * prm.G
+    b = prm.b
+    eps_wall = (H * eps[-1] - b * p[-1]) / H
+    eps_port = (H * eps[0] - b * p[0] + b * P) / H
+    ett_port = u[0] / grid.r0
+    phi_port = prm.phi + b * eps_port + P / prm.M
+    phi_wall = prm.phi + b * eps_wall
+    s_port = max(abs(eps_port), abs(ett_port), abs(eps_port - ett_port))
+    return (phi_port, phi_wall), (s_port, abs(eps_wall))
