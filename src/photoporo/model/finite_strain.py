@@ -64,8 +64,9 @@ class FiniteStrainNewton:
 
     def __init__(self, grid: RadialGrid, params: Parameters, numerics: Numerics,
                  relperm: RelativePermeability, lam_inj: float | None,
-                 permeability: str = "constant") -> None:
+                 permeability: str = "constant", cavity: bool = True) -> None:
         self.grid, self.prm, self.num, self.kr = grid, params, numerics, relperm
+        self.cavity = 1.0 if cavity else 0.0  # the water filling the enlarged port (tests: 0)
         self.law = permeability
         permeability_factor(np.array([params.phi]), params.phi, permeability)  # validates
         N = self.N = grid.cells
@@ -163,7 +164,8 @@ class FiniteStrainNewton:
         Fw = g * lw * dp
         store = 0.0 if steady else 1.0
         R_inj = (dt * F[:, 0] - dt * self.Q_hat
-                 + store * (self.c_hat * (P - P_old) + 0.5 * (r[:, 0] ** 2 - r0_old**2)))
+                 + store * (self.c_hat * (P - P_old)
+                             + self.cavity * 0.5 * (r[:, 0] ** 2 - r0_old**2)))
         R_p = store * self.V0 * (phiL - phiL_old) + dt * (F[:, 1:] - F[:, :-1])
         R_w = store * self.V0 * (phiL * S - phiL_old * S_old) + dt * (Fw[:, 1:] - Fw[:, :-1])
         # force balance
