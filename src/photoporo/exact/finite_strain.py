@@ -236,8 +236,14 @@ def fluid_driven_compression(*, q: float, L0: float, lam: float, G: float, phi0:
         return quad(lambda J: k(J) * ds(J) / (eta * q * J), Jw, 1.0, epsabs=0.0,
                     epsrel=1e-13, limit=200)[0]
 
-    Jw = brentq(lambda a: L0_of(a) - L0, (1.0 - phi0) * (1.0 + 1e-9), 1.0 - 1e-15,
-                xtol=1e-15, rtol=4 * np.finfo(float).eps)
+    J_lo = (1.0 - phi0) * (1.0 + 1e-12)
+    if L0_of(J_lo) <= L0:
+        msg = (f"q = {q:g} m/s is out of range: the layer reaches its solid volume "
+               f"(J = 1 - phi0) before carrying it; valid range is (0, "
+               f"{q * L0_of(J_lo) / L0:.6g}) m/s.")
+        raise ValueError(msg)
+    Jw = brentq(lambda a: L0_of(a) - L0, J_lo, 1.0 - 1e-15, xtol=1e-15,
+                rtol=4 * np.finfo(float).eps)
     s_w = (G * (Jw**2 - 1.0) + lam * math.log(Jw)) / Jw
     L = quad(lambda J: k(J) * ds(J) / (eta * q), Jw, 1.0, epsabs=0.0, epsrel=1e-13)[0]
     return CompressionSolution(J_wall=Jw, delta_p=-s_w, thickness=L)

@@ -342,6 +342,7 @@ class FiniteStrainNewton:
         P_scale = max(abs(x[0]), float(np.max(np.abs(x[self.ip]))), 1.0)
         t[0] = P_scale
         t[self.ip] = P_scale
-        t[self.iu] = max(float(np.max(np.abs(x[self.iu]))), P_scale)
+        # scaled u = H u / mean(dr): at least H, a strain perturbation of FD_REL
+        t[self.iu] = max(float(np.max(np.abs(x[self.iu]))), P_scale, self.H)
         t[self.iS] = 1.0
         return t
