@@ -1,0 +1,140 @@
+"""Regenerate docs/reproduction.md's finite-strain section: both models side by side.
+
+Run:  python examples/reproduce_finite_strain.py [cases] [convergence] [sweep]
+(cases ~1 min, convergence ~10 min, sweep ~5 min on one core; CPU times are printed)
+
+- cases: the paper case, the fast stiff case and the slow low-viscosity case of issue 10 under
+  the linear model and the finite-strain option (constant and Kozeny-Carman k): breakthrough,
+  P_inj(t), hoop stress at the port, the pack's extremes.
+- convergence: breakthrough of the slow case in cells, for the linear model's two water-storage
+  forms and the finite-strain option.
+- sweep: the Fig. 9b sweep (3 oils x 8 rates, 60 cells) under both models, fitted with
+  photoporo.phase.analyse_hoop_stress (A, B of sigma~'_t,max = A q~^B and the collapse test).
+
+Prints Markdown tables. Nothing here is tuned: the parameters are Table 1's or issue 10's.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+import warnings
+
+import numpy as np
+import pandas as pd
+
+from photoporo import ModelValidityError, ModelValidityWarning, Numerics, Parameters, simulate
+from photoporo.parameters import ML_PER_MIN
+
+warnings.simplefilter("ignore", ModelValidityWarning)
+
+CASES = {
+    "paper (Table 1, 100 mL/min, 291.3 Pa s)": (Parameters.paper(), 6.0),
+    "fast stiff (220 mL/min, 97.1 Pa s, K = 300 kPa, nu = 0.3)": (
+        Parameters.paper(Q=220 * ML_PER_MIN, eta_o=97.1, K=300e3, nu=0.3), 3.0),
+    "slow (20 mL/min, 29.13 Pa s)": (Parameters.paper(Q=20 * ML_PER_MIN, eta_o=29.13), 20.0),
+}
+MODELS = {
+    "linear (paper form)": dict(mechanics="linear"),
+    "finite strain, k0": dict(mechanics="finite-strain"),
+    "finite strain, Kozeny-Carman": dict(mechanics="finite-strain",
+                                         permeability="kozeny-carman"),
+}
+
+
+def run(prm, **kw):
+    t0 = time.process_time()
+    try:
+        ds = simulate(prm, Numerics(**kw))
+    except ModelValidityError as exc:
+        return None, str(exc), time.process_time() - t0
+    return ds, "", time.process_time() - t0
+
+
+def cases():
+    print("### The cases under both models (200 cells, dS_max = 0.05)\n")
+    print("| case | model | breakthrough [s] | P_inj at 0.5, 1, 2 s [kPa] | peak P_inj [kPa] | "
+          "max sigma'_tt(port) [kPa] | min phi+zeta or phi_L | min J | max n | "
+          "u(r0)/r0 max | CPU [s] |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for cname, (prm, t_end) in CASES.items():
+        for mname, kw in MODELS.items():
+            ds, err, cpu = run(prm, cells=200, t_end=t_end, output_interval=0.05, **kw)
+            if ds is None:
+                print(f"| {cname} | {mname} | stopped: {err} | | | | | | | | {cpu:.1f} |")
+                continue
+            P = [float(ds.P_inj.sel(t=t, method="nearest")) / 1e3 for t in (0.5, 1.0, 2.0)]
+            fs = "J" in ds
+            print(f"| {cname} | {mname} | {ds.attrs['breakthrough_time_s']:.3f} | "
+                  f"{P[0]:.1f}, {P[1]:.1f}, {P[2]:.1f} | {ds.attrs['peak_P_inj_Pa'] / 1e3:.1f} | "
+                  f"{ds.attrs['max_hoop_effective_stress_Pa'] / 1e3:.1f} | "
+                  f"{ds.attrs['min_phi_eff']:.3f} | "
+                  f"{ds.attrs['min_J'] if fs else float('nan'):.3f} | "
+                  f"{ds.attrs['max_n'] if fs else float('nan'):.3f} | "
+                  f"{float(ds.u_r.isel(r_node=0).max()) / prm.r0:.3f} | {cpu:.1f} |",
+                  flush=True)
+    print()
+
+
+def convergence(cells=(100, 200, 400, 800)):
+    prm, t_end = CASES["slow (20 mL/min, 29.13 Pa s)"]
+    print("### Slow case: breakthrough [s] in cells (dS_max = 0.025, to 20 s)\n")
+    forms = {"linear, paper storage": dict(mechanics="linear", water_storage="paper"),
+             "linear, conservative storage": dict(mechanics="linear",
+                                                  water_storage="conservative"),
+             **{k: v for k, v in MODELS.items() if k != "linear (paper form)"}}
+    print("| model | " + " | ".join(f"{N} cells" for N in cells) +
+          " | observed order (last three) | CPU [s] |")
+    print("|---|" + "---|" * (len(cells) + 2))
+    for name, kw in forms.items():
+        bts, cpus = [], []
+        for N in cells:
+            ds, err, cpu = run(prm, cells=N, t_end=t_end, dS_max=0.025, output_interval=0.5,
+                               **kw)
+            bts.append(ds.attrs["breakthrough_time_s"] if ds is not None else float("nan"))
+            cpus.append(cpu)
+        b = np.array(bts)
+        d = np.diff(b)
+        order = np.log2(abs(d[-2] / d[-1])) if len(d) >= 2 and d[-1] != 0 else float("nan")
+        print(f"| {name} | " + " | ".join(f"{x:.4f}" for x in b) +
+              f" | {order:.2f} | {sum(cpus):.0f} |", flush=True)
+    print()
+
+
+def sweep():
+    from photoporo.phase import analyse_hoop_stress, model_cases
+
+    print("### Fig. 9b sweep under both models (60 cells)\n")
+    print("| model | A [95 % CI] | B [95 % CI] | b_Q | b_eta | collapse p-value | cases used |")
+    print("|---|---|---|---|---|---|---|")
+    for name, kw in (("linear (paper form)", {}),
+                     ("finite strain, Kozeny-Carman", MODELS["finite strain, Kozeny-Carman"]),
+                     ("finite strain, k0", MODELS["finite strain, k0"])):
+        rows = []
+        for c in model_cases():
+            prm = Parameters.paper(eta_o=c["eta_o"], Q=c["Q"])
+            ds, err, _ = run(prm, cells=60, t_end=c["t_end"],
+                             output_interval=c["output_interval"], **kw)
+            row = {"eta_o": c["eta_o"], "Q": c["Q"], "t_end": c["t_end"],
+                   "q_tilde": prm.q_tilde, "status": "ok" if ds is not None else "failed"}
+            if ds is not None:
+                row["sigma_tilde_t_max"] = ds.attrs["max_hoop_effective_stress_Pa"] / prm.K
+                row["max_hoop_effective_stress_time_s"] = ds.attrs[
+                    "max_hoop_effective_stress_time_s"]
+            rows.append(row)
+        table = pd.DataFrame(rows)
+        if "sigma_tilde_t_max" not in table:
+            table["sigma_tilde_t_max"] = np.nan
+        a = analyse_hoop_stress(table)
+        f, col = a.fit, a.collapse
+        print(f"| {name} | {f.A:.3f} [{f.A_ci[0]:.3f}, {f.A_ci[1]:.3f}] | "
+              f"{f.B:.3f} [{f.B_ci[0]:.3f}, {f.B_ci[1]:.3f}] | "
+              f"{col.b_Q:.3f} | {col.b_eta:.3f} | {col.p_value:.2g} | {len(a.used)} / "
+              f"{len(table)} |", flush=True)
+    print()
+
+
+if __name__ == "__main__":
+    todo = sys.argv[1:] or ["cases", "convergence", "sweep"]
+    for job in todo:
+        {"cases": cases, "convergence": convergence, "sweep": sweep}[job]()
