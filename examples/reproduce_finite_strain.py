@@ -76,28 +76,60 @@ def cases():
     print()
 
 
+def front_radius(ds, t: float, S_wc: float) -> float:
+    """Reference radius [m] where S_w first falls to S_wc at time t (linear between cells)."""
+    S = ds.S_w.sel(t=t, method="nearest").values
+    r = ds.r.values
+    above = np.nonzero(S > S_wc)[0]
+    if above.size == 0:
+        return float(ds.r_node.values[0])
+    i = int(above[-1])
+    if i + 1 >= S.size:
+        return float(r[-1])
+    return float(r[i] + (S[i] - S_wc) / (S[i] - S[i + 1]) * (r[i + 1] - r[i]))
+
+
 def convergence(cells=(100, 200, 400, 800)):
     prm, t_end = CASES["slow (20 mL/min, 29.13 Pa s)"]
-    print("### Slow case: breakthrough [s] in cells (dS_max = 0.025, to 20 s)\n")
+    print("### Slow case in cells (dS_max = 0.025, to 20 s)\n")
+    print("Breakthrough [s], or where the run stopped; front at 6 s [mm] (reference radius "
+          "where S_w falls to S_wc).\n")
     forms = {"linear, paper storage": dict(mechanics="linear", water_storage="paper"),
              "linear, conservative storage": dict(mechanics="linear",
                                                   water_storage="conservative"),
              **{k: v for k, v in MODELS.items() if k != "linear (paper form)"}}
-    print("| model | " + " | ".join(f"{N} cells" for N in cells) +
+    print("| model | quantity | " + " | ".join(f"{N} cells" for N in cells) +
           " | observed order (last three) | CPU [s] |")
-    print("|---|" + "---|" * (len(cells) + 2))
+    print("|---|---|" + "---|" * (len(cells) + 2))
     for name, kw in forms.items():
-        bts, cpus = [], []
+        bts, fronts, stops, cpus = [], [], [], []
         for N in cells:
             ds, err, cpu = run(prm, cells=N, t_end=t_end, dS_max=0.025, output_interval=0.5,
                                **kw)
-            bts.append(ds.attrs["breakthrough_time_s"] if ds is not None else float("nan"))
+            if ds is None:  # stopped: rerun to 6 s for the front, report the stop time
+                t_stop = float(err.split("t = ")[1].split(" s")[0])
+                stops.append(t_stop)
+                bts.append(float("nan"))
+                ds6, _, cpu6 = run(prm, cells=N, t_end=6.0, dS_max=0.025, output_interval=0.5,
+                                   **kw)
+                cpu += cpu6
+                fronts.append(front_radius(ds6, 6.0, prm.S_wc) * 1e3 if ds6 is not None
+                              else float("nan"))
+            else:
+                stops.append(float("nan"))
+                bts.append(ds.attrs["breakthrough_time_s"])
+                fronts.append(front_radius(ds, 6.0, prm.S_wc) * 1e3)
             cpus.append(cpu)
-        b = np.array(bts)
-        d = np.diff(b)
-        order = np.log2(abs(d[-2] / d[-1])) if len(d) >= 2 and d[-1] != 0 else float("nan")
-        print(f"| {name} | " + " | ".join(f"{x:.4f}" for x in b) +
-              f" | {order:.2f} | {sum(cpus):.0f} |", flush=True)
+        for label, vals in (("breakthrough [s]", bts), ("front at 6 s [mm]", fronts)):
+            b = np.array(vals)
+            d = np.diff(b)
+            order = (np.log2(abs(d[-2] / d[-1])) if len(d) >= 2 and np.all(np.isfinite(d[-2:]))
+                     and d[-1] != 0 else float("nan"))
+            cells_txt = " | ".join(
+                f"{x:.4f}" if np.isfinite(x) else f"stops at {t:.2f} s"
+                for x, t in zip(b, stops, strict=True))
+            print(f"| {name} | {label} | {cells_txt} | {order:.2f} | {sum(cpus):.0f} |",
+                  flush=True)
     print()
 
 
