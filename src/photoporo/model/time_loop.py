@@ -31,7 +31,7 @@ from .coupled import CoupledNewton
 from .errors import ConvergenceError, ModelValidityError, ModelValidityWarning
 from .flow_mechanics import FlowMechanics
 from .transport import RelativePermeability, Transport
-from .validity import VALID_OPTION, node_measures
+from .validity import VALID_OPTION, record_node_validity
 
 EVENT_TIME_TOL = 1.0e-4  # [s] breakthrough located to within this
 
@@ -380,19 +380,8 @@ class Simulator:
         if a[j] > rec.max_abs_strain:
             rec.max_abs_strain = float(a[j])
             rec.max_abs_strain_where = (st.t, float(self.grid.r[j]))
-        self._check_validity_nodes(rec, st)
-
-    def _check_validity_nodes(self, rec: RunRecord, st: State) -> None:
-        """The same measures at the port and the drained wall (:mod:`.validity`)."""
-        if self.fs is not None:
-            return
-        (phi_port, phi_wall), (s_port, s_wall) = node_measures(self.grid, self.params, st.P,
-                                                               st.p, st.u, st.eps)
-        for phi_n, s_n, r in ((phi_port, s_port, self.grid.r0), (phi_wall, s_wall, self.grid.R)):
-            if phi_n < rec.min_phi_eff:
-                rec.min_phi_eff, rec.min_phi_eff_where = float(phi_n), (st.t, float(r))
-            if s_n > rec.max_abs_strain:
-                rec.max_abs_strain, rec.max_abs_strain_where = float(s_n), (st.t, float(r))
+        if self.fs is None:
+            record_node_validity(rec, self.grid, self.params, st)
 
     def _warn_validity(self, rec: RunRecord) -> None:
         if self.fs is not None:  # the finite-strain model guards its own range

@@ -34,3 +34,13 @@ def node_measures(grid, prm, P: float, p: np.ndarray, u: np.ndarray, eps: np.nda
     phi_wall = prm.phi + b * eps_wall
     s_port = max(abs(eps_port), abs(ett_port), abs(eps_port - ett_port))
     return (phi_port, phi_wall), (s_port, abs(eps_wall))
+
+
+def record_node_validity(rec, grid, prm, st) -> None:
+    """Update the run record's extremes (min pore volume, max strain) with the node values."""
+    (phi_port, phi_wall), (s_port, s_wall) = node_measures(grid, prm, st.P, st.p, st.u, st.eps)
+    for phi_n, s_n, r in ((phi_port, s_port, grid.r0), (phi_wall, s_wall, grid.R)):
+        if phi_n < rec.min_phi_eff:
+            rec.min_phi_eff, rec.min_phi_eff_where = float(phi_n), (st.t, float(r))
+        if s_n > rec.max_abs_strain:
+            rec.max_abs_strain, rec.max_abs_strain_where = float(s_n), (st.t, float(r))
