@@ -159,6 +159,8 @@ def sweep():
             table["sigma_tilde_t_max"] = np.nan
         a = analyse_hoop_stress(table)
         f, col = a.fit, a.collapse
+        if len(a.excluded):
+            print(f"<!-- {name}: excluded {a.excluded['reason'].value_counts().to_dict()} -->")
         print(f"| {name} | {f.A:.3f} [{f.A_ci[0]:.3f}, {f.A_ci[1]:.3f}] | "
               f"{f.B:.3f} [{f.B_ci[0]:.3f}, {f.B_ci[1]:.3f}] | "
               f"{col.b_Q:.3f} | {col.b_eta:.3f} | {col.p_value:.2g} | {len(a.used)} / "
