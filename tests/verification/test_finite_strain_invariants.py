@@ -60,5 +60,5 @@ def test_solid_volume_is_conserved_with_incompressible_constituents():
 
 def test_compaction_to_the_grains_is_refused_with_one_line():
     """Constant k on the paper case compacts the wall cell to J = 1 - phi0 (docs)."""
-    with pytest.raises(ModelValidityError, match="solid volume limit"):
+    with pytest.raises(ModelValidityError, match="the solid volume limit"):
         simulate(Parameters.paper(), NUM.replace(permeability="constant", cells=100))
