@@ -1,0 +1,67 @@
+"""The neo-Hookean skeleton and the porosity laws: limits, derivatives, ranges."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from photoporo.constitutive import effective_stresses
+from photoporo.model.hyperelastic import cauchy_effective, piola_total, piola_total_derivatives
+from photoporo.model.porosity import current_porosity, permeability_factor
+
+LAM, G, B = 171e3, 42.9e3, 0.88
+
+
+def test_small_strain_limit_is_the_linear_law():
+    """|sigma'_neo-Hookean - sigma'_linear| / |sigma'_linear| ~ strain (slope 1 +- 0.05)."""
+    d = []
+    for e in (1e-2, 1e-3, 1e-4):
+        er, et = -e, 0.5 * e
+        lin = np.array(effective_stresses(er + et, er, et, LAM, G))
+        fs = np.array(cauchy_effective(1 + er, 1 + et, LAM, G))
+        d.append(np.max(np.abs(fs - lin)) / np.max(np.abs(lin)))
+    slopes = np.diff(np.log(d)) / np.diff(np.log([1e-2, 1e-3, 1e-4]))
+    assert np.all(np.abs(slopes - 1.0) < 0.05)
+
+
+@settings(max_examples=50, deadline=None)
+@given(lr=st.floats(0.3, 3.0), lt=st.floats(0.3, 3.0), p=st.floats(-1e5, 1e5))
+def test_derivatives_match_central_differences(lr, lt, p):
+    """Analytic partials against central differences (step 1e-6): agreement to 1e-6."""
+    d = piola_total_derivatives(lr, lt, p, LAM, G, B)
+    h, hp = 1e-6, 1e-2
+    num = []
+    for k in range(2):
+        def f(a, b, c, k=k):
+            return piola_total(a, b, c, LAM, G, B)[k]
+        num += [(f(lr + h, lt, p) - f(lr - h, lt, p)) / (2 * h),
+                (f(lr, lt + h, p) - f(lr, lt - h, p)) / (2 * h),
+                (f(lr, lt, p + hp) - f(lr, lt, p - hp)) / (2 * hp)]
+    scale = LAM + 2 * G + abs(p)
+    assert np.allclose(d, num, rtol=1e-6, atol=1e-6 * scale)
+
+
+def test_piola_is_cauchy_times_the_other_stretch():
+    lr, lt, p = 0.7, 1.6, 3e4
+    s_rr, s_tt = cauchy_effective(lr, lt, LAM, G)
+    PrR, PtT = piola_total(lr, lt, p, LAM, G, B)
+    assert PrR == pytest.approx(lt * (s_rr - B * p), rel=1e-13)
+    assert PtT == pytest.approx(lr * (s_tt - B * p), rel=1e-13)
+
+
+@given(J=st.floats(0.6 + 1e-9, 10.0))
+def test_incompressible_grains_keep_the_porosity_in_range(J):
+    n = current_porosity(J, 0.0, 0.4, 1.0, 1e30)
+    assert 0.0 < n < 1.0
+    assert n == pytest.approx(1.0 - 0.6 / J, rel=1e-12)
+
+
+def test_kozeny_carman_is_normalised_and_its_derivative_is_right():
+    f, df = permeability_factor(np.array([0.4, 0.3]), 0.4, "kozeny-carman")
+    assert f[0] == pytest.approx(1.0, rel=1e-14)
+    h = 1e-7
+    fp, _ = permeability_factor(np.array([0.3 + h]), 0.4, "kozeny-carman")
+    fm, _ = permeability_factor(np.array([0.3 - h]), 0.4, "kozeny-carman")
+    assert df[1] == pytest.approx((fp[0] - fm[0]) / (2 * h), rel=1e-6)
+    with pytest.raises(ValueError, match="permeability = 'x' is not valid"):
+        permeability_factor(0.3, 0.4, "x")
