@@ -68,7 +68,7 @@ def cases():
             print(f"| {cname} | {mname} | {ds.attrs['breakthrough_time_s']:.3f} | "
                   f"{P[0]:.1f}, {P[1]:.1f}, {P[2]:.1f} | {ds.attrs['peak_P_inj_Pa'] / 1e3:.1f} | "
                   f"{ds.attrs['max_hoop_effective_stress_Pa'] / 1e3:.1f} | "
-                  f"{ds.attrs['min_phi_eff']:.3f} | "
+                  f"{ds.attrs['min_phi_L'] if fs else ds.attrs['min_phi_eff']:.3f} | "
                   f"{ds.attrs['min_J'] if fs else float('nan'):.3f} | "
                   f"{ds.attrs['max_n'] if fs else float('nan'):.3f} | "
                   f"{float(ds.u_r.isel(r_node=0).max()) / prm.r0:.3f} | {cpu:.1f} |",

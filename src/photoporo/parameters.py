@@ -236,14 +236,14 @@ class Numerics:
         40, "1", "Newton iterations per step (coupled or transport solve)")
     injection_mobility: str = _field_doc(
         "water", "", "mobility across the injection face: 'water' (injected fluid) or 'cell'")
-    water_storage: str = _field_doc(
-        "paper", "", "water storage term: 'paper' (eq. 19 as printed) or 'conservative'")
-    strain_warning: float = _field_doc(0.1, "1", "strain magnitude above which to warn")
     mechanics: str = _field_doc(
         "linear", "", "'linear' (the paper's small-strain model) or 'finite-strain' "
         "(neo-Hookean skeleton, conservative transport; docs/finite_strain.md)")
     permeability: str = _field_doc(
         "constant", "", "'constant' (k0) or 'kozeny-carman' k(n) (finite-strain only)")
+    water_storage: str = _field_doc(
+        "paper", "", "water storage term: 'paper' (eq. 19 as printed) or 'conservative'")
+    strain_warning: float = _field_doc(0.1, "1", "strain magnitude above which to warn")
 
     def __post_init__(self) -> None:
         if isinstance(self.cells, bool) or not isinstance(self.cells, int | np.integer):

@@ -166,8 +166,6 @@ def summary(ds: xr.Dataset) -> dict[str, Any]:
 
 def validity_warnings(ds: xr.Dataset) -> list[str]:
     num = numerics_of(ds)
-    if num.mechanics == "finite-strain":  # the linear model's range does not apply
-        return []
     return validity_messages(
         ds.attrs["min_phi_eff"], (ds.attrs["min_phi_eff_time_s"], ds.attrs["min_phi_eff_r_m"]),
         ds.attrs["max_abs_strain"],

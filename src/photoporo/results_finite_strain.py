@@ -81,6 +81,7 @@ def add_finite_strain_fields(ds: xr.Dataset, rec) -> xr.Dataset:
     ds["water_balance_error"] = _var(("t",), balance, "1", "relative water volume balance error")
     ds.attrs["water_balance_relative_error"] = float(np.max(np.abs(balance)))
     ds.attrs["mechanics"] = "finite-strain"
+    ds.attrs["min_phi_L"] = float(phiL.min())
     ds.attrs["min_J"] = float(J.min())
     ds.attrs["min_n"] = float(n.min())
     ds.attrs["max_n"] = float(n.max())

@@ -20,6 +20,18 @@ from .errors import ModelValidityError
 from .finite_strain import FiniteStrainNewton
 from .hyperelastic import cauchy_effective, piola_total, piola_total_derivatives
 
+
+def numpy_engine(numerics):
+    """The settings with the Python time loop (the finite-strain step is not compiled).
+
+    A compiled engine of the linear model, where the settings have one (``engine``), must not
+    run a finite-strain case; this returns the settings unchanged otherwise.
+    """
+    if getattr(numerics, "engine", "numpy") != "numpy":
+        return numerics.replace(engine="numpy")
+    return numerics
+
+
 VALIDITY_DT_FACTOR = 1.0e4  # a step this many dt_min long still reaching the limit is physics
 
 

@@ -31,7 +31,7 @@ from .coupled import CoupledNewton
 from .errors import ConvergenceError, ModelValidityError, ModelValidityWarning
 from .flow_mechanics import FlowMechanics
 from .transport import RelativePermeability, Transport
-from .validity import VALID_OPTION, record_node_validity
+from .validity import record_node_validity, with_valid_option
 
 EVENT_TIME_TOL = 1.0e-4  # [s] breakthrough located to within this
 
@@ -132,12 +132,13 @@ class Simulator:
         self.newton = CoupledNewton(
             self.grid, params, numerics, self.kr,
             self.lam_inj_water if numerics.injection_mobility == "water" else None)
-        # smallest pressure the relative P_inj control resolves: a tenth of the steady
-        # injection pressure of pure water flow (the least resistive state of the pack)
         self.fs = None  # the finite-strain option (docs/finite_strain.md)
         if numerics.mechanics == "finite-strain":
-            from .finite_strain_step import FiniteStrainStepper
+            from .finite_strain_step import FiniteStrainStepper, numpy_engine
+            self.num = numerics = numpy_engine(numerics)
             self.fs = FiniteStrainStepper(self)
+        # smallest pressure the relative P_inj control resolves: a tenth of the steady
+        # injection pressure of pure water flow (the least resistive state of the pack)
         self.P_floor = 0.1 * params.Q * math.log(params.R / params.r0) / (
             2.0 * math.pi * params.h * self.lam_inj_water)
 
@@ -368,6 +369,9 @@ class Simulator:
         rec.series_dt.append(dt)
 
     def _check_validity(self, rec: RunRecord, st: State) -> None:
+        if self.fs is not None:  # the finite-strain model guards its own range
+            return
+        record_node_validity(rec, self.grid, self.params, st)
         prm = self.params
         phi_eff = prm.phi + prm.b * st.eps + st.p / prm.M
         i = int(np.argmin(phi_eff))
@@ -380,15 +384,11 @@ class Simulator:
         if a[j] > rec.max_abs_strain:
             rec.max_abs_strain = float(a[j])
             rec.max_abs_strain_where = (st.t, float(self.grid.r[j]))
-        if self.fs is None:
-            record_node_validity(rec, self.grid, self.params, st)
 
     def _warn_validity(self, rec: RunRecord) -> None:
-        if self.fs is not None:  # the finite-strain model guards its own range
-            return
         for msg in validity_messages(rec.min_phi_eff, rec.min_phi_eff_where, rec.max_abs_strain,
                                      rec.max_abs_strain_where, self.num.strain_warning):
-            warnings.warn(msg, ModelValidityWarning, stacklevel=3)
+            warnings.warn(with_valid_option(msg), ModelValidityWarning, stacklevel=3)
 
 
 def validity_messages(min_phi_eff: float, phi_where, max_strain: float, strain_where,
@@ -398,9 +398,9 @@ def validity_messages(min_phi_eff: float, phi_where, max_strain: float, strain_w
     if min_phi_eff <= 0.0:
         msgs.append(f"the Biot pore volume phi + b eps_kk + p/M fell to {min_phi_eff:.3g} <= 0 "
                     f"(t = {phi_where[0]:.3g} s, r = {phi_where[1]:.3g} m): compaction exceeds "
-                    f"the pore space, outside the linear small-strain model ({VALID_OPTION})")
+                    "the pore space, outside the linear small-strain model")
     if max_strain > strain_warning:
         msgs.append(f"the largest strain magnitude is {max_strain:.3g} (t = {strain_where[0]:.3g}"
                     f" s, r = {strain_where[1]:.3g} m), above {strain_warning:g}: outside the "
-                    f"small-strain range of the model ({VALID_OPTION})")
+                    "small-strain range of the model")
     return msgs

@@ -14,6 +14,11 @@ import numpy as np
 VALID_OPTION = "mechanics='finite-strain' stays valid there"
 
 
+def with_valid_option(msg: str) -> str:
+    """A validity message with the option that stays valid appended."""
+    return f"{msg} ({VALID_OPTION})"
+
+
 def node_measures(grid, prm, P: float, p: np.ndarray, u: np.ndarray, eps: np.ndarray):
     """Biot pore volume and largest strain magnitude at the port and the drained wall.
 
