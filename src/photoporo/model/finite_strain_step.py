@@ -65,7 +65,7 @@ class FiniteStrainStepper:
         if np.any(J <= 1.0 - prm.phi) or np.any(n <= 0.0) or np.any(n >= 1.0):
             i = int(np.argmin(np.minimum(J - (1.0 - prm.phi), np.minimum(n, 1.0 - n))))
             if dt <= VALIDITY_DT_FACTOR * sim.num.dt_min:
-                what = (f"J = {J[i]:.4g} <= 1 - phi0 = {1.0 - prm.phi:g} (the solid volume limit)"
+                what = (f"J = {J[i]:.6g} <= 1 - phi0 = {1.0 - prm.phi:g} (the solid volume limit)"
                         if J[i] <= 1.0 - prm.phi else f"porosity n = {n[i]:.4g} outside (0, 1)")
                 msg = (f"the skeleton reached {what} at R0 = {sim.grid.r[i]:.4g} m, "
                        f"t = {st.t:.4g} s even with a step of {dt:.3g} s: the neo-Hookean "
