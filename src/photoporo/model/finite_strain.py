@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import get_lapack_funcs, solve_banded
 
+from ..constitutive import relperm_oil, relperm_water
 from ..grid import RadialGrid
 from ..parameters import Numerics, Parameters
 from .hyperelastic import piola_total
@@ -91,6 +92,18 @@ class FiniteStrainNewton:
         cols = np.arange(self.n)
         self._perturb = np.zeros((BAND, self.n))
         self._perturb[cols % BAND, cols] = 1.0
+        # band positions of the Jacobian: row i, column j = i - d, colour j mod BAND
+        rows, cols_ = [], []
+        for d in range(-KU, KL + 1):
+            i = cols[(cols - d >= 0) & (cols - d < self.n)]
+            rows.append(i)
+            cols_.append(i - d)
+        self._bi = np.concatenate(rows)
+        self._bj = np.concatenate(cols_)
+        self._bc = self._bj % BAND
+        self._brow = KL + KU + self._bi - self._bj
+        p = params
+        self._cw, self._co = p.k0 / p.eta_w, p.k0 / p.eta_o
 
     # ---- packing ---------------------------------------------------------------------------
     def pack(self, P, u, p, S) -> np.ndarray:
@@ -148,7 +161,10 @@ class FiniteStrainNewton:
         dp[:, 0] = P - p[:, 0]
         dp[:, 1:N] = p[:, :-1] - p[:, 1:]
         dp[:, N] = p[:, -1]
-        lw, lo, _, _ = self.kr.mobilities_and_derivatives(S[:, up])
+        Su = S[:, up]
+        prm_ = self.prm
+        lw = self._cw * relperm_water(Su, prm_.S_wc, prm_.a_w)
+        lo = self._co * relperm_oil(Su, prm_.S_ro, prm_.a_o)
         lt_m = lw + lo
         if self.lam_inj is not None:
             lt_m[:, 0] = self.lam_inj
@@ -266,11 +282,7 @@ class FiniteStrainNewton:
         Rb = self._flat(*self.residual(X, **kw)[:4], inj_scale, wscale)
         D = Rb - R0[None, :]
         ab = np.zeros((2 * KL + KU + 1, self.n))
-        i_all = np.arange(self.n)
-        for d in range(-KU, KL + 1):  # d = i - j
-            i = i_all[(i_all - d >= 0) & (i_all - d < self.n)]
-            j = i - d
-            ab[KL + KU + d, j] = D[j % BAND, i] / h[j]
+        ab[self._brow, self._bj] = D[self._bc, self._bi] / h[self._bj]
         if fixed_S:  # S rows become S = S_old: identity, no coupling
             for d in range(-KU, KL + 1):
                 j = self.iS - d
