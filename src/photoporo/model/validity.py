@@ -49,3 +49,16 @@ def record_node_validity(rec, grid, prm, st) -> None:
             rec.min_phi_eff, rec.min_phi_eff_where = float(phi_n), (st.t, float(r))
         if s_n > rec.max_abs_strain:
             rec.max_abs_strain, rec.max_abs_strain_where = float(s_n), (st.t, float(r))
+
+
+def record_node_validity_outputs(rec, grid, prm) -> None:
+    """:func:`record_node_validity` over the recorded output states, after a run.
+
+    The step loops (Python and compiled) check the cells at every step; the node values are
+    taken at the output times (every ``output_interval``) by both, so the engines agree.
+    """
+    from types import SimpleNamespace
+
+    for t, P, p, u in zip(rec.out_t, rec.out_P, rec.out_p, rec.out_u, strict=True):
+        st = SimpleNamespace(t=t, P=P, p=p, u=u, eps=grid.volumetric_strain(u))
+        record_node_validity(rec, grid, prm, st)
