@@ -2,7 +2,7 @@
 
 The fast case in a stiffer pack (the middle oil, 97.1 Pa s, at 220 mL/min, K = 300 kPa,
 nu = 0.3): sampled at cell centres the Biot pore volume stays positive at the default 200
-cells (+0.017), while the node value at the drained wall is negative. The node value must not
+cells (+0.019), while the node value at the drained wall is negative (-0.051). The node value must not
 depend on the grid (it is the uniform (lambda + 2G) eps_kk - b p evaluated at p(R) = 0):
 asserted to agree within 2 % of phi between 100 and 200 cells, and the run must warn naming
 the option that stays valid.
