@@ -52,7 +52,7 @@ def run(prm, **kw):
 
 
 def cases():
-    print("### The cases under both models (200 cells, dS_max = 0.05)\n")
+    print(f"### The cases under both models (200 cells, dS_max = {Numerics().dS_max:g})\n")
     print("| case | model | breakthrough [s] | P_inj at 0.5, 1, 2 s [kPa] | peak P_inj [kPa] | "
           "max sigma'_tt(port) [kPa] | min phi+zeta or phi_L | min J | max n | "
           "u(r0)/r0 max | CPU [s] |")
@@ -136,7 +136,7 @@ def convergence(cells=(100, 200, 400, 800)):
 def sweep():
     from photoporo.phase import analyse_hoop_stress, model_cases
 
-    print("### Fig. 9b sweep under both models (60 cells)\n")
+    print("### Fig. 9b sweep under both models (60 cells, dS_max = 0.05)\n")
     print("| model | A [95 % CI] | B [95 % CI] | b_Q | b_eta | collapse p-value | cases used |")
     print("|---|---|---|---|---|---|---|")
     for name, kw in (("linear (paper form)", {}),
@@ -145,7 +145,7 @@ def sweep():
         rows = []
         for c in model_cases():
             prm = Parameters.paper(eta_o=c["eta_o"], Q=c["Q"])
-            ds, err, _ = run(prm, cells=60, t_end=c["t_end"],
+            ds, err, _ = run(prm, cells=60, t_end=c["t_end"], dS_max=0.05,
                              output_interval=c["output_interval"], **kw)
             row = {"eta_o": c["eta_o"], "Q": c["Q"], "t_end": c["t_end"],
                    "q_tilde": prm.q_tilde, "status": "ok" if ds is not None else "failed"}
