@@ -1,9 +1,10 @@
-"""Benchmark: the finite-strain option against the linear model (numpy engines), CPU time.
+"""Benchmark: the finite-strain option against the linear model's engines, CPU time.
 
 The paper case to t = 6 s (Kozeny-Carman k: with constant k the finite-strain run stops at
 the compaction limit near 2.3 s, docs/finite_strain.md) and the slow low-viscosity case
 (eta_o = 29.13 Pa s, Q = 20 mL/min) to 20 s, at each grid. CPU time (time.process_time), so the
-numbers mean something on a loaded machine. Run:
+numbers mean something on a loaded machine. dS_max = 0.05 throughout; the ratio column is
+against the linear model's numpy engine (the finite-strain step is numpy). Run:
     python benchmarks/bench_finite_strain.py [--cells 100 200 400]
 """
 
@@ -21,7 +22,8 @@ CASES = {
     "slow": (Parameters.paper(Q=20.0 * ML_PER_MIN, eta_o=29.13), 20.0),
 }
 MODELS = {
-    "linear": dict(mechanics="linear"),
+    "linear": dict(mechanics="linear", engine="numpy"),
+    "linear, numba": dict(mechanics="linear", engine="numba"),
     "finite-strain, KC": dict(mechanics="finite-strain", permeability="kozeny-carman"),
     "finite-strain, k0": dict(mechanics="finite-strain", permeability="constant"),
 }
@@ -45,7 +47,7 @@ def main() -> None:
                 for name, kw in MODELS.items():
                     t0 = time.process_time()
                     try:
-                        ds = simulate(prm, Numerics(cells=N, t_end=t_end, **kw))
+                        ds = simulate(prm, Numerics(cells=N, t_end=t_end, dS_max=0.05, **kw))
                     except Exception as exc:  # the compaction limit: report where it stopped
                         print(f"| {case} | {name} | {N} | {time.process_time() - t0:.2f} | "
                               f"stopped: {str(exc)[:60]}... | | | | |", flush=True)
