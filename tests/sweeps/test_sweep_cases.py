@@ -72,6 +72,10 @@ def test_case_id_depends_on_values_only_and_is_stable_across_processes():
 
 
 # ---- identity: every input that changes a result changes the id (issue 12, section 5) ----
+# settings valid only together with another one (Numerics validates the pair)
+REQUIRES = {"permeability": {"mechanics": "finite-strain"}}
+
+
 def _changed_value(draw, cls, name):
     """A valid value of field ``name`` of ``cls`` other than its default."""
     field = next(f for f in dataclasses.fields(cls) if f.name == name)
@@ -79,7 +83,7 @@ def _changed_value(draw, cls, name):
     if name == "output_times":
         return tuple(draw(st.lists(st.floats(0.0, NUM.t_end), min_size=1, max_size=4)))
     if isinstance(default, str):
-        choices = sorted(set(re.findall(r"'(\w+)'", field.metadata.get("doc", ""))) - {default})
+        choices = sorted(set(re.findall(r"'([\w-]+)'", field.metadata.get("doc", ""))) - {default})
         assert choices, f"no alternative value of {name} found in its documentation"
         return draw(st.sampled_from(choices))
     if isinstance(default, bool):
@@ -121,14 +125,14 @@ def test_every_field_changes_the_case_id(cls, name):
     if name == "output_times":
         value = (0.1,)
     elif isinstance(default, str):
-        value = sorted(set(re.findall(r"'(\w+)'", field.metadata.get("doc", ""))) - {default})[0]
+        value = sorted(set(re.findall(r"'([\w-]+)'", field.metadata.get("doc", ""))) - {default})[0]
     elif isinstance(default, int) and not isinstance(default, bool):
         value = default + 1
     elif default is None or default == 0.0:
         value = 0.01
     else:
         value = default * (1.1 if name in ("dt_max", "dt_growth") else 0.9)
-    changed = base.replace(**{name: value})
+    changed = base.replace(**{name: value, **REQUIRES.get(name, {})})
     assert getattr(changed, name) != getattr(base, name)
     ids = (sw.case_id(changed, NUM, "r") if cls is Parameters else sw.case_id(BASE, changed, "r"))
     assert ids != sw.case_id(BASE, NUM, "r")
