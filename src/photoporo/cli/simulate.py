@@ -28,6 +28,7 @@ def add_commands(sub) -> None:
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
+    p.add_argument("--pressure-trace", help="measured trace CSV to draw on Fig. 4a (dots)")
     p.set_defaults(func=cmd_simulate, without_dask=True)
 
     p = sub.add_parser("params", help="print a TOML template of every parameter with its unit")
@@ -37,6 +38,7 @@ def add_commands(sub) -> None:
     p = sub.add_parser("plot", help="redraw the figures of a run.nc")
     p.add_argument("run", help="path of a run.nc file")
     p.add_argument("--out", help="output folder (default: the run's folder)")
+    p.add_argument("--pressure-trace", help="measured trace CSV to draw on Fig. 4a (dots)")
     p.set_defaults(func=cmd_plot, without_dask=True)
 
 
@@ -86,8 +88,10 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     from ..progress import progress_bar
     from ..results import summary, write_run, write_summary
     from ..results_folder import transaction
+    from .fit import read_trace_option, report_trace
 
     params, numerics = case_from_args(args)
+    trace = read_trace_option(args.pressure_trace)
     for w in plausibility(params):  # before the run: a likely unit mistake
         print(f"photoporo: warning: {w}", file=sys.stderr)
     out = Path(args.out)
@@ -109,6 +113,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
             from ..plotting import write_run_figures
 
             write_run_figures(ds, txn.stage)
+        if trace is not None:  # the overlay belongs to the run: written inside its folder
+            report_trace(ds, trace, txn.stage, quiet=True, figure=not args.no_figures)
     s = summary(ds)
     for w in s["validity_warnings"]:
         print(f"photoporo: warning: {w}", file=sys.stderr)
@@ -116,6 +122,10 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         from ..paper import paper_values
 
         print(format_summary(s, out, figures=not args.no_figures, paper=paper_values(params)))
+    if trace is not None and not args.quiet:
+        from ..fit.report import compare_run_to_trace, format_comparison
+
+        print(format_comparison(compare_run_to_trace(ds, trace)))
     return 0
 
 
@@ -169,7 +179,9 @@ def cmd_plot(args: argparse.Namespace) -> int:
     from ..plotting import write_run_figures
     from ..results import read_run
     from ..results_folder import MANIFEST, read_manifest, transaction, verify
+    from .fit import read_trace_option, report_trace
 
+    trace = read_trace_option(args.pressure_trace)
     run = Path(args.run)
     ds = read_run(run)
     folder = run.resolve().parent
@@ -180,6 +192,8 @@ def cmd_plot(args: argparse.Namespace) -> int:
                    "none to redraw into the run's own folder.")
             raise ValueError(msg)
         paths = write_run_figures(ds, out)
+        if trace is not None:
+            report_trace(ds, trace, out)
     else:
         verify(folder)  # the whole run, before its files are carried into the new folder
         manifest = read_manifest(folder)
@@ -194,6 +208,8 @@ def cmd_plot(args: argparse.Namespace) -> int:
                     except OSError:
                         shutil.copy2(src, txn.stage / name)
             paths = [folder / p.name for p in write_run_figures(ds, txn.stage)]
+            if trace is not None:  # inside the transaction: the overlay is one of the run's files
+                report_trace(ds, trace, txn.stage, shown_dir=folder)
     for path in paths:
         print(path)
     return 0
