@@ -42,6 +42,7 @@ import numpy as np
 from .units import convert_fields, to_si, unknown_name_message
 from .validation import MAX_OUTPUT_BYTES as MAX_OUTPUT_BYTES  # re-exported
 from .validation import MAX_OUTPUT_TIMES as MAX_OUTPUT_TIMES
+from .validation import check_mechanics as _check_mechanics
 from .validation import check_positive as check_positive
 from .validation import check_range as _check_range
 from .validation import check_run_size as _check_run_size
@@ -215,6 +216,11 @@ class Numerics:
         40, "1", "Newton iterations per step (coupled or transport solve)")
     injection_mobility: str = _field_doc(
         "water", "", "mobility across the injection face: 'water' (injected fluid) or 'cell'")
+    mechanics: str = _field_doc(
+        "linear", "", "'linear' (the paper's small-strain model) or 'finite-strain' "
+        "(neo-Hookean skeleton, conservative transport; docs/finite_strain.md)")
+    permeability: str = _field_doc(
+        "constant", "", "'constant' (k0) or 'kozeny-carman' k(n) (finite-strain only)")
     water_storage: str = _field_doc(
         "paper", "", "water storage term: 'paper' (eq. 19 as printed) or 'conservative'")
     strain_warning: float = _field_doc(0.1, "1", "strain magnitude above which to warn")
@@ -268,6 +274,7 @@ class Numerics:
             msg = (f"water_storage = {self.water_storage!r} is not valid; "
                    f"choose one of {', '.join(WATER_STORAGE_FORMS)}.")
             raise ValueError(msg)
+        _check_mechanics(self)
         self._check_guards()
         if self.output_times is not None:
             times = _output_times(self.output_times)

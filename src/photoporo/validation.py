@@ -12,6 +12,10 @@ from typing import Any
 
 import numpy as np
 
+#: the model options of Numerics (docs/finite_strain.md)
+MECHANICS = ("linear", "finite-strain")
+PERMEABILITY_LAWS = ("constant", "kozeny-carman")
+
 
 def check_finite(name: str, value: Any) -> float:
     """``value`` as a float, or a one-line ValueError if it is not a finite real number."""
@@ -103,3 +107,22 @@ def _bytes(n: float) -> str:
             return f"{n:.3g} {unit}"
         n /= 1024
     return f"{n:.3g} EiB"  # pragma: no cover
+
+
+def check_mechanics(num) -> None:
+    """The finite-strain option's settings (one-line ValueErrors)."""
+    if num.mechanics not in MECHANICS:
+        msg = f"mechanics = {num.mechanics!r} is not valid; choose one of {', '.join(MECHANICS)}."
+        raise ValueError(msg)
+    if num.permeability not in PERMEABILITY_LAWS:
+        msg = (f"permeability = {num.permeability!r} is not valid; "
+               f"choose one of {', '.join(PERMEABILITY_LAWS)}.")
+        raise ValueError(msg)
+    if num.mechanics == "linear" and num.permeability != "constant":
+        msg = (f"permeability = {num.permeability!r} needs mechanics = 'finite-strain'; "
+               "the linear model takes permeability = 'constant'.")
+        raise ValueError(msg)
+    if num.mechanics == "finite-strain" and num.coupling != "implicit":
+        msg = (f"coupling = {num.coupling!r} is not available with mechanics = "
+               "'finite-strain'; valid choice is 'implicit'.")
+        raise ValueError(msg)
