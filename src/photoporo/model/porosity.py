@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..parameters import PERMEABILITY_LAWS
+from ..validation import PERMEABILITY_LAWS
 
 
 def lagrangian_porosity(J, p, phi0: float, b: float, M: float):
