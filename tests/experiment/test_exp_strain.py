@@ -1,7 +1,5 @@
 """Best-fit local strain (Falk & Langer): exact for affine fields, bounded for the cylinder."""
 
-import time
-
 import numpy as np
 import pandas as pd
 import pytest
@@ -124,11 +122,15 @@ def test_bad_arguments(pack, kwargs, match):
         best_fit_strain(df, **kwargs)
 
 
-def test_vectorised_speed(rng):
-    """2,500 particles x 100 frames in seconds (the brief), here a generous 20 s on CI."""
+def test_full_pack_of_many_frames(rng):
+    """A paper-sized pack (> 2,300 particles) over 100 frames: every row, every frame exact.
+
+    Frame k carries the uniform dilation u = k 1e-4 X, so eps_kk = 2e-4 k in every particle's
+    neighbourhood to round-off (1e-10). The cost is measured in benchmarks/bench_analysis.py,
+    not here (no timed tests).
+    """
     pack = synthetic.disk_packing(cell_radius_m=0.055, particle_diameter_m=D, rng=rng)
     df = _table(pack, synthetic.uniform_dilation(1e-4), np.arange(100.0))
-    t0 = time.perf_counter()
     st = best_fit_strain(df, particle_diameter_m=D)
-    assert time.perf_counter() - t0 < 20.0
     assert len(st) == 100 * len(pack) and len(pack) > 2300
+    np.testing.assert_allclose(st["eps_kk"], 2e-4 * st["frame"].to_numpy(), atol=1e-10)
