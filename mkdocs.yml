@@ -48,6 +48,8 @@ nav:
       - Experiment analysis: experiment.md
       - Phase diagrams: phase_diagram.md
       - Parameter sweeps: sweeps.md
+      - Fitting a measured trace: fitting.md
+      - Finite strain: finite_strain.md
       - Design and numerical method: design.md
   - Verification:
       - Exact-solution tests: verification.md

@@ -146,6 +146,9 @@ def to_dataset(rec: RunRecord) -> xr.Dataset:
         attrs[name] = value
         attrs[f"{name}_units"] = udunits(_field_unit(Parameters, name))
     ds.attrs.update(attrs)
+    if rec.numerics.mechanics == "finite-strain":
+        from .results_finite_strain import add_finite_strain_fields
+        ds = add_finite_strain_fields(ds, rec)
     warn = validity_warnings(ds)
     ds.attrs["validity_warnings"] = "\n".join(warn)  # one message a line; "" if none
     ds.attrs["validity_warning_count"] = len(warn)

@@ -33,6 +33,7 @@ from .errors import ModelValidityError, ModelValidityWarning
 from .flow_mechanics import FlowMechanics
 from .guards import CRAWL_WINDOW, gave_up, out_of_range, validity_messages
 from .transport import RelativePermeability, Transport
+from .validity import record_node_validity_outputs, with_valid_option
 
 EVENT_TIME_TOL = 1.0e-4  # [s] breakthrough located to within this
 
@@ -106,6 +107,11 @@ class Simulator:
         self.newton = CoupledNewton(
             self.grid, params, numerics, self.kr,
             self.lam_inj_water if numerics.injection_mobility == "water" else None)
+        self.fs = None  # the finite-strain option (docs/finite_strain.md)
+        if numerics.mechanics == "finite-strain":
+            from .finite_strain_step import FiniteStrainStepper, numpy_engine
+            self.num = numerics = numpy_engine(numerics)
+            self.fs = FiniteStrainStepper(self)
         # smallest pressure the relative P_inj control resolves: a tenth of the steady
         # injection pressure of pure water flow (the least resistive state of the pack)
         self.P_floor = 0.1 * params.Q * math.log(params.R / params.r0) / (
@@ -135,6 +141,8 @@ class Simulator:
         return sol, sign
 
     def step(self, st: State, dt: float, sign: np.ndarray):
+        if self.fs is not None:
+            return self.fs.step(st, dt, sign)
         if self.num.coupling == "implicit":
             return self.step_implicit(st, dt, sign)
         return self.step_sequential(st, dt, sign)
@@ -239,6 +247,8 @@ class Simulator:
     def hoop_at_port(self, st: State) -> float:
         """sigma'_thetatheta at r = r0 [Pa] (:func:`photoporo.constitutive.hoop_stress_at_port`)."""
         prm = self.params
+        if self.fs is not None:
+            return self.fs.hoop_at_port(st)
         return float(hoop_stress_at_port(st.eps[0], st.p[0], st.P, prm.lam, prm.G, prm.b))
 
     def run(self, progress=None) -> RunRecord:
@@ -258,6 +268,7 @@ class Simulator:
                                        and self._is_the_linear_model()) else None
         if compiled is not None:
             compiled(self, rec, progress, wall0)
+            record_node_validity_outputs(rec, grid, prm)  # the port and wall nodes
             rec.wall_time = _time.perf_counter() - wall0
             self._warn_validity(rec)
             return rec
@@ -345,6 +356,8 @@ class Simulator:
                 next_dt = max(next_dt, dt_prop)  # a short landing step does not reset dt
             dt_prop = next_dt
         rec.wall_time = _time.perf_counter() - wall0
+        if self.fs is None:
+            record_node_validity_outputs(rec, grid, prm)  # the port and wall nodes
         self._warn_validity(rec)
         return rec
 
@@ -373,6 +386,8 @@ class Simulator:
         rec.series_dt.append(dt)
 
     def _check_validity(self, rec: RunRecord, st: State) -> None:
+        if self.fs is not None:  # the finite-strain model guards its own range
+            return
         prm = self.params
         phi_eff = prm.phi + prm.b * st.eps + st.p / prm.M
         i = int(np.argmin(phi_eff))
@@ -397,7 +412,7 @@ class Simulator:
     def _warn_validity(self, rec: RunRecord) -> None:
         for msg in validity_messages(rec.min_phi_eff, rec.min_phi_eff_where, rec.max_abs_strain,
                                      rec.max_abs_strain_where, self.num.strain_warning):
-            warnings.warn(msg, ModelValidityWarning, stacklevel=3)
+            warnings.warn(with_valid_option(msg), ModelValidityWarning, stacklevel=3)
 
 
 _NUMBA_MISSING_WARNED = False
