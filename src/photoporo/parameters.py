@@ -432,7 +432,9 @@ def parse_value(cls: type, name: str, text: str) -> Any:
     except ValueError as exc:
         if isinstance(default, float | None) and "wrong dimension" in str(exc):
             raise
-        msg = f"{name} = {text!r} is not a valid {type(default).__name__}."
+        kind = ("comma-separated list of times" if name == "output_times"
+                else "number" if default is None else type(default).__name__)
+        msg = f"{name} = {text!r} is not a valid {kind}."
         if isinstance(default, float | None):
             msg = msg[:-1] + " or a quantity with a unit" + str(exc)[str(exc).find(";"):]
         raise ValueError(msg) from None

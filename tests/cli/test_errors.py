@@ -88,7 +88,7 @@ def test_plot_refuses_a_folder_that_mixes_runs(good_run, tmp_path, capsys):
     [
         ("parameters = 5\n", "parameters in "),
         ("numerics = 5\n", "numerics in "),
-        ("[numerics]\noutput_times = 0.5\n", "output_times = 0.5 is not a list of times"),
+        ("[numerics]\noutput_times = 0.5\n", "output_times = 0.5 in case.toml is not a list"),
         ("[numerics]\noutput_times = [[0.1]]\n", "output_times = [0.1] is not a number"),
         ("[numerics]\noutput_times = [true]\n", "output_times = True is not a number"),
         ("[[parameters]]\nQ = 1e-6\n", "is an array of tables"),
@@ -132,7 +132,7 @@ def test_config_that_is_a_folder_or_not_utf8_or_unreadable(tmp_path, capsys, mon
         (["--t-end", "1e9"], "2e+10 output times would take"),
         (["--t-end", "1e-13"], "t_end = 1e-13 s is out of range; valid range is [dt_min"),
         (["--set", "output_interval=1e-9"], "output times would take"),
-        (["--set", "output_times=true"], "is not a valid comma-separated list of numbers"),
+        (["--set", "output_times=true"], "is not a valid comma-separated list of times"),
         (["--set", "a_o=0.3"], "a_o = 0.3 is out of range"),
         (["--set", "Q=nan"], "Q = nan is not finite"),
         (["--set", "Q=inf"], "Q = inf is not finite"),

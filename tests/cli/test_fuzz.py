@@ -1,8 +1,9 @@
 """Property-based fuzz of ``photoporo simulate``: ``--set`` values and case TOML documents.
 
-For any input: the exit code is 0, 1 or 2; a failure prints exactly one line on stderr, never a
-traceback; no numpy RuntimeWarning escapes; and every file a successful run wrote is free of
-NaN (netCDF fields and attributes, strict JSON). The runs are in-process through
+For any input: the exit code is 0, 1 or 2; a failure prints exactly one error line on stderr
+(after, at most, the one-line plausibility warnings printed before a run), never a traceback;
+no numpy RuntimeWarning escapes; and every file a successful run wrote is free of NaN (netCDF
+fields and attributes, strict JSON). The runs are in-process through
 :func:`photoporo.cli.main` (a few hundred examples in seconds) with a step budget standing in
 for the step controller's own (a run the fuzzer makes crawl ends as a ConvergenceError, exit 1),
 and a few real subprocess runs check the same from outside.
@@ -156,7 +157,13 @@ class _Runner:
             _no_nan_in(out)
             assert all(line.startswith("photoporo: warning: ") for line in text.splitlines())
         else:
-            assert text.count("\n") == 1 and text.startswith("photoporo: error: "), (argv, text)
+            # one error line, last; before it at most the warnings printed ahead of a run
+            # (plausibility: a likely unit mistake), one line each
+            lines = text.splitlines()
+            assert text.endswith("\n") and lines[-1].startswith("photoporo: error: "), (
+                argv, text)
+            assert all(line.startswith("photoporo: warning: ") for line in lines[:-1]), (
+                argv, text)
             assert not out.exists()
         return code
 
