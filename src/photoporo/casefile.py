@@ -70,8 +70,8 @@ def load_toml(path: str | Path) -> tuple[Parameters, Numerics]:
     if "output_times" in numerics:
         value = numerics["output_times"]
         if isinstance(value, str) or not isinstance(value, list | tuple):
-            msg = (f"output_times = {value!r} in {path.name} is not a list of times; give a "
-                   "list of numbers in [0, t_end] s, e.g. [0.5, 1.0].")
+            msg = (f"output_times = {value!r} is not a list of times (in {path.name}); give "
+                   "a list of numbers in [0, t_end] s, e.g. [0.5, 1.0].")
             raise ValueError(msg)
         numerics["output_times"] = tuple(value)
     return (from_mapping(Parameters, params, where=path.name),
@@ -95,8 +95,10 @@ def toml_template(params: Parameters | None = None, numerics: Numerics | None = 
         value = getattr(numerics, f.name)
         unit = f.metadata.get("unit", "")
         doc = f.metadata.get("doc", "")
-        if value is None:
-            lines.append(f"# {f.name} = [0.0, 1.0]  # [{unit}] {doc}")
+        if value is None:  # a default decided per run: an example, commented out
+            example = {"output_times": "[0.0, 1.0]", "dt_max": "0.05",
+                       "max_wall_s": "600.0"}.get(f.name, "0.0")
+            lines.append(f"# {f.name} = {example}  # [{unit}] {doc}")
         else:
             lines.append(f"{f.name} = {_toml_value(value)}  # [{unit}] {doc}")
     return "\n".join(lines) + "\n"

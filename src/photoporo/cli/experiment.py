@@ -11,7 +11,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..files import save_figure_atomic, write_csv_atomic, write_json_atomic
+from ..figures import add_figure_format_option, figure_format, save_figure
+from ..files import write_csv_atomic, write_json_atomic
 from .options import check_csv, nonnegative_int
 
 
@@ -54,8 +55,8 @@ def _sign(text: str):
     raise ValueError(msg)
 
 
-def _save(fig, path: Path) -> None:
-    save_figure_atomic(fig, path)
+def _save(args: argparse.Namespace, fig, path: Path) -> None:
+    save_figure(fig, path, fmt=figure_format(args))
 
 
 # ---- analyze ---------------------------------------------------------------------------------
@@ -107,26 +108,28 @@ def run_analyze(args: argparse.Namespace) -> int:
         _check_frames("--snapshot-frames", snaps, p["frame"].unique())
     frames = snapshot_frames(p["frame"].unique()) if snaps is None else snaps
     R = res.meta["cell_radius_m"]
-    _save(plot_particle_field(p, "u_r_m", frames=frames, R_m=R), out / "fig5a_u_r_field.png")
-    _save(plot_particle_field(p, "eps_kk", frames=frames, R_m=R), out / "fig6a_eps_kk_field.png")
-    _save(plot_radial_comparison(p, "u_r_m", frames=frames, R_m=R, profile=res.radial),
+    _save(args, plot_particle_field(p, "u_r_m", frames=frames, R_m=R),
+          out / "fig5a_u_r_field.png")
+    _save(args, plot_particle_field(p, "eps_kk", frames=frames, R_m=R),
+          out / "fig6a_eps_kk_field.png")
+    _save(args, plot_radial_comparison(p, "u_r_m", frames=frames, R_m=R, profile=res.radial),
           out / "fig5b_u_r_radial.png")
-    _save(plot_radial_comparison(p, "eps_kk", frames=frames, R_m=R, profile=res.radial),
+    _save(args, plot_radial_comparison(p, "eps_kk", frames=frames, R_m=R, profile=res.radial),
           out / "fig6b_eps_kk_radial.png")
     if "delta_sigma_eff_pa" in p.columns:
-        _save(plot_particle_field(p, "delta_sigma_eff_pa", frames=frames, R_m=R),
+        _save(args, plot_particle_field(p, "delta_sigma_eff_pa", frames=frames, R_m=R),
               out / "fig8a_delta_sigma_particles.png")
-        _save(plot_radial_comparison(p, "delta_sigma_eff_pa", frames=frames, R_m=R,
+        _save(args, plot_radial_comparison(p, "delta_sigma_eff_pa", frames=frames, R_m=R,
                                      profile=res.stress_radial),
               out / "fig8b_delta_sigma_radial.png")
     if res.stress_fields:
         times = {f: f / res.meta["frame_rate_hz"] for f in res.stress_fields}
-        _save(plot_image_fields(res.stress_fields, pixel_size_m=res.meta["pixel_size_m"],
+        _save(args, plot_image_fields(res.stress_fields, pixel_size_m=res.meta["pixel_size_m"],
                                 centre_px=tuple(res.meta["centre_px"]),
                                 label=r"$\delta\sigma'$ [kPa]", scale=1e-3, times_s=times),
               out / "fig8a_delta_sigma_field.png")
     if res.invasion is not None:
-        _save(plot_invasion(res.invasion), out / "fig_invasion.png")
+        _save(args, plot_invasion(res.invasion), out / "fig_invasion.png")
     _report(res.meta, out, quiet=args.quiet)
     return 0
 
@@ -202,7 +205,7 @@ def run_calibrate(args: argparse.Namespace) -> int:
         "centre_px": list(centre), "pixel_size_m": args.pixel_size_m,
         "R_m": args.R_m, "K_pa": args.K_pa, "nu": args.nu, "bin_width_m": args.bin_width_m})
     write_csv_atomic(cal.profiles, out / "calibration_profiles.csv")
-    _save(plot_calibration(cal), out / "fig7_calibration.png")
+    _save(args, plot_calibration(cal), out / "fig7_calibration.png")
     if not args.quiet:
         unit = "counts/Pa" if args.measure == "intensity" else "counts^2/px^2/Pa"
         print(f"F = {cal.F_per_pa:.6g} +- {cal.F_std_per_pa:.2g} {unit} "
@@ -240,12 +243,12 @@ def run_compare(args: argparse.Namespace) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     write_csv_atomic(model, out / "model_profiles.csv")
-    _save(plot_radial_comparison(p, "u_r_m", frames=frames, R_m=R, model=model),
+    _save(args, plot_radial_comparison(p, "u_r_m", frames=frames, R_m=R, model=model),
           out / "fig5b_u_r_compare.png")
-    _save(plot_radial_comparison(p, "eps_kk", frames=frames, R_m=R, model=model),
+    _save(args, plot_radial_comparison(p, "eps_kk", frames=frames, R_m=R, model=model),
           out / "fig6b_eps_kk_compare.png")
     if "delta_sigma_eff_pa" in p.columns:
-        _save(plot_radial_comparison(p, "delta_sigma_eff_pa", frames=frames, R_m=R,
+        _save(args, plot_radial_comparison(p, "delta_sigma_eff_pa", frames=frames, R_m=R,
                                      model=model, profile=res.stress_radial),
               out / "fig8b_delta_sigma_compare.png")
     if not args.quiet:
@@ -306,6 +309,7 @@ def add_commands(subparsers) -> None:
     a.add_argument("--format", default="csv", choices=("csv", "parquet"))
     a.add_argument("--out", required=True, help="output folder")
     a.add_argument("--quiet", action="store_true", help="no progress bars or summary")
+    add_figure_format_option(a)
     a.set_defaults(func=run_analyze)
 
     c = subparsers.add_parser(
@@ -330,6 +334,7 @@ def add_commands(subparsers) -> None:
                    help="photoelastic channel")
     c.add_argument("--out", required=True, help="output folder")
     c.add_argument("--quiet", action="store_true", help="no progress bars or summary")
+    add_figure_format_option(c)
     c.set_defaults(func=run_calibrate)
 
     m = subparsers.add_parser(
@@ -343,4 +348,5 @@ def add_commands(subparsers) -> None:
                    help="model time = experiment time + offset [s]")
     m.add_argument("--out", required=True, help="output folder")
     m.add_argument("--quiet", action="store_true", help="no summary")
+    add_figure_format_option(m)
     m.set_defaults(func=run_compare)

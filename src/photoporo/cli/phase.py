@@ -13,7 +13,8 @@ import json
 import warnings
 from pathlib import Path
 
-from ..files import save_figure_atomic, write_csv_atomic, write_json_atomic
+from ..figures import add_figure_format_option, figure_format, save_figure
+from ..files import write_csv_atomic, write_json_atomic
 from .options import (
     add_dask_options,
     add_param_option,
@@ -67,7 +68,7 @@ def cmd_model(args: argparse.Namespace) -> int:
     result["numerics"] = {"cells": args.cells, "t_end_factor": args.t_end_factor}
     write_json_atomic(out / "power_law_fit.json", result)
     fig = phase_plots.plot_hoop_stress(analysis.used, analysis.fit)
-    save_figure_atomic(fig, out / "fig9b_hoop_stress.png")
+    fig_path = save_figure(fig, out / "fig9b_hoop_stress.png", fmt=figure_format(args))
     f = analysis.fit
     _say(args, f"fit: sigma~'_t,max = A q~^B with A = {f.A:.4g} [{f.A_ci[0]:.4g}, "
                f"{f.A_ci[1]:.4g}], B = {f.B:.4g} [{f.B_ci[0]:.4g}, {f.B_ci[1]:.4g}] "
@@ -81,7 +82,7 @@ def cmd_model(args: argparse.Namespace) -> int:
         _say(args, f"{len(analysis.excluded)} case(s) not fitted: "
                    + "; ".join(sorted(set(analysis.excluded["reason"]))))
     _say(args, f"files: {out / 'hoop_stress_vs_q.csv'}, {out / 'power_law_fit.json'}, "
-               f"{out / 'fig9b_hoop_stress.png'}")
+               f"{fig_path}")
     return 0
 
 
@@ -110,8 +111,9 @@ def cmd_tensile(args: argparse.Namespace) -> int:
         "fit": fit.to_dict(), "paper": {"alpha": pdg.PAPER_LINEAR_ALPHA,
                                         "beta": pdg.PAPER_LINEAR_BETA},
         "K_Pa": args.K, "experiments_without_onset": int((~res["onset_found"]).sum())})
-    save_figure_atomic(phase_plots.plot_tensile_strength(found["C"], found["sigma_tilde_c"], fit),
-                       out / "fig9c_tensile_strength.png")
+    fig_path = save_figure(
+        phase_plots.plot_tensile_strength(found["C"], found["sigma_tilde_c"], fit),
+        out / "fig9c_tensile_strength.png", fmt=figure_format(args))
     if args.plot_onsets:
         for _, row in res.iterrows():
             tr = pdg.read_pressure_trace(table_path.parent / str(row[args.trace_column]),
@@ -124,7 +126,7 @@ def cmd_tensile(args: argparse.Namespace) -> int:
             fig = phase_plots.plot_onset(tr["time_s"], tr["pressure_Pa"], on,
                                          title=str(row[args.trace_column]))
             name = Path(str(row[args.trace_column])).stem
-            save_figure_atomic(fig, out / "onsets" / f"{name}.png")
+            save_figure(fig, out / "onsets" / f"{name}.png", fmt=figure_format(args))
     _say(args, f"fit: sigma~'_c = alpha C + beta with alpha = {fit.alpha:.4g} "
                f"[{fit.alpha_ci[0]:.4g}, {fit.alpha_ci[1]:.4g}], beta = {fit.beta:.4g} "
                f"[{fit.beta_ci[0]:.4g}, {fit.beta_ci[1]:.4g}] ({fit.n} experiments); paper: "
@@ -132,7 +134,7 @@ def cmd_tensile(args: argparse.Namespace) -> int:
     if len(found) < len(res):
         _say(args, f"{len(res) - len(found)} trace(s) without a fracture onset (not fitted)")
     _say(args, f"files: {out / 'tensile_strength.csv'}, {out / 'linear_fit.json'}, "
-               f"{out / 'fig9c_tensile_strength.png'}")
+               f"{fig_path}")
     return 0
 
 
@@ -176,7 +178,7 @@ def cmd_classify(args: argparse.Namespace) -> int:
     show_fit = law == "fits"
     fig = phase_plots.plot_phase_diagram(res, fit_lin=lin if show_fit else None,
                                          fit_pow=pw if show_fit else None)
-    save_figure_atomic(fig, out / f"{stem}_phase_diagram.png")
+    fig_path = save_figure(fig, out / f"{stem}_phase_diagram.png", fmt=figure_format(args))
     a, b, n = pdg.crossover_coefficients(lin, pw)
     if law == "paper":
         _say(args, f"crossover (paper, printed): q~* = ({pdg.PAPER_CROSSOVER_A} C + "
@@ -190,7 +192,7 @@ def cmd_classify(args: argparse.Namespace) -> int:
                    f"{len(res)})")
     _say(args, f"Ca* from {res['Ca_star'].min():.3g} to {res['Ca_star'].max():.3g} "
                f"(gamma = {args.gamma:g} N/m, d = {args.d:g} m, L = 2R)")
-    _say(args, f"files: {out / f'{stem}_classified.csv'}, {out / f'{stem}_phase_diagram.png'}")
+    _say(args, f"files: {out / f'{stem}_classified.csv'}, {fig_path}")
     return 0
 
 
@@ -227,6 +229,7 @@ def add_commands(subparsers) -> None:
                    help="particle diameter for Ca* [m] (default 2e-3)")
     add_param_option(m)
     add_dask_options(m)
+    add_figure_format_option(m)
     m.set_defaults(func=cmd_model)
 
     t = sub.add_parser("tensile", help="fracture-onset pressures from traces, fit Fig. 9c")
@@ -245,6 +248,7 @@ def add_commands(subparsers) -> None:
                    help="onset peak prominence threshold in noise sigmas (default 5)")
     t.add_argument("--plot-onsets", action="store_true", help="a figure per trace in onsets/")
     t.add_argument("--quiet", action="store_true", help="accepted for symmetry (no progress bar)")
+    add_figure_format_option(t)
     t.set_defaults(func=cmd_tensile)
 
     c = sub.add_parser("classify", help="predict regimes of experiments, draw Fig. 10")
@@ -264,6 +268,7 @@ def add_commands(subparsers) -> None:
                    help="particle diameter for Ca* [m] (default 2e-3)")
     add_param_option(c)
     c.add_argument("--quiet", action="store_true", help="accepted for symmetry")
+    add_figure_format_option(c)
     c.set_defaults(func=cmd_classify)
 
     k = sub.add_parser("capillary", help="modified capillary number Ca* of a case")

@@ -14,6 +14,8 @@ import sys
 import warnings
 from pathlib import Path
 
+from ..figures import add_figure_format_option
+
 
 def add_commands(sub) -> None:
     """Add ``simulate``, ``params`` and ``plot`` to the subparsers of ``photoporo``."""
@@ -26,7 +28,8 @@ def add_commands(sub) -> None:
     p.add_argument("--t-end", type=float, help="end time [s]")
     p.add_argument("--max-wall-s", type=float, help="give up after this wall time [s]")
     p.add_argument("--out", required=True, help="output folder")
-    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument("--no-figures", action="store_true", help="skip the figures")
+    add_figure_format_option(p)
     p.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     p.add_argument("--pressure-trace", help="measured trace CSV to draw on Fig. 4a (dots)")
     p.set_defaults(func=cmd_simulate, without_dask=True)
@@ -38,6 +41,7 @@ def add_commands(sub) -> None:
     p = sub.add_parser("plot", help="redraw the figures of a run.nc")
     p.add_argument("run", help="path of a run.nc file")
     p.add_argument("--out", help="output folder (default: the run's folder)")
+    add_figure_format_option(p)
     p.add_argument("--pressure-trace", help="measured trace CSV to draw on Fig. 4a (dots)")
     p.set_defaults(func=cmd_plot, without_dask=True)
 
@@ -112,7 +116,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         if not args.no_figures:
             from ..plotting import write_run_figures
 
-            write_run_figures(ds, txn.stage)
+            write_run_figures(ds, txn.stage, fmt=args.figure_format)
         if trace is not None:  # the overlay belongs to the run: written inside its folder
             report_trace(ds, trace, txn.stage, quiet=True, figure=not args.no_figures)
     s = summary(ds)
@@ -191,7 +195,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
             msg = (f"--out = {args.out!r} is the folder of another run; give a new folder, or "
                    "none to redraw into the run's own folder.")
             raise ValueError(msg)
-        paths = write_run_figures(ds, out)
+        paths = write_run_figures(ds, out, fmt=args.figure_format)
         if trace is not None:
             report_trace(ds, trace, out)
     else:
@@ -207,7 +211,8 @@ def cmd_plot(args: argparse.Namespace) -> int:
                         os.link(src, txn.stage / name)
                     except OSError:
                         shutil.copy2(src, txn.stage / name)
-            paths = [folder / p.name for p in write_run_figures(ds, txn.stage)]
+            paths = [folder / p.name
+                     for p in write_run_figures(ds, txn.stage, fmt=args.figure_format)]
             if trace is not None:  # inside the transaction: the overlay is one of the run's files
                 report_trace(ds, trace, txn.stage, shown_dir=folder)
     for path in paths:
