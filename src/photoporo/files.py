@@ -22,6 +22,27 @@ import numpy as np
 
 
 @contextmanager
+def exclusive_lock(lock_path: str | Path, in_use: str) -> Iterator[None]:
+    """Hold the file lock ``lock_path`` (filelock, portable) or refuse at once.
+
+    Args:
+        lock_path: the lock file [path].
+        in_use: the one-line message of the ValueError raised when another process holds it.
+    """
+    from filelock import FileLock, Timeout
+
+    lock = FileLock(lock_path, timeout=0)
+    try:
+        lock.acquire()
+    except Timeout:
+        raise ValueError(in_use) from None
+    try:
+        yield
+    finally:
+        lock.release()
+
+
+@contextmanager
 def atomic_path(path: str | Path) -> Iterator[Path]:
     """Yield a temporary path beside ``path``; on success, rename it onto ``path``.
 

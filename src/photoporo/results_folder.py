@@ -30,6 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from . import __version__
+from .files import exclusive_lock
 
 MANIFEST = "manifest.json"
 FORMAT = "photoporo-results-folder/1"
@@ -207,8 +208,6 @@ def transaction(folder: str | Path, what: str = "--out") -> Iterator[FolderTrans
     An exception in the block removes the stage and leaves the folder as it was. A second
     writer while the lock is held gets a one-line ValueError.
     """
-    from filelock import FileLock, Timeout
-
     given = Path(folder)
     check_replaceable(given, what)
     folder = given.resolve()  # a symlink: the folder it names is the one replaced
@@ -219,14 +218,9 @@ def transaction(folder: str | Path, what: str = "--out") -> Iterator[FolderTrans
         raise ValueError(msg)
     try:
         folder.parent.mkdir(parents=True, exist_ok=True)
-        lock = FileLock(_lock_path(folder), timeout=0)
-        try:
-            lock.acquire()
-        except Timeout:
-            msg = (f"{what} = {str(given)!r} is in use by another photoporo run; wait for it "
-                   "to finish or give another folder.")
-            raise ValueError(msg) from None
-        try:
+        in_use = (f"{what} = {str(given)!r} is in use by another photoporo run; wait for it "
+                  "to finish or give another folder.")
+        with exclusive_lock(_lock_path(folder), in_use):
             recover(folder)
             check_replaceable(given, what)
             txn = FolderTransaction(folder, uuid.uuid4().hex)
@@ -237,8 +231,6 @@ def transaction(folder: str | Path, what: str = "--out") -> Iterator[FolderTrans
             finally:
                 if txn.stage.exists():
                     shutil.rmtree(txn.stage, ignore_errors=True)
-        finally:
-            lock.release()
     except OSError as exc:
         raise FolderWriteError(what, given, exc.strerror or str(exc), exc.errno) from exc
     except RuntimeError as exc:  # netCDF4's errors (e.g. "NetCDF: HDF error" on a full disk)

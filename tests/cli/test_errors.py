@@ -88,7 +88,8 @@ def test_plot_refuses_a_folder_that_mixes_runs(good_run, tmp_path, capsys):
     [
         ("parameters = 5\n", "parameters in "),
         ("numerics = 5\n", "numerics in "),
-        ("[numerics]\noutput_times = 0.5\n", "output_times = 0.5 is not a list of times (in case.toml)"),
+        ("[numerics]\noutput_times = 0.5\n",
+         "output_times = 0.5 is not a list of times (in case.toml)"),
         ("[numerics]\noutput_times = [[0.1]]\n", "output_times = [0.1] is not a number"),
         ("[numerics]\noutput_times = [true]\n", "output_times = True is not a number"),
         ("[[parameters]]\nQ = 1e-6\n", "is an array of tables"),

@@ -24,7 +24,12 @@ from typing import Any
 import pandas as pd
 
 from photoporo import __version__
-from photoporo.files import write_csv_atomic, write_json_atomic, write_netcdf_atomic
+from photoporo.files import (
+    exclusive_lock,
+    write_csv_atomic,
+    write_json_atomic,
+    write_netcdf_atomic,
+)
 
 from .cases import CASE_FORMAT, Case, case_inputs, inputs_id, jsonable
 
@@ -84,24 +89,15 @@ def load_finished(out_dir: str | Path, *, require_dataset: bool = False,
 @contextlib.contextmanager
 def folder_lock(out_dir: Path) -> Iterator[None]:
     """Hold ``out_dir/.lock`` for a sweep; refuse (ValueError) a folder in use by another."""
-    from filelock import FileLock, Timeout
-
     out_dir.mkdir(parents=True, exist_ok=True)
-    lock = FileLock(out_dir / ".lock", timeout=0)
-    try:
-        lock.acquire()
-    except Timeout:
-        msg = (f"out_dir = {str(out_dir)!r} is in use by another sweep; wait for it to "
-               "finish or choose another folder.")
-        raise ValueError(msg) from None
-    try:
+    in_use = (f"out_dir = {str(out_dir)!r} is in use by another sweep; wait for it to "
+              "finish or choose another folder.")
+    with exclusive_lock(out_dir / ".lock", in_use):
         # Temporary files of a killed sweep are never renamed: remove them.
         for stale in (out_dir / "cases").glob(".*.part") if (out_dir / "cases").is_dir() else []:
             with contextlib.suppress(OSError):
                 stale.unlink()
         yield
-    finally:
-        lock.release()
 
 
 def write_manifest(out_dir: Path, cases: list[Case], *, runner: str, mode: str, base,
