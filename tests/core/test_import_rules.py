@@ -28,7 +28,9 @@ NUMERICS = ("photoporo.units", "photoporo.validation", "photoporo.parameters", "
             "photoporo.experiment.detect", "photoporo.experiment.linking",
             "photoporo.experiment.tracking", "photoporo.experiment.strain",
             "photoporo.experiment.radial", "photoporo.experiment.plausibility",
-            "photoporo.experiment.photoelastic.chains", "photoporo.experiment.synthetic")
+            "photoporo.experiment.photoelastic.chains", "photoporo.experiment.synthetic",
+            "photoporo.experiment.sizeclass", "photoporo.experiment.modelfit_numba",
+            "photoporo.experiment.photoelastic.gradient_numba")
 
 
 def _module_name(path: Path) -> tuple[str, str]:
