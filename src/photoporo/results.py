@@ -16,6 +16,7 @@ from .constitutive import delta_sigma_eff, effective_stresses, hoop_stress_at_po
 from .files import write_atomic, write_json_atomic
 from .model.time_loop import RunRecord, validity_messages
 from .parameters import Numerics, Parameters, from_mapping
+from .validation import check_input_file
 
 SUMMARY_KEYS = (
     "breakthrough_time_s",
@@ -277,12 +278,8 @@ def write_run(ds: xr.Dataset, path: str | Path) -> Path:
 
 def _open(path: Path) -> xr.Dataset:
     what = f"run = {str(path)!r}"
-    if not path.exists():
-        msg = f"{what} does not exist; give the path of a run.nc file."
-        raise ValueError(msg)
-    if path.is_dir():
-        msg = f"{what} is a folder; give the path of a run.nc file (e.g. {path / 'run.nc'})."
-        raise ValueError(msg)
+    check_input_file(path, what, f"a run.nc file (e.g. {path / 'run.nc'})"
+                     if path.is_dir() else "a run.nc file")
     try:
         with xr.open_dataset(path) as ds:
             return ds.load()

@@ -126,3 +126,22 @@ def check_mechanics(num) -> None:
         msg = (f"coupling = {num.coupling!r} is not available with mechanics = "
                "'finite-strain'; valid choice is 'implicit'.")
         raise ValueError(msg)
+
+
+def check_input_file(path, shown: str, what: str) -> None:
+    """A file the user named must exist and not be a folder (one-line ValueErrors).
+
+    Args:
+        path: the file [path].
+        shown: how the message names it, e.g. ``"run = 'x.nc'"``.
+        what: what it should be, e.g. ``"a run.nc file"``.
+    """
+    from pathlib import Path
+
+    path = Path(path)
+    if not path.exists():
+        msg = f"{shown} does not exist; give the path of {what}."
+        raise ValueError(msg)
+    if path.is_dir():
+        msg = f"{shown} is a folder; give the path of {what}."
+        raise ValueError(msg)

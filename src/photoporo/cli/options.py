@@ -7,6 +7,8 @@ import csv
 from pathlib import Path
 from typing import Any
 
+from ..validation import check_input_file
+
 
 def positive_int(text: str) -> int:
     """An argparse type: an integer >= 1."""
@@ -91,12 +93,7 @@ def check_csv(path: str | Path, what: str, numeric: tuple[str, ...] = (),
     """
     path = Path(path)
     shown = f"{what} = {str(path)!r}"
-    if not path.exists():
-        msg = f"{shown} does not exist; give the path of a CSV table."
-        raise ValueError(msg)
-    if path.is_dir():
-        msg = f"{shown} is a folder; give the path of a CSV table."
-        raise ValueError(msg)
+    check_input_file(path, shown, "a CSV table")
     try:
         with open(path, newline="", encoding="utf-8") as fh:
             rows = csv.reader(fh)
