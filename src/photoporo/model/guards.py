@@ -19,7 +19,10 @@ CRAWL_WINDOW = 500  # accepted steps over which the mean step is compared with t
 
 def validity_messages(min_phi_eff: float, phi_where, max_strain: float, strain_where,
                       strain_warning: float) -> list[str]:
-    """One-line messages for each way the run left the linear small-strain model's range."""
+    """One-line messages for each way the run left the linear small-strain model's range, each
+    naming the option that stays valid there (the same text in the run's warnings and summary)."""
+    from .validity import with_valid_option
+
     msgs = []
     if min_phi_eff <= 0.0:
         msgs.append(f"the Biot pore volume phi + b eps_kk + p/M fell to {min_phi_eff:.3g} <= 0 "
@@ -29,7 +32,7 @@ def validity_messages(min_phi_eff: float, phi_where, max_strain: float, strain_w
         msgs.append(f"the largest strain magnitude is {max_strain:.3g} (t = {strain_where[0]:.3g}"
                     f" s, r = {strain_where[1]:.3g} m), above {strain_warning:g}: outside the "
                     "small-strain range of the model")
-    return msgs
+    return [with_valid_option(m) for m in msgs]
 
 
 def likely_cause(num: Numerics, max_strain: float, min_phi_eff: float) -> str:

@@ -33,7 +33,7 @@ from .errors import ModelValidityError, ModelValidityWarning
 from .flow_mechanics import FlowMechanics
 from .guards import CRAWL_WINDOW, gave_up, out_of_range, validity_messages
 from .transport import RelativePermeability, Transport
-from .validity import record_node_validity_outputs, with_valid_option
+from .validity import record_node_validity_outputs
 
 EVENT_TIME_TOL = 1.0e-4  # [s] breakthrough located to within this
 
@@ -412,7 +412,7 @@ class Simulator:
     def _warn_validity(self, rec: RunRecord) -> None:
         for msg in validity_messages(rec.min_phi_eff, rec.min_phi_eff_where, rec.max_abs_strain,
                                      rec.max_abs_strain_where, self.num.strain_warning):
-            warnings.warn(with_valid_option(msg), ModelValidityWarning, stacklevel=3)
+            warnings.warn(msg, ModelValidityWarning, stacklevel=3)
 
 
 _NUMBA_MISSING_WARNED = False

@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-VALID_OPTION = "mechanics='finite-strain' stays valid there"
+VALID_OPTION = ("mechanics='finite-strain' with permeability='kozeny-carman' keeps the porosity "
+                "in (0, 1) there; docs/finite_strain.md")
 
 
 def with_valid_option(msg: str) -> str:
