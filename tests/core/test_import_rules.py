@@ -29,7 +29,8 @@ NUMERICS = ("photoporo.units", "photoporo.validation", "photoporo.parameters", "
             "photoporo.experiment.tracking", "photoporo.experiment.strain",
             "photoporo.experiment.radial", "photoporo.experiment.plausibility",
             "photoporo.experiment.photoelastic.chains", "photoporo.experiment.synthetic",
-            "photoporo.experiment.sizeclass", "photoporo.experiment.modelfit_numba",
+            "photoporo.experiment.sizeclass", "photoporo.experiment.modelfit",
+            "photoporo.experiment.modelfit_numba",
             "photoporo.experiment.photoelastic.gradient_numba")
 
 

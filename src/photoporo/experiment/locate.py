@@ -15,7 +15,7 @@ Detectors (``detector=``):
 ``"auto"`` (default)
     both on the first frame, keeping the one with the higher quality score
     Q = f_sym x (1 - f_close) x min(1, n / (0.95 n_max)), where f_sym is the fraction of
-    features whose disk is centrosymmetric about them (``detect.symmetry_score`` >= 0.5:
+    features whose disk is centrosymmetric about them (``modelfit.symmetry_score`` >= 0.5:
     any disk is symmetric under a half turn about its true centre, a rim or a gap is not),
     f_close the fraction closer than 0.7 d to another feature, n the detector's count
     and n_max the larger count. ``"trackpy"`` is taken only if its Q exceeds the template's by
@@ -34,8 +34,9 @@ from scipy.spatial import cKDTree
 
 from ..parameters import check_positive as _check_positive
 from ..progress import progress_bar
-from .detect import detect_template, detect_with_profiles, symmetry_score
+from .detect import detect_template, detect_with_profiles
 from .frames import FrameSequence, select_channel
+from .modelfit import symmetry_score
 
 DETECTORS = ("auto", "template", "trackpy")
 MIN_SYMMETRY = 0.3  # template features less centrosymmetric than this are dropped [-]
@@ -140,7 +141,7 @@ def locate_particles(frames, *, particle_diameter_m, pixel_size_m: float,
     Returns:
         One row per feature: ``frame``, ``x_px``, ``y_px`` [px], ``d_m`` [m] (the size class's
         diameter), ``size_class`` (index into the sorted classes), ``symmetry`` [-] (see
-        :func:`~photoporo.experiment.detect.symmetry_score`) and the detector's own columns.
+        :func:`~photoporo.experiment.modelfit.symmetry_score`) and the detector's own columns.
 
     Raises:
         ValueError: bad sizes, unreadable frames, or no particles found in a frame.
