@@ -49,12 +49,7 @@ class FiniteStrainStepper:
         from .time_loop import _Rejected
 
         sim, prm = self.sim, self.sim.params
-        guess = None
-        prev = sim._prev
-        if prev is not None and prev.t < st.t:
-            w = dt / (st.t - prev.t)
-            guess = (st.P + w * (st.P - prev.P), st.u + w * (st.u - prev.u),
-                     st.p + w * (st.p - prev.p), np.clip(st.S + w * (st.S - prev.S), 0.0, 1.0))
+        guess = sim.extrapolated_guess(st, dt)
         res = self.newton.solve(dt=dt, P_old=st.P, u_old=st.u, p_old=st.p, S_old=st.S,
                                 guess=guess)
         if not res.converged:

@@ -181,17 +181,21 @@ class Simulator:
                      V_w_produced=st.V_w_produced + dt * two_pi_h * Fw[-1],
                      V_o_produced=st.V_o_produced + dt * two_pi_h * (F[-1] - Fw[-1]))
 
+    def extrapolated_guess(self, st, dt: float):
+        """Newton's first iterate: the linear extrapolation of the last two states to t + dt
+        (None on the first step), S kept in [0, 1]."""
+        prev = self._prev
+        if prev is None or not prev.t < st.t:
+            return None
+        w = dt / (st.t - prev.t)
+        return (st.P + w * (st.P - prev.P), st.u + w * (st.u - prev.u),
+                st.p + w * (st.p - prev.p), np.clip(st.S + w * (st.S - prev.S), 0.0, 1.0))
+
     def step_implicit(self, st: State, dt: float, sign: np.ndarray):
         """One fully implicit step (:mod:`.coupled`)."""
         prm = self.params
         phi_star = self._phi_star(st)
-        guess = None
-        prev = self._prev
-        if prev is not None and prev.t < st.t:
-            # linear extrapolation of the last two states as Newton's first iterate
-            w = dt / (st.t - prev.t)
-            guess = (st.P + w * (st.P - prev.P), st.u + w * (st.u - prev.u),
-                     st.p + w * (st.p - prev.p), np.clip(st.S + w * (st.S - prev.S), 0.0, 1.0))
+        guess = self.extrapolated_guess(st, dt)
         res = self.newton.solve(dt=dt, P_old=st.P, u_old=st.u, p_old=st.p, S_old=st.S,
                                 eps_old=st.eps, phi_star=phi_star, guess=guess)
         if not res.converged:
