@@ -36,6 +36,15 @@ GROUP_TESTS = {
     "cli": ["tests/cli", "tests/core/test_parameters.py", "tests/core/test_units.py"],
 }
 
+# where a file was before the layout steps of this round (for --tree on an earlier commit)
+MOVED = {"exact/steady.py": "exact.py", "exact/transient.py": "exact_transient.py",
+         "exact/buckley_leverett.py": "buckley_leverett.py", "phase/fits.py": "phase_diagram.py",
+         "phase/traces.py": "phase_diagram.py", "phase/crossover.py": "phase_diagram.py",
+         "sweeps/cases.py": "sweeps.py", "sweeps/store.py": "sweeps.py",
+         "cli/__init__.py": "cli.py",
+         "experiment/photoelastic/intensity.py": "experiment/photoelastic.py",
+         "experiment/photoelastic/calibration.py": "experiment/photoelastic.py"}
+
 KN = "model/kernel_numba.py"
 FITS = "phase/fits.py"
 
@@ -268,7 +277,13 @@ MUTANTS = [
            "        return EXIT_USAGE, str(exc)",
            "a run that gives up exits 2 (bad input) instead of 1"),
     Mutant("cli", "parameters.py", "return text.strip().lower() in (\"1\", \"true\", \"yes\")",
-           "return bool(text.strip())", "--set FLAG=false read as true"),
+           "return bool(text.strip())", "--set FLAG=false read as true",
+           equivalent="no field of Parameters or Numerics is a bool: the branch is never taken"),
     Mutant("cli", "units.py", "si = q.to(target).magnitude", "si = q.magnitude",
            "--set with a unit not converted to SI"),
+    # ---- added after the first run (numbers go on from 64) --------------------------------
+    Mutant("model", "model/finite_strain.py",
+           "phiL = prm.phi + prm.b * (J - 1.0) + p / prm.M\n        kf, _",
+           "phiL = prm.phi + prm.b * (J - 1.0)\n        kf, _",
+           "finite strain: storage p/M dropped from the residual's fluid content"),
 ]

@@ -34,7 +34,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from mutants import GROUP_TESTS, GROUPS, MUTANTS, Mutant  # noqa: E402
+from mutants import GROUP_TESTS, GROUPS, MOVED, MUTANTS, Mutant  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -76,7 +76,10 @@ def _first_failure(out: str) -> str:
 def run_one(m: Mutant, tree: Path, timeout: float, tests: list[str] | None = None) -> dict:
     """Run the suite of ``tree`` against ``m``; a record with status, test and seconds."""
     rec = {"group": m.group, "path": m.path, "bug": m.bug, "old": m.old}
-    source = tree / "src" / "photoporo" / m.path
+    path = m.path
+    if not (tree / "src" / "photoporo" / path).is_file():
+        path = MOVED.get(path, path)  # an earlier commit, before the layout
+    source = tree / "src" / "photoporo" / path
     text = source.read_text() if source.is_file() else ""
     if text.count(m.old) != 1:
         return {**rec, "status": "n/a", "test": "", "seconds": 0.0}
@@ -84,7 +87,7 @@ def run_one(m: Mutant, tree: Path, timeout: float, tests: list[str] | None = Non
         src = Path(tmp) / "src"
         # __pycache__ kept (copy2 keeps the mtimes): numba's cache of unchanged files is reused
         shutil.copytree(tree / "src", src, ignore=shutil.ignore_patterns("*.egg-info"))
-        (src / "photoporo" / m.path).write_text(text.replace(m.old, m.new, 1))
+        (src / "photoporo" / path).write_text(text.replace(m.old, m.new, 1))
         env = {**os.environ, "PYTHONPATH": str(src), "MPLBACKEND": "Agg"}
         args = tests or ordered_tests(tree, m.group)
         t0 = time.monotonic()

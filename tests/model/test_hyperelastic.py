@@ -65,3 +65,14 @@ def test_kozeny_carman_is_normalised_and_its_derivative_is_right():
     assert df[1] == pytest.approx((fp[0] - fm[0]) / (2 * h), rel=1e-6)
     with pytest.raises(ValueError, match="permeability = 'x' is not valid"):
         permeability_factor(0.3, 0.4, "x")
+
+
+def test_fluid_content_and_current_porosity_at_a_finite_pore_pressure():
+    """phi_L = phi0 + b (J - 1) + p/M and n = phi_L / J by hand: phi0 = 0.4, b = 0.8,
+    M = 2 MPa, J = 1.05, p = 100 kPa give phi_L = 0.4 + 0.04 + 0.05 = 0.49 and n = 0.49/1.05
+    (round-off only: 1e-14). The other tests use p = 0 or M -> inf, where the storage term p/M
+    vanishes (a mutation test dropped it unseen)."""
+    from photoporo.model.porosity import lagrangian_porosity
+
+    assert lagrangian_porosity(1.05, 1e5, 0.4, 0.8, 2e6) == pytest.approx(0.49, rel=1e-14)
+    assert current_porosity(1.05, 1e5, 0.4, 0.8, 2e6) == pytest.approx(0.49 / 1.05, rel=1e-14)

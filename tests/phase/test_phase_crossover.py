@@ -56,3 +56,41 @@ def test_crossover_interval_brackets_and_matches_monte_carlo(rng):
     logq = (np.log(s) - draws_pow[:, 0]) / draws_pow[:, 1]
     mc_half = (np.quantile(logq, 0.975) - np.quantile(logq, 0.025)) / 2
     assert math.log(hi[0] / lo[0]) / 2 == pytest.approx(mc_half, rel=0.2)
+
+
+def test_crossover_band_is_the_delta_method_with_correlated_power_law_coefficients(rng):
+    """The band against an independent delta method: the gradient of
+    log q* = (log(alpha C + beta) - log A) / B by central differences (step 1e-6, error
+    ~1e-10 relative), the fits' full covariances, and the normal quantile; agreement 1e-6.
+
+    Here q~ spans 1 to 100, so log q~ is not centred and log A and B are strongly correlated
+    (the other band test centres log q~ on 0, where cov(log A, B) ~ 0 and the sign of the
+    d/dB term cannot be seen: a mutation test flipped it unseen)."""
+    from scipy import stats
+
+    q = np.geomspace(1.0, 100.0, 12)
+    y = 0.73 * q**0.17 * np.exp(0.05 * rng.standard_normal(q.size))
+    pw = pdg.fit_power_law(q, y)
+    corr = pw.cov[0, 1] / math.sqrt(pw.cov[0, 0] * pw.cov[1, 1])
+    assert corr < -0.8  # the case this test is for
+    C = np.linspace(0, 0.045, 10)
+    lin = pdg.fit_linear(C, 28.23 * C + 0.37 + 0.03 * rng.standard_normal(C.size))
+    c0 = 0.02
+
+    def logq(alpha, beta, log_A, B):
+        return (math.log(alpha * c0 + beta) - log_A) / B
+
+    x = np.array([lin.alpha, lin.beta, pw.log_A, pw.B])
+    grad = np.empty(4)
+    for i in range(4):
+        h = 1e-6 * abs(x[i])
+        up, dn = x.copy(), x.copy()
+        up[i] += h
+        dn[i] -= h
+        grad[i] = (logq(*up) - logq(*dn)) / (2 * h)
+    cov = np.zeros((4, 4))
+    cov[:2, :2], cov[2:, 2:] = lin.cov, pw.cov
+    half = stats.norm.ppf(0.975) * math.sqrt(grad @ cov @ grad)
+    lo, hi = pdg.crossover_interval(np.array([c0]), lin, pw)
+    assert math.log(hi[0] / lo[0]) / 2 == pytest.approx(half, rel=1e-6)
+    assert math.log(hi[0] * lo[0]) / 2 == pytest.approx(logq(*x), rel=1e-12)

@@ -153,3 +153,55 @@ def test_sweep_files_get_the_permissions_of_the_umask(tmp_path):
     assert len(files) == 5  # the record and the Dataset of the case
     assert {p.name: oct(p.stat().st_mode & 0o777) for p in files} == {
         p.name: "0o644" for p in files}
+
+
+def test_a_self_consistent_case_file_of_another_format_is_refused(tmp_path):
+    """A case file written by another format version, with an id that is right *for that
+    version* (its stored inputs hashed with its own format), is refused and named: the format
+    check is not left to the id alone (a mutation test that dropped it, and hashed with the
+    file's own format, went unseen: such a file was silently kept by load_finished)."""
+    out = tmp_path / "out"
+    first = sw.sweep(BASE, {"eta_o": [29.13, 291.3]}, numerics=NUM,
+                     runner=CountingRunner(tmp_path / "calls.txt"), workers=1, out_dir=out,
+                     quiet=True)
+    rec = json.loads((out / "cases" / f"{first['case_id'][0]}.json").read_text())
+    rec["format"] = sw.CASE_FORMAT + 1
+    rec["case_id"] = sw.cases.inputs_id(rec["inputs"], sw.CASE_FORMAT + 1)
+    (out / "cases" / f"{rec['case_id']}.json").write_text(json.dumps(rec))
+    refused = []
+    done = sw.load_finished(out, refused=refused)
+    assert set(done) == set(first["case_id"])
+    assert refused == [f"{rec['case_id']}.json"]
+
+
+def test_extra_result_columns_are_alphabetical_whatever_the_string_hash():
+    """make_table orders the results beyond RESULT_COLUMNS alphabetically. With eight extra
+    names given out of order, a table in set (string-hash) order, which changes from process
+    to process and so between a sweep and its resume, passes with odds 1/8! = 2.5e-5 (the
+    resume test has two extra names: odds 1/2, so a mutation test slipped through)."""
+    from photoporo.sweeps.store import RESULT_COLUMNS, TRAILING_COLUMNS, make_table
+
+    extras = ["kappa", "beta", "zeta", "alpha", "mu", "eta", "delta", "gamma"]
+    row = {"case_id": "c", "status": "ok", **{k: 0.0 for k in RESULT_COLUMNS},
+           **{k: 1.0 for k in extras}, **{k: "" for k in TRAILING_COLUMNS}}
+    table = make_table([row, dict(reversed(list(row.items())))])
+    assert list(table.columns) == ["case_id", "status", *RESULT_COLUMNS, *sorted(extras),
+                                   *TRAILING_COLUMNS]
+
+
+def test_a_case_whose_dataset_file_was_lost_is_recomputed(tmp_path):
+    """With keep_datasets, a finished case whose cases/<id>.nc is gone is run again (its
+    record alone cannot give the Dataset back); the other case comes from the folder."""
+    log = tmp_path / "calls.txt"
+    runner = CountingRunner(log)
+    out = tmp_path / "out"
+    first = sw.sweep(BASE, {"eta_o": [29.13, 291.3]}, numerics=NUM, runner=runner, workers=1,
+                     out_dir=out, keep_datasets=True, quiet=True)
+    (out / "cases" / first["dataset_file"][1]).unlink()
+    log.write_text("")
+    again = sw.sweep(BASE, {"eta_o": [29.13, 291.3]}, numerics=NUM, runner=runner, workers=1,
+                     out_dir=out, keep_datasets=True, quiet=True)
+    assert list(again["from_cache"]) == [True, False]
+    assert len(log.read_text().splitlines()) == 1
+    assert (out / "cases" / first["dataset_file"][1]).exists()
+    assert again["dataset"][1] is not None
