@@ -4,10 +4,17 @@ The paper's pack: ~2,200 disks of d = 2 mm in the 10.6 cm cell, drawn at 0.1 mm/
 1077 x 1077 px, d = 20 px), moved by the pressurised-cylinder field ramped over the frames,
 with darkfield frames (F = 2e-3 counts/Pa, force-chain texture). Never run as a test.
 
-Prints the time spent drawing the synthetic frames separately from the analysis, wall and CPU
-time of each stage (the machine may be shared: CPU time is the fairer figure), and the errors
-against the known truth. Targets (issue 8): one frame <= 0.5 s end to end; 100 frames <= 60 s
-on 2 cores (``--workers 2``).
+Three runs in one process, each timed per stage (wall and CPU time; the machine may be shared:
+CPU time of the process, all threads, is the fairer figure):
+
+1. frame 0 alone, cold: the first frame a user pays for (numba cache loads, the detector
+   choice on the first frame, template learning);
+2. all ``--frames`` frames (``--workers`` frames located and processed in parallel);
+3. frame 0 alone again, warm; "per later frame" = (run 2 - run 3) / (frames - 1).
+
+The imports and the drawing of the synthetic frames are timed separately and not counted.
+Targets (issue 8): one frame <= 0.5 s end to end; 100 frames <= 60 s on 2 cores
+(``--workers 2``).
 
     python benchmarks/bench_analysis.py [--frames 100] [--workers 2] [--appearance lens]
 """
@@ -23,15 +30,7 @@ import time
 import numpy as np
 from scipy.spatial import cKDTree
 
-from photoporo.experiment import (
-    best_fit_strain,
-    displacements,
-    link_particles,
-    locate_particles,
-    synthetic,
-)
-from photoporo.experiment.radial import radial_bin_edges
-from photoporo.experiment.stress_tables import photoelastic_tables
+STAGES = ("locate", "link", "strain", "photoelastic")
 
 
 def _cpu() -> float:
@@ -41,7 +40,7 @@ def _cpu() -> float:
 
 
 class Stage:
-    """Wall and CPU time of a block."""
+    """Wall and CPU time of a block, stored as table[name] = (wall, cpu)."""
 
     def __init__(self, name, table):
         self.name, self.table = name, table
@@ -51,7 +50,36 @@ class Stage:
         return self
 
     def __exit__(self, *exc):
-        self.table.append((self.name, time.perf_counter() - self.w, _cpu() - self.c))
+        self.table[self.name] = (time.perf_counter() - self.w, _cpu() - self.c)
+
+
+def analyse(E, exp, n_frames, a, d, R, px):
+    """The analysis of the first ``n_frames`` frames; (stage times, outputs)."""
+    from photoporo.experiment.radial import radial_bin_edges
+    from photoporo.experiment.stress_tables import photoelastic_tables
+
+    times: dict = {}
+    info: dict = {}
+    bright, dark = exp.brightfield[:n_frames], exp.darkfield[:n_frames]
+    with Stage("locate", times):
+        feats = E.locate_particles(bright, particle_diameter_m=d, pixel_size_m=px,
+                                   invert=a.appearance == "dark", detector=a.detector,
+                                   workers=a.workers, info=info)
+    with Stage("link", times):
+        tracks = E.link_particles(feats, particle_diameter_px=d / px, memory=1)
+    with Stage("strain", times):
+        disp = E.displacements(tracks, centre_px=exp.centre_px, pixel_size_m=px,
+                               frame_rate_hz=exp.frame_rate_hz)
+        st = E.best_fit_strain(disp, particle_diameter_m=d)
+    with Stage("photoelastic", times):
+        p = disp.merge(st, on=["particle", "frame"]).assign(d_m=d)
+        photoelastic_tables(dark, p, centre_px=exp.centre_px, pixel_size_m=px,
+                            frame_rate_hz=exp.frame_rate_hz, particle_diameter_px=d / px,
+                            channel="blue", radius_fraction=0.7, F_per_pa=2e-3, sign="auto",
+                            background_frame=None,
+                            bin_edges_m=radial_bin_edges(r_max_m=R, bin_width_m=2 * d),
+                            workers=a.workers)
+    return times, (info, feats, tracks, disp, st)
 
 
 def main() -> None:
@@ -60,38 +88,28 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--pixel-size-m", type=float, default=1e-4)
     ap.add_argument("--pressure-pa", type=float, default=10e3)
-    ap.add_argument("--appearance", default=None, choices=(None, *synthetic.APPEARANCES))
+    ap.add_argument("--appearance", default=None, choices=(None, "lens", "flat", "rim", "dark"))
     ap.add_argument("--detector", default="auto")
     ap.add_argument("--seed", type=int, default=1)
     a = ap.parse_args()
+    w0, c0 = time.perf_counter(), _cpu()
+    import photoporo.experiment as E
+
+    t_import = (time.perf_counter() - w0, _cpu() - c0)
     d, R, px = 2e-3, 0.053, a.pixel_size_m
-    field = synthetic.CylinderField(P_pa=a.pressure_pa, r0_m=4e-3, R_m=R, K_pa=200e3, nu=0.4)
-    t0 = time.perf_counter()
-    exp = synthetic.synthetic_experiment(field, amplitudes=np.linspace(0, 1, a.frames),
-                                         pixel_size_m=px, cell_radius_m=R, colour=False,
-                                         F_per_pa=2e-3, appearance=a.appearance,
-                                         rng=np.random.default_rng(a.seed))
-    t_draw = time.perf_counter() - t0
-    stages: list = []
-    info: dict = {}
-    with Stage("locate", stages):
-        feats = locate_particles(exp.brightfield, particle_diameter_m=d, pixel_size_m=px,
-                                 invert=a.appearance == "dark", detector=a.detector,
-                                 workers=a.workers, info=info)
-    with Stage("link", stages):
-        tracks = link_particles(feats, particle_diameter_px=d / px, memory=1)
-    with Stage("strain", stages):
-        disp = displacements(tracks, centre_px=exp.centre_px, pixel_size_m=px,
-                             frame_rate_hz=exp.frame_rate_hz)
-        st = best_fit_strain(disp, particle_diameter_m=d)
-    with Stage("photoelastic", stages):
-        p = disp.merge(st, on=["particle", "frame"]).assign(d_m=d)
-        photoelastic_tables(exp.darkfield, p, centre_px=exp.centre_px, pixel_size_m=px,
-                            frame_rate_hz=exp.frame_rate_hz, particle_diameter_px=d / px,
-                            channel="blue", radius_fraction=0.7, F_per_pa=2e-3, sign="auto",
-                            background_frame=None,
-                            bin_edges_m=radial_bin_edges(r_max_m=R, bin_width_m=2 * d),
-                            workers=a.workers)
+    field = E.synthetic.CylinderField(P_pa=a.pressure_pa, r0_m=4e-3, R_m=R, K_pa=200e3,
+                                      nu=0.4)
+    w0 = time.perf_counter()
+    exp = E.synthetic.synthetic_experiment(field, amplitudes=np.linspace(0, 1, a.frames),
+                                           pixel_size_m=px, cell_radius_m=R, colour=False,
+                                           F_per_pa=2e-3, appearance=a.appearance,
+                                           rng=np.random.default_rng(a.seed))
+    t_draw = time.perf_counter() - w0
+    cold, _ = analyse(E, exp, 1, a, d, R, px)
+    load0 = os.getloadavg()[0]
+    run, (info, feats, tracks, disp, st) = analyse(E, exp, a.frames, a, d, R, px)
+    load1 = os.getloadavg()[0]
+    warm, _ = analyse(E, exp, 1, a, d, R, px)
 
     truth = exp.truth
     n_true = int((truth["frame"] == 0).sum())
@@ -111,16 +129,29 @@ def main() -> None:
 
     print(f"photoporo analysis benchmark ({platform.machine()}, {os.cpu_count()} cpus, "
           f"python {platform.python_version()}); detector {info.get('detector')}, "
-          f"workers {a.workers}")
+          f"workers {a.workers}; load average {load0:.2f} before, {load1:.2f} after the "
+          f"{a.frames}-frame run")
     print(f"{a.frames} frames of {exp.brightfield.shape[2]}x{exp.brightfield.shape[1]} px, "
-          f"{n_true} particles, d = {d / px:.0f} px; drawing the frames took {t_draw:.1f} s "
-          "(not counted below)")
-    print(f"{'stage':<14}{'wall s':>9}{'cpu s':>9}{'wall/frame':>12}{'cpu/frame':>11}")
-    tw = tc = 0.0
-    for name, w, c in stages:
-        tw, tc = tw + w, tc + c
-        print(f"{name:<14}{w:>9.2f}{c:>9.2f}{w / a.frames:>12.3f}{c / a.frames:>11.3f}")
-    print(f"{'analysis':<14}{tw:>9.2f}{tc:>9.2f}{tw / a.frames:>12.3f}{tc / a.frames:>11.3f}")
+          f"{n_true} particles, d = {d / px:.0f} px; not counted below: importing "
+          f"photoporo.experiment {t_import[1]:.2f} s CPU ({t_import[0]:.2f} s wall), drawing "
+          f"the frames {t_draw:.1f} s wall")
+    n_later = max(a.frames - 1, 1)
+    print(f"{'stage':<14}{'frame 0':>12}{'frame 0':>12}{'per later':>12}"
+          f"{f'{a.frames} frames':>12}{f'{a.frames} frames':>12}")
+    print(f"{'':<14}{'cold, cpu s':>12}{'warm, cpu s':>12}{'frame, cpu s':>12}{'wall s':>12}"
+          f"{'cpu s':>12}")
+    tot = np.zeros(5)
+    for name in STAGES:
+        row = np.array([cold[name][1], warm[name][1],
+                        (run[name][1] - warm[name][1]) / n_later, run[name][0], run[name][1]])
+        tot += row
+        print(f"{name:<14}{row[0]:>12.3f}{row[1]:>12.3f}{row[2]:>12.3f}{row[3]:>12.2f}"
+              f"{row[4]:>12.2f}")
+    print(f"{'analysis':<14}{tot[0]:>12.3f}{tot[1]:>12.3f}{tot[2]:>12.3f}{tot[3]:>12.2f}"
+          f"{tot[4]:>12.2f}")
+    print(f"a cold {a.frames}-frame run (one process) ~ {tot[3] + tot[0] - tot[1]:.1f} s wall, "
+          f"{tot[4] + tot[0] - tot[1]:.1f} s CPU (the run above plus the first frame's "
+          "one-off cost, cold minus warm)")
     print(f"tracks through all frames: {whole} of {n_true}; location error (frame 0): median "
           f"{np.median(dist):.3f} px, rms {np.sqrt(np.mean(dist**2)):.3f} px")
     rel = (100 * (np.median(kk) / np.median(kk_true) - 1) if np.median(kk_true) != 0
