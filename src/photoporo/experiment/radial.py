@@ -7,6 +7,7 @@ count of finite values.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 
 import numpy as np
@@ -86,6 +87,20 @@ def pixel_radii_m(shape: tuple[int, int], *, centre_px: tuple[float, float],
     return np.hypot(cols - centre_px[0], rows - centre_px[1]) * pixel_size_m
 
 
+@functools.lru_cache(maxsize=2)
+def _pixel_bins(shape: tuple[int, int], cx: float, cy: float, pixel_size_m: float,
+                edges: bytes) -> np.ndarray:
+    """Bin index of every pixel centre (-1 outside the edges), read-only: computed once per
+    frame geometry (shape, centre, pixel size, bins) and shared by every field averaged."""
+    e = np.frombuffer(edges, dtype=float)
+    r = pixel_radii_m(shape, centre_px=(cx, cy), pixel_size_m=pixel_size_m)
+    b = np.searchsorted(e, r, side="right") - 1
+    b[(b < 0) | (b >= len(e) - 1)] = -1
+    b = b.astype(np.int32)
+    b.flags.writeable = False
+    return b
+
+
 def radial_average_image(image: np.ndarray, *, centre_px: tuple[float, float],
                          pixel_size_m: float, bin_edges_m, mask: np.ndarray | None = None,
                          name: str = "value") -> pd.DataFrame:
@@ -107,14 +122,13 @@ def radial_average_image(image: np.ndarray, *, centre_px: tuple[float, float],
         msg = f"image has shape {image.shape}; give a 2-D field (select a channel first)."
         raise ValueError(msg)
     edges = _check_edges(bin_edges_m)
-    r = pixel_radii_m(image.shape, centre_px=centre_px, pixel_size_m=pixel_size_m)
+    bins = _pixel_bins(image.shape, float(centre_px[0]), float(centre_px[1]),
+                       float(pixel_size_m), edges.tobytes())
     ok = np.isfinite(image)
     if mask is not None:
         ok &= np.asarray(mask, bool)
-    b = np.searchsorted(edges, r[ok], side="right") - 1
-    v = image[ok]
-    inside = (b >= 0) & (b < len(edges) - 1)
-    b, v = b[inside], v[inside]
+    ok &= bins >= 0
+    b, v = bins[ok], image[ok]
     nb = len(edges) - 1
     n = np.bincount(b, minlength=nb).astype(float)
     s1 = np.bincount(b, weights=v, minlength=nb)

@@ -3,6 +3,9 @@ normalised darkfield texture, anisotropy index, per-particle samples, signed fie
 
 from __future__ import annotations
 
+import functools
+import math
+
 import numpy as np
 import pandas as pd
 from scipy import ndimage
@@ -33,21 +36,45 @@ def smooth(image: np.ndarray, sigma_px: float) -> np.ndarray:
     return upsample(ndimage.gaussian_filter(small, s, mode="constant"), f, img.shape)
 
 
+def block_sum(image: np.ndarray, f: int) -> np.ndarray:
+    """Sum over f x f blocks in ``image``'s own dtype (the last partial blocks padded with
+    zeros): f strided row sums, then f column sums (two passes over the image)."""
+    img = np.asarray(image)
+    H, W = img.shape
+    Hp, Wp = -(-H // f) * f, -(-W // f) * f
+    if (Hp, Wp) != (H, W):
+        pad = np.zeros((Hp, Wp), img.dtype)
+        pad[:H, :W] = img
+        img = pad
+    rows = img[0::f].copy()
+    for i in range(1, f):
+        rows += img[i::f]
+    out = rows[:, 0::f].copy()
+    for j in range(1, f):
+        out += rows[:, j::f]
+    return out
+
+
 def block_mean(image: np.ndarray, f: int) -> np.ndarray:
     """Mean over f x f blocks (the last partial blocks padded with zeros)."""
     img = np.asarray(image, float)
     if f == 1:
         return img
-    H, W = img.shape
-    Hp, Wp = -(-H // f) * f, -(-W // f) * f
-    pad = np.zeros((Hp, Wp))
-    pad[:H, :W] = img
-    return pad.reshape(Hp // f, f, Wp // f, f).mean(axis=(1, 3))
+    return block_sum(img, f) / float(f * f)
+
+
+def block_majority(mask: np.ndarray, f: int) -> np.ndarray:
+    """f x f blocks more than half of whose pixels are True (the mean of the zero-padded
+    mask over the block above 0.5), counted in integers."""
+    m = np.asarray(mask, bool)
+    if f == 1:
+        return m.copy()
+    return 2 * block_sum(m.astype(np.int32), f) > f * f
 
 
 def upsample(small: np.ndarray, f: int, shape: tuple[int, int]) -> np.ndarray:
     """Bilinear interpolation of a block grid (block centres at (i + 0.5) f - 0.5) back to
-    pixels, separable (two gathers)."""
+    pixels, separable: along the columns on the block rows, then gathers of whole rows."""
     if f == 1:
         return np.asarray(small, float)[: shape[0], : shape[1]]
     H, W = shape
@@ -57,11 +84,31 @@ def upsample(small: np.ndarray, f: int, shape: tuple[int, int]) -> np.ndarray:
         i0 = np.minimum(np.floor(pos).astype(int), max(m - 2, 0))
         return i0, pos - i0
 
-    sm = np.pad(small, ((0, 1), (0, 1)), mode="edge")
-    i0, wr = axis_weights(H, sm.shape[0] - 1)
-    tmp = sm[i0] * (1 - wr)[:, None] + sm[i0 + 1] * wr[:, None]
+    sm = np.pad(np.asarray(small, float), ((0, 1), (0, 1)), mode="edge")
     j0, wc = axis_weights(W, sm.shape[1] - 1)
-    return tmp[:, j0] * (1 - wc)[None] + tmp[:, j0 + 1] * wc[None]
+    tmp = sm[:, j0] * (1 - wc)[None] + sm[:, j0 + 1] * wc[None]
+    i0, wr = axis_weights(H, sm.shape[0] - 1)
+    out = tmp[i0]
+    out *= (1 - wr)[:, None]
+    low = tmp[i0 + 1]
+    low *= wr[:, None]
+    out += low
+    return out
+
+
+@functools.lru_cache(maxsize=2)
+def polar_axes(shape: tuple[int, int], cx: float, cy: float
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(rho, e_r rows, e_r cols) of every pixel about (cx, cy) [px], read-only, computed once
+    per frame geometry (rho = 0 gives e_r = (dy, dx) / 1 = 0)."""
+    rows, cols = np.indices(tuple(shape), dtype=float)
+    dy, dx = rows - cy, cols - cx
+    rho = np.hypot(dx, dy)
+    safe = np.where(rho == 0, 1.0, rho)
+    out = (rho, dy / safe, dx / safe)
+    for a in out:
+        a.flags.writeable = False
+    return out
 
 
 def polar_structure_tensor(image: np.ndarray, *, centre_px: tuple[float, float],
@@ -78,11 +125,7 @@ def polar_structure_tensor(image: np.ndarray, *, centre_px: tuple[float, float],
     img = np.asarray(image, float)
     g_row = ndimage.gaussian_filter(img, gradient_sigma_px, order=(1, 0))
     g_col = ndimage.gaussian_filter(img, gradient_sigma_px, order=(0, 1))
-    rows, cols = np.indices(img.shape, dtype=float)
-    dy, dx = rows - centre_px[1], cols - centre_px[0]
-    rho = np.hypot(dx, dy)
-    rho[rho == 0] = 1.0
-    er_r, er_c = dy / rho, dx / rho
+    _, er_r, er_c = polar_axes(img.shape, float(centre_px[0]), float(centre_px[1]))
     g_r = g_row * er_r + g_col * er_c
     g_t = -g_row * er_c + g_col * er_r
     if weights is None:
@@ -98,7 +141,37 @@ def polar_structure_tensor(image: np.ndarray, *, centre_px: tuple[float, float],
 def pack_mask(shape: tuple[int, int], x_px, y_px, *, particle_diameter_px: float,
               reach: float = 0.75) -> np.ndarray:
     """Pixels within ``reach`` x d of a particle centre: the pack, with its pores, without the
-    port, the wall gap and the outside of the cell."""
+    port, the wall gap and the outside of the cell.
+
+    Distances are from each centre's nearest pixel, as ``distance_transform_edt(seeds) <=
+    reach d`` with the seeds at those pixels (:func:`pack_mask_edt`, the reference): the same
+    disks of integer offsets are drawn directly, one horizontal run per particle and stencil
+    row (a difference image summed along the rows), at a fraction of the transform's cost.
+    """
+    H, W = (int(v) for v in tuple(shape)[:2])
+    rad = float(reach) * float(particle_diameter_px)
+    r = np.clip(np.rint(np.asarray(y_px, float)).astype(np.int64), 0, H - 1)
+    c = np.clip(np.rint(np.asarray(x_px, float)).astype(np.int64), 0, W - 1)
+    if r.size == 0 or not rad >= 0:
+        return np.zeros((H, W), bool)
+    h = int(math.floor(rad))
+    off = np.arange(-h, h + 1)
+    inside = np.sqrt((off[:, None] ** 2 + off[None, :] ** 2).astype(float)) <= rad
+    half = (inside.sum(axis=1) - 1) // 2  # the stencil row's half-width [px]
+    rows = r[:, None] + off[None, :]
+    ok = (rows >= 0) & (rows < H)
+    lo = np.maximum(c[:, None] - half[None, :], 0)
+    hi = np.minimum(c[:, None] + half[None, :], W - 1)
+    rows, lo, hi = rows[ok], lo[ok], hi[ok]
+    n = H * (W + 1)
+    diff = (np.bincount(rows * (W + 1) + lo, minlength=n)
+            - np.bincount(rows * (W + 1) + hi + 1, minlength=n))
+    return np.cumsum(diff.reshape(H, W + 1), axis=1)[:, :W] > 0
+
+
+def pack_mask_edt(shape: tuple[int, int], x_px, y_px, *, particle_diameter_px: float,
+                  reach: float = 0.75) -> np.ndarray:
+    """:func:`pack_mask` by the Euclidean distance transform of the seed pixels (reference)."""
     seeds = np.ones(tuple(shape[:2]), bool)
     r = np.clip(np.rint(np.asarray(y_px, float)).astype(int), 0, shape[0] - 1)
     c = np.clip(np.rint(np.asarray(x_px, float)).astype(int), 0, shape[1] - 1)
@@ -140,8 +213,7 @@ def radial_detrend(image: np.ndarray, *, centre_px: tuple[float, float], mask: n
     """
     img = np.asarray(image, float)
     m = np.asarray(mask, bool) & (img > 0)
-    rows, cols = np.indices(img.shape, dtype=float)
-    r = np.hypot(cols - centre_px[0], rows - centre_px[1])
+    r = polar_axes(img.shape, float(centre_px[0]), float(centre_px[1]))[0]
     if m.sum() < 10:
         return img
     b = r[m].astype(int)
@@ -194,13 +266,15 @@ def chain_anisotropy(image: np.ndarray, *, centre_px: tuple[float, float],
     q = int(gradient_sigma_px // 2.5)
     if q >= 2:  # the texture is smooth on the gradient scale: work on q x q blocks
         img = block_mean(image, q)
-        m_small = None if mask is None else block_mean(np.asarray(mask, float), q) > 0.5
+        m_small = None if mask is None else block_majority(mask, q)
         c = ((centre_px[0] + 0.5) / q - 0.5, (centre_px[1] + 0.5) / q - 0.5)
         a = chain_anisotropy(img, centre_px=c, gradient_sigma_px=gradient_sigma_px / q,
                              integration_sigma_px=integration_sigma_px / q,
                              normalise_sigma_px=norm / q, mask=m_small)
         full = upsample(a, q, np.shape(image))
-        return full if mask is None else np.where(np.asarray(mask, bool), full, 0.0)
+        if mask is not None:
+            full[~np.asarray(mask, bool)] = 0.0
+        return full
     if mask is None:
         sm = smooth(np.asarray(image, float), norm)
         mask = sm > 0.05 * max(float(sm.max()), 1e-300)

@@ -1,0 +1,87 @@
+"""The fast paths of the analysis (benchmarks/bench_analysis.py) equal their references.
+
+Each replaced algorithm is checked against the one it replaced or an independent
+implementation, on inputs that exercise the edges (particles off the frame and on its border,
+partial blocks, non-integer radii): exactly where the arithmetic is integer or a selection,
+to round-off (1e-12 relative to the values' scale) where only the summation order changed.
+"""
+
+import numpy as np
+import pytest
+from scipy import ndimage
+
+from photoporo.experiment.photoelastic.chains import (
+    block_majority,
+    block_mean,
+    pack_mask,
+    pack_mask_edt,
+    polar_axes,
+    upsample,
+)
+from photoporo.experiment.radial import pixel_radii_m, radial_average_image
+
+
+@pytest.mark.parametrize(("shape", "d", "reach"), [((97, 131), 20.0, 0.75),
+                                                    ((64, 64), 7.3, 0.75),
+                                                    ((80, 50), 13.33, 0.5),
+                                                    ((40, 40), 2.0, 0.75)])
+def test_pack_mask_equals_distance_transform(shape, d, reach):
+    """Drawn disks = the Euclidean distance transform of the seed pixels, pixel for pixel
+    (seeds inside, on the border and off the frame, which are clipped onto it)."""
+    rng = np.random.default_rng(3)
+    x = rng.uniform(-10, shape[1] + 10, 60)
+    y = rng.uniform(-10, shape[0] + 10, 60)
+    x[:3], y[:3] = [0.0, shape[1] - 1.0, 0.49], [0.0, shape[0] - 1.0, 5.5]
+    fast = pack_mask(shape, x, y, particle_diameter_px=d, reach=reach)
+    ref = pack_mask_edt(shape, x, y, particle_diameter_px=d, reach=reach)
+    assert fast.dtype == bool and fast.shape == shape
+    assert np.array_equal(fast, ref)
+    assert 0 < fast.sum() < fast.size
+
+
+def test_block_mean_and_majority_equal_the_reshaped_mean():
+    """Strided block sums = numpy's mean over (f, f) blocks of the zero-padded image (1e-12)
+    and the integer majority = that mean of the mask above 0.5 (exactly)."""
+    rng = np.random.default_rng(4)
+    for shape, f in [((53, 70), 2), ((53, 70), 5), ((40, 40), 4), ((7, 9), 3)]:
+        img = rng.normal(size=shape)
+        Hp, Wp = -(-shape[0] // f) * f, -(-shape[1] // f) * f
+        pad = np.zeros((Hp, Wp))
+        pad[: shape[0], : shape[1]] = img
+        ref = pad.reshape(Hp // f, f, Wp // f, f).mean(axis=(1, 3))
+        assert np.max(np.abs(block_mean(img, f) - ref)) < 1e-12
+        mask = rng.random(shape) < 0.5
+        mpad = np.zeros((Hp, Wp))
+        mpad[: shape[0], : shape[1]] = mask
+        mref = mpad.reshape(Hp // f, f, Wp // f, f).mean(axis=(1, 3)) > 0.5
+        assert np.array_equal(block_majority(mask, f), mref)
+
+
+@pytest.mark.parametrize(("f", "shape"), [(2, (41, 37)), (5, (50, 63)), (3, (9, 10))])
+def test_upsample_is_bilinear_interpolation(f, shape):
+    """Separable upsampling = scipy's bilinear interpolation (map_coordinates, order 1,
+    nearest) at the block-centre coordinates (i + 0.5) / f - 0.5, to 1e-12."""
+    rng = np.random.default_rng(5)
+    small = rng.normal(size=(-(-shape[0] // f), -(-shape[1] // f)))
+    rows, cols = np.indices(shape, dtype=float)
+    coords = [np.clip((rows + 0.5) / f - 0.5, 0, small.shape[0] - 1),
+              np.clip((cols + 0.5) / f - 0.5, 0, small.shape[1] - 1)]
+    ref = ndimage.map_coordinates(small, coords, order=1, mode="nearest")
+    assert np.max(np.abs(upsample(small, f, shape) - ref)) < 1e-12
+
+
+def test_cached_geometry_follows_the_centre():
+    """The per-geometry caches (pixel bins, polar axes) are keyed by shape and centre: a
+    second centre gets its own radii, and the radial average equals a direct loop."""
+    img = np.random.default_rng(6).normal(size=(30, 40))
+    edges = np.array([0.0, 3.0, 7.0, 12.0, 20.0])
+    for centre in [(10.0, 12.0), (25.5, 3.25), (10.0, 12.0)]:
+        rho, er_r, er_c = polar_axes(img.shape, *centre)
+        r = pixel_radii_m(img.shape, centre_px=centre, pixel_size_m=1.0)
+        assert np.array_equal(rho, r)
+        assert np.allclose(np.hypot(er_r, er_c)[rho > 0], 1.0, atol=1e-14, rtol=0)
+        out = radial_average_image(img, centre_px=centre, pixel_size_m=1.0, bin_edges_m=edges)
+        for k in range(len(edges) - 1):
+            sel = (r >= edges[k]) & (r < edges[k + 1])
+            assert out["value_count"][k] == sel.sum()
+            assert abs(out["value_mean"][k] - img[sel].mean()) < 1e-12
