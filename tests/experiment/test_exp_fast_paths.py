@@ -85,3 +85,65 @@ def test_cached_geometry_follows_the_centre():
             sel = (r >= edges[k]) & (r < edges[k + 1])
             assert out["value_count"][k] == sel.sum()
             assert abs(out["value_mean"][k] - img[sel].mean()) < 1e-12
+
+
+def _random_frames(rng, n=400, box=80.0, jitter=0.8, drop=0.05):
+    """Two frames of random points (mean spacing 4): a uniform shift plus a per-point jitter
+    comparable to the search range (so many candidate subnets have several members), some
+    points dropped from each frame."""
+    a = rng.uniform(0, box, (n, 2))
+    b = a + [0.3, -0.2] + rng.normal(0, jitter, a.shape)
+    ka, kb = rng.random(n) > drop, rng.random(n) > drop
+    return a[ka], b[kb]
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_link_pair_fast_equals_trackpy(seed):
+    """Linking single-pair components directly and the rest with trackpy = trackpy on all
+    points (exactly the same partner for every point), with hundreds of multi-member
+    subnets, unmatched points on both sides, and a pair at the search range."""
+    from photoporo.experiment.linking import link_pair
+
+    rng = np.random.default_rng(seed)
+    a, b = _random_frames(rng)
+    sr = 2.0
+    b[0] = a[0] + [sr - 1e-9, 0.0]  # at the range: trackpy queries within sr + 1e-7
+    fast = link_pair(a, b, sr)
+    ref = link_pair(a, b, sr, fast=False)
+    assert np.array_equal(fast, ref)
+    dist = np.hypot(*(a[:, None] - b[None]).transpose(2, 0, 1))
+    multi = ((dist < sr).sum(axis=1) > 1).sum()
+    assert multi > 50 and (ref >= 0).sum() > 0.8 * len(b) and (ref < 0).any()
+
+
+def test_stored_first_links_give_the_same_tracks(monkeypatch):
+    """Re-using the search range's first links (when the live particles are exactly the
+    previous frame's) = recomputing every prediction, with and without a lost particle."""
+    import pandas as pd
+
+    from photoporo.experiment import linking
+    from photoporo.experiment.linking import _link_predicted, estimate_search_range
+
+    rng = np.random.default_rng(7)
+    g = np.arange(12) * 10.0
+    x0 = np.array(np.meshgrid(g, g)).reshape(2, -1).T + rng.normal(0, 1.0, (144, 2))
+    rows = []
+    for f in range(4):
+        xy = x0 * (1 + 0.002 * f) + [0.4 * f, -0.2 * f] + rng.normal(0, 0.05, x0.shape)
+        keep = np.ones(len(xy), bool)
+        if f == 2:
+            keep[5] = False  # lost in frame 2: frame 3's live set is not frame 2's
+        rows.append(pd.DataFrame({"frame": f, "x_px": xy[keep, 0], "y_px": xy[keep, 1]}))
+    df = pd.concat(rows, ignore_index=True)
+    frames = np.arange(4)
+    links: dict = {}
+    sr = estimate_search_range(df, particle_diameter_px=10.0, first_links=links)
+    assert len(links) == 3
+    calls = []
+    original = linking.first_link
+    monkeypatch.setattr(linking, "first_link", lambda *a: calls.append(1) or original(*a))
+    a = _link_predicted(df, frames, sr, 1, 10.0, first_links=links)
+    assert len(calls) == 1  # frames 1, 2 re-use theirs; frame 3's live set differs
+    b = _link_predicted(df, frames, sr, 1, 10.0, first_links=None, fast=False)
+    assert a.equals(b)
+    assert a.groupby("particle").size().max() == 4 and a["particle"].nunique() == 144

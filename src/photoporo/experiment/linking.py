@@ -80,11 +80,12 @@ def first_link(xy0: np.ndarray, xy1: np.ndarray, d_px: float) -> tuple[np.ndarra
     return pred, resid
 
 
-def estimate_search_range(features: pd.DataFrame, *, particle_diameter_px: float
-                          ) -> float:
+def estimate_search_range(features: pd.DataFrame, *, particle_diameter_px: float,
+                          first_links: dict | None = None) -> float:
     """Search range for linking [px] from the data: 5 x the 99th percentile of the residual
     motion left after the first-link prediction (:func:`first_link`) over all frame pairs,
-    within [0.15 d, 0.45 d]."""
+    within [0.15 d, 0.45 d]. With a dict ``first_links``, each pair's (positions of the
+    earlier frame, predicted displacement) is stored under (f0, f1) for the linking."""
     d = float(particle_diameter_px)
     res = []
     frames = np.sort(features["frame"].unique())
@@ -92,7 +93,10 @@ def estimate_search_range(features: pd.DataFrame, *, particle_diameter_px: float
         a = features.loc[features["frame"] == f0, ["x_px", "y_px"]].to_numpy(float)
         b = features.loc[features["frame"] == f1, ["x_px", "y_px"]].to_numpy(float)
         if len(a) >= 3 and len(b) >= 3:
-            res.append(first_link(a, b, d)[1])
+            pred, resid = first_link(a, b, d)
+            res.append(resid)
+            if first_links is not None:
+                first_links[(f0, f1)] = (a, pred)
     if not res:
         return 0.45 * d
     r = np.concatenate(res)
@@ -131,7 +135,9 @@ def link_particles(features: pd.DataFrame, *, search_range_px: float | None = No
         raise ValueError(msg)
     if particle_diameter_px is not None:
         _check_positive("particle_diameter_px", particle_diameter_px, "px")
-    srange = (estimate_search_range(features, particle_diameter_px=particle_diameter_px)
+    first_links: dict = {}
+    srange = (estimate_search_range(features, particle_diameter_px=particle_diameter_px,
+                                    first_links=first_links)
               if search_range_px is None
               else _check_positive("search_range_px", search_range_px, "px"))
     tp = _trackpy()
@@ -139,7 +145,8 @@ def link_particles(features: pd.DataFrame, *, search_range_px: float | None = No
     frames = np.sort(df["frame"].unique())
     if predict and particle_diameter_px is not None and len(frames) > 1:
         # link frame pairs on predicted positions, one pair at a time, then chain the labels
-        return _link_predicted(df, frames, srange, int(memory), float(particle_diameter_px))
+        return _link_predicted(df, frames, srange, int(memory), float(particle_diameter_px),
+                               first_links=first_links)
     with np.errstate(all="ignore"), warnings.catch_warnings():
         warnings.filterwarnings("ignore", module="trackpy")
         t = tp.link(df, srange, pos_columns=["x_px", "y_px"], t_column="frame",
@@ -149,9 +156,12 @@ def link_particles(features: pd.DataFrame, *, search_range_px: float | None = No
     return t.sort_values(["frame", "particle"], ignore_index=True)
 
 
-def _link_predicted(df, frames, srange, memory, d_px):
-    """Chain pairwise links (frame k-m..k-1 -> k) made on predicted positions."""
-    tp = _trackpy()
+def _link_predicted(df, frames, srange, memory, d_px, first_links=None, fast=True):
+    """Chain pairwise links (frame k-m..k-1 -> k) made on predicted positions.
+
+    The prediction of a pair already computed for the search range (``first_links``) is
+    re-used when the live particles are exactly the earlier frame's features (the common
+    case: nothing lost); ``fast``: see :func:`link_pair`."""
     pid = np.full(len(df), -1, int)
     idx = {f: np.flatnonzero(df["frame"].to_numpy() == f) for f in frames}
     xy = df[["x_px", "y_px"]].to_numpy(float)
@@ -169,22 +179,13 @@ def _link_predicted(df, frames, srange, memory, d_px):
             continue
         ps = np.array([p for p, _, _ in live])
         prev = np.array([pos for _, _, pos in live])
-        pred, _ = first_link(prev, xy[cur], d_px)
-        a = pd.DataFrame({"x": prev[:, 0] + pred[:, 0], "y": prev[:, 1] + pred[:, 1],
-                          "frame": 0, "src": ps})
-        b = pd.DataFrame({"x": xy[cur, 0], "y": xy[cur, 1], "frame": 1, "src": -1 - np.arange(
-            len(cur))})
-        with np.errstate(all="ignore"), warnings.catch_warnings():
-            warnings.filterwarnings("ignore", module="trackpy")
-            t = tp.link(pd.concat([a, b], ignore_index=True), srange, t_column="frame",
-                        memory=0)
-        t0 = t[t["frame"] == 0].set_index("particle")["src"]
-        t1 = t[t["frame"] == 1]
-        lab = t1["particle"].map(t0)
-        for s, lb in zip(t1["src"].to_numpy(), lab.to_numpy(), strict=True):
-            j = -1 - int(s)
-            if np.isfinite(lb):
-                pid[cur[j]] = int(lb)
+        pred = _stored_prediction(first_links, (frames[k - 1], frames[k]), prev)
+        if pred is None:
+            pred, _ = first_link(prev, xy[cur], d_px)
+        src = link_pair(prev + pred, xy[cur], srange, fast=fast)
+        for j, s in enumerate(src):
+            if s >= 0:
+                pid[cur[j]] = ps[s]
             else:
                 pid[cur[j]] = nxt
                 nxt += 1
@@ -192,6 +193,75 @@ def _link_predicted(df, frames, srange, memory, d_px):
             last_seen[pid[i]] = (k, xy[i])
     out = df.assign(particle=pid)
     return out.sort_values(["frame", "particle"], ignore_index=True)
+
+
+def _stored_prediction(first_links, key, prev):
+    """The stored first-link prediction of ``key`` reordered to ``prev``, if the stored
+    positions are exactly ``prev`` (as a set); else None."""
+    if not first_links or key not in first_links:
+        return None
+    a, pred = first_links[key]
+    if len(a) != len(prev):
+        return None
+    oa = np.lexsort((a[:, 1], a[:, 0]))
+    op = np.lexsort((prev[:, 1], prev[:, 0]))
+    if not np.array_equal(a[oa], prev[op]):
+        return None
+    out = np.empty_like(pred)
+    out[op] = pred[oa]
+    return out
+
+
+def link_pair(a_xy: np.ndarray, b_xy: np.ndarray, search_range_px: float, *,
+              fast: bool = True) -> np.ndarray:
+    """For each point of ``b_xy``: the index of the point of ``a_xy`` it links to, or -1.
+
+    The links are trackpy's (``trackpy.link`` of the two frames, no memory): it splits the
+    candidate pairs (closer than the search range, + 1e-7 as trackpy queries) into subnets,
+    the connected components, and solves each alone. ``fast``: components of a single pair
+    are linked directly (trackpy links them too: the link costs less than leaving both
+    unlinked) and only the points of the larger components go through trackpy; ``False``
+    passes every point (the reference).
+    """
+    na_pts, nb_pts = len(a_xy), len(b_xy)
+    out = np.full(nb_pts, -1, int)
+    if na_pts == 0 or nb_pts == 0:
+        return out
+    if fast:
+        r = float(search_range_px) + 1e-7
+        m = cKDTree(a_xy).sparse_distance_matrix(cKDTree(b_xy), r, output_type="ndarray")
+        m = m[m["v"] < r]
+        i, j = m["i"].astype(int), m["j"].astype(int)
+        deg_a = np.bincount(i, minlength=na_pts)
+        deg_b = np.bincount(j, minlength=nb_pts)
+        single = (deg_a[i] == 1) & (deg_b[j] == 1)
+        out[j[single]] = i[single]
+        a_sel, b_sel = np.unique(i[~single]), np.unique(j[~single])
+    else:
+        a_sel, b_sel = np.arange(na_pts), np.arange(nb_pts)
+    if len(a_sel) and len(b_sel):
+        out[b_sel] = _trackpy_pair(a_xy[a_sel], b_xy[b_sel], search_range_px, a_sel)
+    return out
+
+
+def _trackpy_pair(a_xy, b_xy, search_range_px, a_index):
+    """trackpy.link of two frames: per point of ``b_xy``, its ``a_index`` partner or -1."""
+    tp = _trackpy()
+    a = pd.DataFrame({"x": a_xy[:, 0], "y": a_xy[:, 1], "frame": 0, "src": a_index})
+    b = pd.DataFrame({"x": b_xy[:, 0], "y": b_xy[:, 1], "frame": 1,
+                      "src": -1 - np.arange(len(b_xy))})
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.filterwarnings("ignore", module="trackpy")
+        t = tp.link(pd.concat([a, b], ignore_index=True), search_range_px, t_column="frame",
+                    memory=0)
+    t0 = t[t["frame"] == 0].set_index("particle")["src"]
+    t1 = t[t["frame"] == 1]
+    lab = t1["particle"].map(t0).to_numpy()
+    out = np.full(len(b_xy), -1, int)
+    j = -1 - t1["src"].to_numpy().astype(int)
+    ok = np.isfinite(lab)
+    out[j[ok]] = lab[ok].astype(int)
+    return out
 
 
 def track_gaps(tracks: pd.DataFrame) -> pd.Series:
