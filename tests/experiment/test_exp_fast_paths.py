@@ -147,3 +147,76 @@ def test_stored_first_links_give_the_same_tracks(monkeypatch):
     b = _link_predicted(df, frames, sr, 1, 10.0, first_links=None, fast=False)
     assert a.equals(b)
     assert a.groupby("particle").size().max() == 4 and a["particle"].nunique() == 144
+
+
+def test_correlate_equals_padded_fftconvolve():
+    """The circular correlation of I - median at a fast FFT size plus median x sum(kernel)
+    = padding with the median and scipy.signal.fftconvolve (1e-10 of the map's scale), for
+    zero-mean templates and for a kernel of ones (the local norm's)."""
+    from photoporo.experiment.detect import correlate, correlate_reference, flat_disk_kernel
+
+    rng = np.random.default_rng(8)
+    for shape, kernel in [((97, 131), flat_disk_kernel(20.0)), ((64, 50), flat_disk_kernel(7.0)),
+                          ((40, 41), np.ones((9, 9))), ((30, 30), rng.normal(size=(5, 5)))]:
+        img = rng.uniform(0, 255, shape)
+        img[:5] = 0.0  # a dark band on the edge: the extension by the median matters
+        ref = correlate_reference(img, kernel)
+        scale = np.abs(ref).max()
+        assert np.max(np.abs(correlate(img, kernel) - ref)) < 1e-10 * scale
+        assert np.max(np.abs(correlate(img, kernel, median=float(np.median(img))) - ref)) \
+            < 1e-10 * scale
+
+
+def test_window_maxima_equal_the_maximum_filter():
+    """The compiled window maxima = (map == maximum_filter(map, 2m+1, nearest)) & (map >
+    threshold), pixel for pixel, on smooth maps with plateaus, ties and border maxima."""
+    from photoporo.experiment.detect_numba import window_maxima
+
+    rng = np.random.default_rng(9)
+    for m in (1, 3, 8):
+        a = ndimage.gaussian_filter(rng.normal(size=(120, 97)), 3.0)
+        a = np.round(a, 2)  # plateaus and ties
+        a[0, 0] = a.max() + 1.0  # a maximum in the corner
+        thr = float(np.percentile(a, 60))
+        ref = (a == ndimage.maximum_filter(a, size=2 * m + 1, mode="nearest")) & (a > thr)
+        got = window_maxima(a, m, thr)
+        assert np.array_equal(got, ref)
+        assert ref.sum() > 3
+
+
+def test_trackpy_python_engine_equals_numba():
+    """The automatic detector choice runs trackpy's python engine on the first frame (no
+    compilation): the same features as its numba engine (1e-12)."""
+    from photoporo.experiment import synthetic
+    from photoporo.experiment.locate import _locate_trackpy
+
+    exp = synthetic.synthetic_experiment(synthetic.uniform_dilation(0.0), amplitudes=[0.0],
+                                         cell_radius_m=8e-3, colour=False,
+                                         rng=np.random.default_rng(10))
+    img = exp.brightfield[0].astype(float)
+    kw = {"invert": False, "minmass": None, "diameter_px": None, "separation_px": None,
+          "percentile": 64.0}
+    a = _locate_trackpy(img, 20.0, **kw, engine="python")
+    b = _locate_trackpy(img, 20.0, **kw, engine="numba")
+    assert len(a) == len(b) > 30
+    for c in ("x_px", "y_px", "mass", "size_px", "ecc", "signal"):
+        assert np.max(np.abs(a[c].to_numpy() - b[c].to_numpy())) < 1e-12 * max(
+            1.0, np.abs(b[c].to_numpy()).max())
+
+
+def test_trackpy_import_leaves_ipython_importable():
+    """The quiet trackpy import hides IPython only while trackpy imports (in a fresh
+    interpreter): afterwards trackpy picked the plain log handler and IPython imports."""
+    import os
+    import subprocess
+    import sys
+
+    code = ("import sys; from photoporo.experiment.trackpy_import import trackpy_module; "
+            "tp = trackpy_module(); assert 'IPython' not in sys.modules; "
+            "import trackpy.utils as u; assert not u.use_ipython_handler; "
+            "import importlib.util; assert importlib.util.find_spec('IPython') is None or "
+            "__import__('IPython') is not None; print('ok')")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env=os.environ.copy(), timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "ok"

@@ -21,20 +21,21 @@ radially symmetric pattern about its centre. The detector
    (measured: flat 150-px disks 0.76 px -> 0.01 px; the same schedule below 40 px made small
    dark disks worse, 0.07 -> 0.11 px, so it is not used there).
 
-All correlations are FFT-based (:func:`scipy.signal.fftconvolve`), so the cost per frame does
-not grow with d. With several size classes, each particle takes the class at whose scale the
-pack's pooled, radius-normalised profile matches its own profile best
+All correlations are FFT-based (:func:`correlate`: real FFTs of a fast size, the template's
+spectrum computed once per template), so the cost per frame does not grow with d. With
+several size classes, each particle takes the class at whose scale the pack's pooled,
+radius-normalised profile matches its own profile best
 (:func:`photoporo.experiment.sizeclass.profile_class`), and each class learns its own template.
 Darker-than-background particles: ``invert``.
 """
 
 from __future__ import annotations
 
-import logging
+import functools
 import math
 
 import numpy as np
-from scipy import ndimage, signal
+from scipy import fft, ndimage, signal
 
 from .modelfit import refine_model
 from .sizeclass import profile_class
@@ -67,12 +68,41 @@ def flat_disk_kernel(d_px: float) -> np.ndarray:
     return _kernel_from_profile(grid, prof, rmax)
 
 
-def correlate(image: np.ndarray, kernel: np.ndarray) -> np.ndarray:
+def correlate(image: np.ndarray, kernel: np.ndarray, *, median: float | None = None
+              ) -> np.ndarray:
     """Correlation of ``image`` with a centred odd ``kernel`` (same shape, FFT-based).
 
-    The image is padded with its median (not zeros) so that the frame's edge does not look
-    like a dark ring.
+    The image is extended with its median (not zeros) so that the frame's edge does not look
+    like a dark ring: the correlation of the extended image is that of the zero-padded
+    I - median plus median x sum(kernel), computed as a circular correlation of a fast FFT
+    size >= the frame + the kernel's half-width (no wrap-around reaches the frame), with
+    the kernel's spectrum cached (later frames re-use the learned templates).
+    :func:`correlate_reference` is the direct route (pad, :func:`scipy.signal.fftconvolve`).
+    ``median``: the image's median if already known.
     """
+    img = np.asarray(image, float)
+    k = np.asarray(kernel, float)
+    hr, hc = k.shape[0] // 2, k.shape[1] // 2
+    med = float(np.median(img)) if median is None else float(median)
+    H, W = img.shape
+    shape = (fft.next_fast_len(H + hr, real=True), fft.next_fast_len(W + hc, real=True))
+    spec = _kernel_spectrum(k.tobytes(), k.shape, shape)
+    full = fft.irfft2(fft.rfft2(img - med, shape) * spec, shape)
+    return full[hr:hr + H, hc:hc + W] + med * float(k.sum())
+
+
+@functools.lru_cache(maxsize=16)
+def _kernel_spectrum(kbytes: bytes, kshape: tuple[int, int], shape: tuple[int, int]
+                     ) -> np.ndarray:
+    """rfft2 of the flipped kernel at its centre's offset, read-only."""
+    k = np.frombuffer(kbytes, dtype=float).reshape(kshape)
+    spec = fft.rfft2(k[::-1, ::-1], shape)
+    spec.flags.writeable = False
+    return spec
+
+
+def correlate_reference(image: np.ndarray, kernel: np.ndarray) -> np.ndarray:
+    """:func:`correlate` by padding with the median and :func:`scipy.signal.fftconvolve`."""
     h = kernel.shape[0] // 2
     pad = np.pad(image, h, mode="constant", constant_values=float(np.median(image)))
     out = signal.fftconvolve(pad, kernel[::-1, ::-1], mode="same")
@@ -115,28 +145,26 @@ def radial_profile(image: np.ndarray, x_px, y_px, *, rmax_px: float,
     return np.r_[0.0, grid], np.r_[prof[0], prof]
 
 
-def _trackpy():
-    import trackpy
-
-    trackpy.quiet()
-    logging.getLogger("trackpy").setLevel(logging.WARNING)
-    return trackpy
-
-
-def _peaks(corr: np.ndarray, d_px: float) -> np.ndarray:
+def _peaks(corr: np.ndarray, d_px: float, *, compiled: bool = True) -> np.ndarray:
     """Local maxima (row, col) of ``corr`` at least ~0.4 d apart, above 40 % of the 95th
     percentile of the peaks (and 20 % of the map's 99.5th percentile).
 
-    A maximum filter over a (2m+1)^2 square, m = int(0.4 d) (separable, so cheap), marks the
-    pixels that are the largest within m; of plateaus and near ties closer than m only the
-    higher (then the first) is kept.
+    The pixels that are the largest within a (2m+1)^2 square, m = int(0.4 d):
+    :func:`.detect_numba.window_maxima` (``compiled``; else the reference, a separable
+    :func:`scipy.ndimage.maximum_filter`: the same pixels); of plateaus and near ties
+    closer than m only the higher (then the first) is kept.
     """
     top = float(np.percentile(corr[::3, ::3], 99.5))
     if not top > 0:
         return np.empty((0, 2), int)
     m = max(1, int(0.4 * d_px))
-    mx = ndimage.maximum_filter(corr, size=2 * m + 1, mode="nearest")
-    pk = np.argwhere((corr == mx) & (corr > 0.2 * top))
+    if compiled:
+        from .detect_numba import window_maxima
+
+        pk = np.argwhere(window_maxima(np.ascontiguousarray(corr, float), m, 0.2 * top))
+    else:
+        mx = ndimage.maximum_filter(corr, size=2 * m + 1, mode="nearest")
+        pk = np.argwhere((corr == mx) & (corr > 0.2 * top))
     if len(pk) == 0:
         return pk
     h = corr[pk[:, 0], pk[:, 1]]
@@ -230,8 +258,9 @@ def detect_with_profiles(image: np.ndarray, diameters_px, profiles, *, invert: b
 
 
 def _detect_with(img, ds, kernels, *, passes, profiles=None, model_iterations=2) -> dict:
+    med = float(np.median(img))
     for k in range(passes + 1):
-        corrs = np.stack([correlate(img, ker) for ker in kernels])
+        corrs = np.stack([correlate(img, ker, median=med) for ker in kernels])
         if len(ds) == 1:
             best, cls_map = corrs[0], np.zeros(img.shape, int)
         else:  # normalised correlation: comparable between sizes

@@ -3,7 +3,6 @@ trackpy linking with memory, per-frame located/linked/lost counts and gap flags.
 
 from __future__ import annotations
 
-import logging
 import warnings
 from collections.abc import Sequence
 
@@ -12,14 +11,7 @@ import pandas as pd
 from scipy.spatial import cKDTree
 
 from ..parameters import check_positive as _check_positive
-
-
-def _trackpy():
-    import trackpy
-
-    trackpy.quiet()
-    logging.getLogger("trackpy").setLevel(logging.WARNING)
-    return trackpy
+from .trackpy_import import trackpy_module
 
 
 def _require(df: pd.DataFrame, cols: Sequence[str], name: str) -> None:
@@ -140,7 +132,7 @@ def link_particles(features: pd.DataFrame, *, search_range_px: float | None = No
                                     first_links=first_links)
               if search_range_px is None
               else _check_positive("search_range_px", search_range_px, "px"))
-    tp = _trackpy()
+    tp = trackpy_module()
     df = features.copy().reset_index(drop=True)
     frames = np.sort(df["frame"].unique())
     if predict and particle_diameter_px is not None and len(frames) > 1:
@@ -246,7 +238,7 @@ def link_pair(a_xy: np.ndarray, b_xy: np.ndarray, search_range_px: float, *,
 
 def _trackpy_pair(a_xy, b_xy, search_range_px, a_index):
     """trackpy.link of two frames: per point of ``b_xy``, its ``a_index`` partner or -1."""
-    tp = _trackpy()
+    tp = trackpy_module()
     a = pd.DataFrame({"x": a_xy[:, 0], "y": a_xy[:, 1], "frame": 0, "src": a_index})
     b = pd.DataFrame({"x": b_xy[:, 0], "y": b_xy[:, 1], "frame": 1,
                       "src": -1 - np.arange(len(b_xy))})

@@ -24,7 +24,6 @@ Detectors (``detector=``):
 
 from __future__ import annotations
 
-import logging
 import warnings
 from concurrent.futures import ThreadPoolExecutor
 
@@ -37,6 +36,7 @@ from ..progress import progress_bar
 from .detect import detect_template, detect_with_profiles
 from .frames import FrameSequence, select_channel
 from .modelfit import symmetry_score
+from .trackpy_import import trackpy_module
 
 DETECTORS = ("auto", "template", "trackpy")
 MIN_SYMMETRY = 0.3  # template features less centrosymmetric than this are dropped [-]
@@ -65,14 +65,6 @@ def parse_diameters(value) -> list[float]:
     return sorted(out)
 
 
-def _trackpy():
-    import trackpy
-
-    trackpy.quiet()
-    logging.getLogger("trackpy").setLevel(logging.WARNING)
-    return trackpy
-
-
 def feature_diameter_px(particle_diameter_px: float) -> int:
     """trackpy's mask diameter: the largest odd integer <= 0.65 d (at least 3) [px]."""
     n = int(np.floor(0.65 * particle_diameter_px))
@@ -81,8 +73,12 @@ def feature_diameter_px(particle_diameter_px: float) -> int:
     return max(n, 3)
 
 
-def _locate_trackpy(img, d_px, *, invert, minmass, diameter_px, separation_px, percentile):
-    tp = _trackpy()
+def _locate_trackpy(img, d_px, *, invert, minmass, diameter_px, separation_px, percentile,
+                    engine="auto"):
+    """trackpy.locate; ``engine="python"`` gives the same features as the numba engine
+    without its compilation (about 1 s per process, trackpy does not cache it): used for
+    the one frame the automatic choice tries."""
+    tp = trackpy_module()
     diameter = feature_diameter_px(d_px) if diameter_px is None else int(diameter_px)
     if diameter < 3 or diameter % 2 == 0:
         msg = f"diameter_px = {diameter_px!r} is not valid; give an odd integer >= 3."
@@ -91,7 +87,7 @@ def _locate_trackpy(img, d_px, *, invert, minmass, diameter_px, separation_px, p
     with np.errstate(all="ignore"), warnings.catch_warnings():
         warnings.filterwarnings("ignore", module="trackpy")
         f = tp.locate(img, diameter, minmass=minmass, separation=sep, invert=invert,
-                      percentile=percentile)
+                      percentile=percentile, engine=engine)
     f = f.rename(columns={"x": "x_px", "y": "y_px", "size": "size_px"})
     f["size_class"] = 0
     return f.reset_index(drop=True)
@@ -169,7 +165,8 @@ def locate_particles(frames, *, particle_diameter_m, pixel_size_m: float,
         first, profiles = _locate_template(img0, ds_px, invert=invert, profiles=None)
         quality["template"] = quality_score(img0, first, ds_px[0])
     if detector == "trackpy" or (detector == "auto" and len(ds_px) == 1):
-        f_tp = _locate_trackpy(img0, ds_px[0], **tp_kw)
+        f_tp = _locate_trackpy(img0, ds_px[0], **tp_kw,
+                               engine="python" if detector == "auto" else "auto")
         quality["trackpy"] = quality_score(img0, f_tp, ds_px[0])
         if detector == "trackpy":
             first = f_tp
