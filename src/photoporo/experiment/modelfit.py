@@ -189,11 +189,7 @@ def _refine_compiled(mn, flat_img, shape, x, y, amp, cls, ds, tables, iterations
     for it in range(iterations):
         n_cov, s_p, s_a = mn.scatter_model(x, y, amp, cls_c, H, W, oys, oxs, offs, rcuts,
                                            invs, Ps, poffs, plens)
-        free = n_cov == 0
-        B = float(np.median(flat_img[free][::4])) if free.any() else 0.0
-        res_img = flat_img - (B + s_p - B * s_a)
-        covered = res_img[~free]
-        mad = float(np.median(np.abs(covered[::4]))) if covered.size else 0.0
+        B, res_img, mad = mn.model_residual(flat_img, n_cov, s_p, s_a)
         c_t = 4.685 * 1.4826 * max(mad, 1e-6)
         st = mn.gauss_newton_steps(x, y, amp, cls_c, res_img, B, c_t, H, W, oys, oxs, offs,
                                    rcuts, invs, Ps, dPs, poffs, plens)

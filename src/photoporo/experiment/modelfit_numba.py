@@ -2,7 +2,8 @@
 
 The same arithmetic as the numpy reference in ``modelfit.refine_model`` (float64 throughout
 instead of its float32 temporaries), particle by particle and without the (n, offsets)
-temporaries: the model's scatter (pass 1) and each particle's 3x3 normal equations (pass 2).
+temporaries: the model's scatter (pass 1), the residual image with its two medians (the
+background level and the residual's scale), and each particle's 3x3 normal equations (pass 2).
 """
 
 from __future__ import annotations
@@ -41,6 +42,42 @@ def scatter_model(x, y, amp, cls, H, W, oys, oxs, offs, rcuts, invs, Ps, poffs, 
             s_p[f] += amp[j] * Ps[poffs[c] + k]
             s_a[f] += amp[j]
     return n_cov, s_p, s_a
+
+
+@njit(cache=True, nogil=True)
+def model_residual(img, n_cov, s_p, s_a):
+    """(B, I - M, mad) as the numpy reference computes them: B = median of every 4th pixel
+    no disk covers (0 if none), M = B + sum a_j P_j - B sum a_j, mad = median of every 4th
+    |I - M| of the covered pixels (0 if none)."""
+    n = img.size
+    n_free = 0
+    for i in range(n):
+        if n_cov[i] == 0:
+            n_free += 1
+    B = 0.0
+    if n_free > 0:
+        buf = np.empty((n_free + 3) // 4)
+        k = q = 0
+        for i in range(n):
+            if n_cov[i] == 0:
+                if q % 4 == 0:
+                    buf[k] = img[i]
+                    k += 1
+                q += 1
+        B = np.median(buf[:k])
+    res = np.empty(n)
+    buf2 = np.empty((n - n_free + 3) // 4)
+    k = q = 0
+    for i in range(n):
+        r = img[i] - ((B + s_p[i]) - B * s_a[i])
+        res[i] = r
+        if n_cov[i] != 0:
+            if q % 4 == 0:
+                buf2[k] = abs(r)
+                k += 1
+            q += 1
+    mad = np.median(buf2[:k]) if k > 0 else 0.0
+    return B, res, mad
 
 
 @njit(cache=True, nogil=True)
