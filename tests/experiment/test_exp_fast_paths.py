@@ -67,7 +67,29 @@ def test_upsample_is_bilinear_interpolation(f, shape):
     coords = [np.clip((rows + 0.5) / f - 0.5, 0, small.shape[0] - 1),
               np.clip((cols + 0.5) / f - 0.5, 0, small.shape[1] - 1)]
     ref = ndimage.map_coordinates(small, coords, order=1, mode="nearest")
-    assert np.max(np.abs(upsample(small, f, shape) - ref)) < 1e-12
+    keep = rng.random(shape) < 0.7
+    for compiled in (True, False):
+        assert np.max(np.abs(upsample(small, f, shape, compiled=compiled) - ref)) < 1e-12
+        masked = upsample(small, f, shape, keep=keep, compiled=compiled)
+        assert np.array_equal(masked[~keep], np.zeros((~keep).sum()))
+        assert np.max(np.abs(masked[keep] - ref[keep])) < 1e-12
+
+
+def test_disk_means_equal_the_numpy_reference():
+    """Compiled disk means = the numpy stencil gather (1e-12 relative), with disks partly
+    and wholly off the frame (NaN) and several radii."""
+    from photoporo.experiment.photoelastic.intensity import sample_disks
+
+    rng = np.random.default_rng(11)
+    img = rng.normal(100.0, 30.0, (60, 80))
+    x = np.r_[rng.uniform(0, 80, 50), -0.4, 79.6, -30.0]
+    y = np.r_[rng.uniform(0, 60, 50), 10.0, 59.4, -30.0]
+    for radius in (0.5, 3.3, 7.0, 12.5):
+        fast = sample_disks(img, x, y, radius_px=radius)
+        ref = sample_disks(img, x, y, radius_px=radius, compiled=False)
+        assert np.array_equal(np.isnan(fast), np.isnan(ref)) and np.isnan(fast[-1])
+        ok = ~np.isnan(ref)
+        assert np.max(np.abs(fast[ok] - ref[ok])) < 1e-12 * np.abs(ref[ok]).max()
 
 
 def test_cached_geometry_follows_the_centre():

@@ -72,27 +72,40 @@ def block_majority(mask: np.ndarray, f: int) -> np.ndarray:
     return 2 * block_sum(m.astype(np.int32), f) > f * f
 
 
-def upsample(small: np.ndarray, f: int, shape: tuple[int, int]) -> np.ndarray:
+def upsample(small: np.ndarray, f: int, shape: tuple[int, int], *,
+             keep: np.ndarray | None = None, compiled: bool = True) -> np.ndarray:
     """Bilinear interpolation of a block grid (block centres at (i + 0.5) f - 0.5) back to
-    pixels, separable: along the columns on the block rows, then gathers of whole rows."""
+    pixels, separable: along the columns on the block rows, then along the rows; 0 outside
+    ``keep`` (a boolean mask of ``shape``) if given. ``compiled``: one numba pass
+    (:func:`.gradient_numba.bilinear_rows`); else numpy (row gathers), the reference."""
     if f == 1:
-        return np.asarray(small, float)[: shape[0], : shape[1]]
+        out = np.array(np.asarray(small, float)[: shape[0], : shape[1]])
+        if keep is not None:
+            out[~np.asarray(keep, bool)] = 0.0
+        return out
     H, W = shape
 
     def axis_weights(n, m):
         pos = np.clip((np.arange(n) + 0.5) / f - 0.5, 0.0, m - 1.0)
-        i0 = np.minimum(np.floor(pos).astype(int), max(m - 2, 0))
+        i0 = np.minimum(np.floor(pos).astype(np.int64), max(m - 2, 0))
         return i0, pos - i0
 
     sm = np.pad(np.asarray(small, float), ((0, 1), (0, 1)), mode="edge")
     j0, wc = axis_weights(W, sm.shape[1] - 1)
-    tmp = sm[:, j0] * (1 - wc)[None] + sm[:, j0 + 1] * wc[None]
     i0, wr = axis_weights(H, sm.shape[0] - 1)
+    if compiled:
+        from .gradient_numba import bilinear_rows
+
+        k = np.zeros((0, 0), bool) if keep is None else np.ascontiguousarray(keep, bool)
+        return bilinear_rows(sm, i0, wr, j0, wc, k)
+    tmp = sm[:, j0] * (1 - wc)[None] + sm[:, j0 + 1] * wc[None]
     out = tmp[i0]
     out *= (1 - wr)[:, None]
     low = tmp[i0 + 1]
     low *= wr[:, None]
     out += low
+    if keep is not None:
+        out[~np.asarray(keep, bool)] = 0.0
     return out
 
 
@@ -271,10 +284,7 @@ def chain_anisotropy(image: np.ndarray, *, centre_px: tuple[float, float],
         a = chain_anisotropy(img, centre_px=c, gradient_sigma_px=gradient_sigma_px / q,
                              integration_sigma_px=integration_sigma_px / q,
                              normalise_sigma_px=norm / q, mask=m_small)
-        full = upsample(a, q, np.shape(image))
-        if mask is not None:
-            full[~np.asarray(mask, bool)] = 0.0
-        return full
+        return upsample(a, q, np.shape(image), keep=mask)
     if mask is None:
         sm = smooth(np.asarray(image, float), norm)
         mask = sm > 0.05 * max(float(sm.max()), 1e-300)

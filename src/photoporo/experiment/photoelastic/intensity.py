@@ -21,9 +21,20 @@ def disk_stencil(radius_px: float) -> tuple[np.ndarray, np.ndarray]:
     return dr[inside], dc[inside]
 
 
-def sample_disks(image: np.ndarray, x_px, y_px, *, radius_px: float) -> np.ndarray:
-    """Mean of ``image`` over a disk of ``radius_px`` about each (x_px, y_px) (NaN off-frame)."""
+def sample_disks(image: np.ndarray, x_px, y_px, *, radius_px: float, compiled: bool = True
+                 ) -> np.ndarray:
+    """Mean of ``image`` over a disk of ``radius_px`` about each (x_px, y_px) (NaN off-frame).
+
+    ``compiled``: :func:`.gradient_numba.disk_means` (one pass, no (n, stencil) temporaries);
+    else the numpy reference below."""
     dr, dc = disk_stencil(radius_px)
+    if compiled:
+        from .gradient_numba import disk_means
+
+        img = np.ascontiguousarray(image, float)
+        return disk_means(img, np.rint(np.asarray(y_px, float)).astype(np.int64),
+                          np.rint(np.asarray(x_px, float)).astype(np.int64),
+                          dr.astype(np.int64), dc.astype(np.int64))
     r = np.rint(np.asarray(y_px, float)).astype(int)[:, None] + dr[None]
     c = np.rint(np.asarray(x_px, float)).astype(int)[:, None] + dc[None]
     ok = (r >= 0) & (r < image.shape[0]) & (c >= 0) & (c < image.shape[1])
