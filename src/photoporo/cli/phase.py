@@ -68,7 +68,8 @@ def cmd_model(args: argparse.Namespace) -> int:
     result["numerics"] = {"cells": args.cells, "t_end_factor": args.t_end_factor}
     write_json_atomic(out / "power_law_fit.json", result)
     fig = phase_plots.plot_hoop_stress(analysis.used, analysis.fit)
-    fig_path = save_figure(fig, out / "fig9b_hoop_stress.png", fmt=figure_format(args))
+    fig_path = save_figure(fig, out / "fig9b_hoop_stress.png", fmt=figure_format(args),
+                           tight=False, palette=True)
     f = analysis.fit
     _say(args, f"fit: sigma~'_t,max = A q~^B with A = {f.A:.4g} [{f.A_ci[0]:.4g}, "
                f"{f.A_ci[1]:.4g}], B = {f.B:.4g} [{f.B_ci[0]:.4g}, {f.B_ci[1]:.4g}] "

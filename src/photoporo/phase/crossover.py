@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from photoporo.phase.fits import LinearFit, PowerLawFit, _check_confidence, _stats
+from photoporo.phase.fits import LinearFit, PowerLawFit, _check_confidence, _normal_quantile
 from photoporo.phase.laws import (
     PAPER_CROSSOVER_A,
     PAPER_CROSSOVER_B,
@@ -93,7 +93,7 @@ def crossover_interval(C, fit_lin: LinearFit, fit_pow: PowerLawFit, *,
     J_pow = np.stack([np.full_like(C, -1.0 / B), -L / B**2], axis=-1)  # d/d(log A, B)
     var = (np.einsum("...i,ij,...j->...", J_lin, fit_lin.cov, J_lin)
            + np.einsum("...i,ij,...j->...", J_pow, fit_pow.cov, J_pow))
-    z = _stats().norm.ppf(0.5 + confidence / 2)
+    z = _normal_quantile(0.5 + confidence / 2)
     mid = L / B
     se = np.sqrt(var)
     return np.exp(mid - z * se), np.exp(mid + z * se)

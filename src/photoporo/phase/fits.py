@@ -13,11 +13,30 @@ from typing import Any
 import numpy as np
 
 
-def _stats():
-    """scipy.stats, imported on first use (it costs ~0.3 s at import time)."""
-    from scipy import stats
+def _t_quantile(q: float, dof: float) -> float:
+    """The ``q`` quantile of Student's t with ``dof`` degrees of freedom (nan if dof < 1).
 
-    return stats
+    From ``scipy.special.stdtrit``, the function ``scipy.stats.t.ppf`` itself evaluates:
+    scipy.special imports in ~0.2 s of CPU, scipy.stats in ~0.8 s (most of a phase diagram's
+    parent-side cost). tests/phase/test_fits_special.py pins both against scipy.stats.
+    """
+    from scipy.special import stdtrit
+
+    return float(stdtrit(dof, q))
+
+
+def _t_two_sided_p(t: float, dof: float) -> float:
+    """Two-sided p-value of a Student-t statistic ``t``: 2 P(T > |t|) (``scipy.special.stdtr``)."""
+    from scipy.special import stdtr
+
+    return float(2.0 * stdtr(dof, -abs(t)))
+
+
+def _normal_quantile(q: float) -> float:
+    """The ``q`` quantile of the standard normal distribution (``scipy.special.ndtri``)."""
+    from scipy.special import ndtri
+
+    return float(ndtri(q))
 
 
 def _clean_xy(x, y, *, positive: bool, what: str) -> tuple[np.ndarray, np.ndarray]:
@@ -126,7 +145,7 @@ class PowerLawFit(_FitRecord):
         lx = np.log(np.asarray(x, dtype=float))
         J = np.stack([np.ones_like(lx), lx], axis=-1)
         se = np.sqrt(np.einsum("...i,ij,...j->...", J, self.cov, J))
-        t = _stats().t.ppf(0.5 + conf / 2, self.dof)
+        t = _t_quantile(0.5 + conf / 2, self.dof)
         mid = self.log_A + self.B * lx
         return np.exp(mid - t * se), np.exp(mid + t * se)
 
@@ -151,7 +170,7 @@ def fit_power_law(x, y, *, confidence: float = 0.95) -> PowerLawFit:
     _check_confidence(confidence)
     x, y = _clean_xy(x, y, positive=True, what="fit_power_law")
     o = _ols(np.log(x), np.log(y))
-    t = _stats().t.ppf(0.5 + confidence / 2, o.dof)
+    t = _t_quantile(0.5 + confidence / 2, o.dof)
     se = np.sqrt(np.diag(o.cov))
     log_A, B = (float(c) for c in o.coef)
     return PowerLawFit(
@@ -210,7 +229,7 @@ def fit_linear(C, y, *, confidence: float = 0.95) -> LinearFit:
     _check_confidence(confidence)
     C, y = _clean_xy(C, y, positive=False, what="fit_linear")
     o = _ols(C, y)
-    t = _stats().t.ppf(0.5 + confidence / 2, o.dof)
+    t = _t_quantile(0.5 + confidence / 2, o.dof)
     se = np.sqrt(np.diag(o.cov))
     beta, alpha = (float(c) for c in o.coef)
     cov = o.cov[::-1, ::-1].copy()  # order (alpha, beta)
@@ -298,12 +317,12 @@ def collapse_test(eta_o_Pa_s, Q_m3_s, y, *, confidence: float = 0.95,
     dof = y.size - 3
     s2 = float(resid @ resid) / dof if dof > 0 else math.nan
     cov = s2 * np.linalg.inv(X.T @ X)
-    t = _stats().t.ppf(0.5 + confidence / 2, dof)
+    t = _t_quantile(0.5 + confidence / 2, dof)
     se = np.sqrt(np.diag(cov))
     diff = float(coef[1] - coef[2])
     se_diff = math.sqrt(max(float(cov[1, 1] + cov[2, 2] - 2 * cov[1, 2]), 0.0))
     if se_diff > 0:
-        p = float(2 * _stats().t.sf(abs(diff) / se_diff, dof))
+        p = _t_two_sided_p(diff / se_diff, dof)
     else:
         p = 1.0 if diff == 0 else 0.0
     collapses = bool(p >= 1 - confidence or abs(diff) <= tolerance)

@@ -27,6 +27,8 @@ def plot_hoop_stress(table: pd.DataFrame, fit: pdg.PowerLawFit | None = None, *,
     """
     fig = Figure(figsize=(5.0, 4.0))
     ax = fig.add_subplot()
+    # a fixed layout (no bbox_inches="tight", which draws the figure twice)
+    fig.subplots_adjust(left=0.2, right=0.97, bottom=0.13, top=0.92)
     ok = np.isfinite(table["q_tilde"]) & np.isfinite(table["sigma_tilde_t_max"])
     data = table[ok]
     markers = "osD^v<>p"
@@ -53,7 +55,7 @@ def plot_hoop_stress(table: pd.DataFrame, fit: pdg.PowerLawFit | None = None, *,
     ax.set_xlabel(r"$\tilde q = \eta_o Q / (2\pi k_0 M R)$")
     ax.set_ylabel(r"$\tilde\sigma'_{t,\max} = \sigma'_{t,\max}/K$")
     ax.legend(fontsize=7)
-    ax.set_title("Maximum hoop effective stress at the port (Fig. 9b)", fontsize=9)
+    ax.set_title("Maximum hoop effective stress at the port (Fig. 9b)", fontsize=9, y=1.0)
     return fig
 
 

@@ -12,7 +12,6 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-from scipy import ndimage
 
 MIN_TRACE_POINTS = 5
 """Fewest samples a pressure trace may have."""
@@ -248,8 +247,9 @@ def smooth_trace(time_s, pressure_Pa, *, window_s: float | None = None,
     w += 1 - w % 2  # odd number of samples
     if w > n:
         w = n if n % 2 else n - 1
+    from scipy import ndimage, signal  # imported here: both are slow to import
+
     med = ndimage.median_filter(pu, size=5, mode="nearest")
-    from scipy import signal  # imported here: scipy.signal is slow to import
 
     smooth = signal.savgol_filter(med, window_length=w, polyorder=3, mode="interp")
     resid = pu - smooth
