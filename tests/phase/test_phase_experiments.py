@@ -89,3 +89,17 @@ def test_tensile_strengths_and_fit_recover_the_law(rng, tmp_path):
     fit = pdg.fit_linear(res["C"], res["sigma_tilde_c"])
     assert fit.alpha_ci[0] < 28.23 < fit.alpha_ci[1]
     assert fit.beta_ci[0] < 0.37 < fit.beta_ci[1]
+
+
+@pytest.mark.parametrize("cells", [("true", "True", "TRUE"), ("false", "false", "false")])
+def test_read_experiments_rejects_boolean_numbers(tmp_path, cells):
+    """A column of true/false is read by pandas as booleans: never taken as 1.0 / 0.0."""
+    path = tmp_path / "exp.csv"
+    rows = "\n".join(f"{c},10,1,fingering" for c in cells)
+    path.write_text(f"eta_o_Pa_s,Q_mL_min,C_percent,regime\n{rows}\n")
+    with pytest.raises(ValueError, match=r"^eta_o_Pa_s = (True|False) in row 1 of exp.csv is "
+                                         r"not a number; valid range is \(0, inf\)\.$"):
+        pdg.read_experiments(path)
+    path.write_text("eta_o_Pa_s,Q_mL_min,C_percent,regime\n29.13,10,true,fingering\n")
+    with pytest.raises(ValueError, match=r"C_percent = True in row 1 .* valid range is \[0, inf\)"):
+        pdg.read_experiments(path)

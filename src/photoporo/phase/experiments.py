@@ -40,11 +40,18 @@ def _pick(df: pd.DataFrame, options: dict[str, float | None], what: str, source:
 
 
 def _numeric_column(df: pd.DataFrame, col: str, source: str, *, positive: bool) -> np.ndarray:
+    rng = "(0, inf)" if positive else "[0, inf)"
+    # a column of true/false reads as booleans, which to_numeric would take as 1.0 and 0.0
+    is_bool = df[col].map(lambda x: isinstance(x, bool | np.bool_)).to_numpy(dtype=bool)
+    if is_bool.any():
+        row = int(np.flatnonzero(is_bool)[0])
+        msg = (f"{col} = {bool(df[col].iloc[row])!r} in row {row + 1} of {source} is not a "
+               f"number; valid range is {rng}.")
+        raise ValueError(msg)
     v = pd.to_numeric(df[col], errors="coerce").to_numpy(dtype=float)
     bad = ~np.isfinite(v) | ((v <= 0) if positive else (v < 0))
     if bad.any():
         row = int(np.flatnonzero(bad)[0])
-        rng = "(0, inf)" if positive else "[0, inf)"
         value = df[col].iloc[row]
         value = value.item() if isinstance(value, np.generic) else value
         msg = (f"{col} = {value!r} in row {row + 1} of {source} is out of range; "

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 from pathlib import Path
 from typing import Any
 
@@ -151,6 +152,10 @@ def _values(name: str, spec: Any) -> list[Any]:
     if (not isinstance(ends, list) or len(ends) != 2
             or not all(isinstance(v, int | float) and not isinstance(v, bool) for v in ends)):
         msg = f"vary.{name}.{kind} = {ends!r} is not valid; give [start, stop] (two numbers)."
+        raise ValueError(msg)
+    if not all(math.isfinite(v) for v in ends):
+        msg = (f"vary.{name}.{kind} = {_toml(ends)} is out of range; valid range is finite "
+               "start and stop.")
         raise ValueError(msg)
     if isinstance(num, bool) or not isinstance(num, int) or not 1 <= num <= 100_000:
         msg = f"vary.{name}.num = {num!r} is out of range; valid range is integers in [1, 100000]."
