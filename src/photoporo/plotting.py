@@ -22,6 +22,7 @@ from .parameters import ML_PER_MIN
 
 SNAPSHOT_TIMES = (0.2, 1.2, 2.2, 3.2, 4.2)  # [s] the paper's snapshots (Figs. 3, 5, 6, 8)
 PROFILE_TIMES = tuple(0.75 * k for k in range(1, 9))  # [s] Fig. 4b, c: 0.75 s to 6 s
+R_OVER_R_TICKS = (0.5, 1.0)  # r/R ticks of the narrow profile panels (fewer ticks to draw)
 INTERIOR_R_OVER_R = 0.95  # profiles' y-limits come from r/R <= this (the drained wall's layer
 #                           of a few cells would otherwise set them); the wall value is marked
 
@@ -149,6 +150,7 @@ def figure_profiles(ds: xr.Dataset, name: str, *, scale: float = 1.0, ylabel: st
         ax.plot(r, v, "r--", lw=1.5)
         ax.axhline(0.0, color="0.7", lw=0.5)
         ax.set_xlabel("r / R")
+        ax.set_xticks(R_OVER_R_TICKS)
         ax.set_title(f"{roman}) t = {tt:.1f} s", y=1.0, fontsize=10)  # fixed y: no auto layout
         if lims is not None:
             _mark_wall(ax, r, v, lims, unit)

@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pandas as pd
 import xarray as xr
 
 from . import __version__
@@ -102,12 +103,16 @@ def to_dataset(rec: RunRecord) -> xr.Dataset:
                                          "hoop effective stress at r0 at every accepted step"),
         "dt_series": _var(("t_series",), rec.series_dt, "s", "accepted time step"),
     }
+    # pandas indexes, not arrays: xarray then has nothing to convert, and does not import pint
+    # (~0.2 s, to look for pint arrays) when the Dataset is built
     coords = {
-        "t": ("t", t, {"units": "s", "long_name": "time", "standard_name": "time", "axis": "T"}),
-        "r": ("r", rc, {"units": "m", "long_name": "radius of cell centres"}),
-        "r_node": ("r_node", rn, {"units": "m", "long_name": "radius of nodes"}),
-        "t_series": ("t_series", ts, {"units": "s", "long_name": "time of accepted steps",
-                                      "standard_name": "time"}),
+        "t": ("t", pd.Index(t), {"units": "s", "long_name": "time", "standard_name": "time",
+                                 "axis": "T"}),
+        "r": ("r", pd.Index(rc), {"units": "m", "long_name": "radius of cell centres"}),
+        "r_node": ("r_node", pd.Index(rn), {"units": "m", "long_name": "radius of nodes"}),
+        "t_series": ("t_series", pd.Index(ts), {"units": "s",
+                                                "long_name": "time of accepted steps",
+                                                "standard_name": "time"}),
     }
     ds = xr.Dataset(data_vars, coords=coords)
     i_peak = int(np.argmax(rec.series_P))
