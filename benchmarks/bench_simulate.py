@@ -92,7 +92,19 @@ def child_cpu(argv: list[str]) -> float:
     return (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
+# the CLI blocks dask in its own process (cli._hide_dask: xarray would import dask.array,
+# ~1 s, to look for dask arrays); the part scripts do the same so that they add up to the CLI
+HIDE_DASK = "import sys; sys.modules['dask'] = sys.modules['distributed'] = None\n"
+
+FLOOR = ("import time; t0 = time.process_time()\n"
+         "import numpy, numba, xarray, netCDF4, matplotlib.figure, PIL.Image\n"
+         "print(time.process_time() - t0)\n")
+"""The third-party imports that `photoporo simulate --out DIR` cannot do without (numba for
+the kernel, xarray + netCDF4 for run.nc, matplotlib + Pillow for the figures)."""
+
+
 def run_script(src: str) -> float:
+    src = HIDE_DASK + src
     out = subprocess.run([sys.executable, "-c", src], check=True, capture_output=True,
                          text=True, env=os.environ)
     return float(out.stdout.strip().splitlines()[-1])
@@ -135,9 +147,17 @@ def table_parts(engine: str | None, repeat: int) -> None:
         whole = statistics.median(
             child_cpu([*CLI, "simulate", "--quiet", "--out",
                        os.path.join(d, f"run{k}"), *extra]) for k in range(repeat))
+        nofig = statistics.median(
+            child_cpu([*CLI, "simulate", "--quiet", "--no-figures", "--out",
+                       os.path.join(d, f"nofig{k}"), *extra]) for k in range(repeat))
         helpt = statistics.median(
             child_cpu([*CLI, "--help"]) for _ in range(repeat))
+    floor = statistics.median(
+        child_cpu([sys.executable, "-c", HIDE_DASK + FLOOR]) for _ in range(repeat))
     rows.append(("whole process `photoporo simulate --out DIR`", whole))
+    rows.append(("whole process `photoporo simulate --no-figures --out DIR`", nofig))
+    rows.append(("floor: interpreter + numpy, numba, xarray, netCDF4, matplotlib, Pillow "
+                 "imports alone", floor))
     if has_engine() and (engine or "numba") == "numba":
         with tempfile.TemporaryDirectory() as cache:  # an empty numba cache: a cold compile
             src = ("import time, warnings; warnings.simplefilter('ignore'); "
@@ -160,7 +180,8 @@ def table_parts(engine: str | None, repeat: int) -> None:
           f"per step; first run (t_end 0.1 s, with compilation or cache load) {s['first']:.2f} s")
     print(f"targets: solve <= 0.15 s: {'met' if s['cpu'] <= 0.15 else 'NOT met'} "
           f"({s['cpu']:.3f} s); whole process <= 1.5 s: "
-          f"{'met' if whole <= 1.5 else 'not met'} ({whole:.2f} s); --help <= 0.3 s: "
+          f"{'met' if whole <= 1.5 else 'not met'} ({whole:.2f} s; {nofig:.2f} s without "
+          f"figures, of which {floor:.2f} s third-party imports); --help <= 0.3 s: "
           f"{'met' if helpt <= 0.3 else 'not met'} ({helpt:.2f} s)")
 
 
