@@ -179,7 +179,8 @@ def test_correlate_equals_padded_fftconvolve():
 
     rng = np.random.default_rng(8)
     for shape, kernel in [((97, 131), flat_disk_kernel(20.0)), ((64, 50), flat_disk_kernel(7.0)),
-                          ((40, 41), np.ones((9, 9))), ((30, 30), rng.normal(size=(5, 5)))]:
+                          ((40, 41), np.ones((9, 9))), ((30, 30), rng.normal(size=(5, 5))),
+                          ((12, 20), flat_disk_kernel(30.0))]:  # kernel > frame
         img = rng.uniform(0, 255, shape)
         img[:5] = 0.0  # a dark band on the edge: the extension by the median matters
         ref = correlate_reference(img, kernel)

@@ -85,7 +85,8 @@ def correlate(image: np.ndarray, kernel: np.ndarray, *, median: float | None = N
     hr, hc = k.shape[0] // 2, k.shape[1] // 2
     med = float(np.median(img)) if median is None else float(median)
     H, W = img.shape
-    shape = (fft.next_fast_len(H + hr, real=True), fft.next_fast_len(W + hc, real=True))
+    shape = (fft.next_fast_len(max(H + hr, k.shape[0]), real=True),
+             fft.next_fast_len(max(W + hc, k.shape[1]), real=True))
     spec = _kernel_spectrum(k.tobytes(), k.shape, shape)
     full = fft.irfft2(fft.rfft2(img - med, shape) * spec, shape)
     return full[hr:hr + H, hc:hc + W] + med * float(k.sum())
