@@ -10,6 +10,7 @@ is about a located centre (the quality score of :mod:`.locate`). The compiled pa
 from __future__ import annotations
 
 import math
+import threading
 
 import numpy as np
 from scipy import ndimage
@@ -168,6 +169,19 @@ def refine_model(image: np.ndarray, x_px, y_px, size_class, diameters_px, profil
     return x, y
 
 
+_BUFFERS = threading.local()
+
+
+def _work_buffers(n: int) -> list[np.ndarray]:
+    """Four float64 work arrays of n pixels for the compiled passes, kept per thread and
+    re-used from frame to frame (the pages of fresh arrays cost ~1/3 of a pass to map)."""
+    bufs = getattr(_BUFFERS, "arrays", None)
+    if bufs is None or len(bufs[0]) != n:
+        bufs = [np.empty(n) for _ in range(4)]
+        _BUFFERS.arrays = bufs
+    return bufs
+
+
 def _refine_compiled(mn, flat_img, shape, x, y, amp, cls, ds, tables, iterations, tol_px):
     """:func:`refine_model`'s iterations with the compiled passes of :mod:`.modelfit_numba`."""
     H, W = shape
@@ -186,10 +200,11 @@ def _refine_compiled(mn, flat_img, shape, x, y, amp, cls, ds, tables, iterations
     sel = np.isin(cls, list(tables))
     cls_c = np.where(sel, cls, -1).astype(np.int64)
     lim = 0.25 * np.asarray(ds)[np.where(sel, cls, 0)]
+    n_cov, s_p, s_a, res_img = _work_buffers(H * W)
     for it in range(iterations):
-        n_cov, s_p, s_a = mn.scatter_model(x, y, amp, cls_c, H, W, oys, oxs, offs, rcuts,
-                                           invs, Ps, poffs, plens)
-        B, res_img, mad = mn.model_residual(flat_img, n_cov, s_p, s_a)
+        mn.scatter_model(x, y, amp, cls_c, H, W, oys, oxs, offs, rcuts, invs, Ps, poffs,
+                         plens, n_cov, s_p, s_a)
+        B, mad = mn.model_residual(flat_img, n_cov, s_p, s_a, res_img)
         c_t = 4.685 * 1.4826 * max(mad, 1e-6)
         st = mn.gauss_newton_steps(x, y, amp, cls_c, res_img, B, c_t, H, W, oys, oxs, offs,
                                    rcuts, invs, Ps, dPs, poffs, plens)

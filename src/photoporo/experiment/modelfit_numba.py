@@ -15,11 +15,13 @@ from numba import njit
 
 
 @njit(cache=True, nogil=True)
-def scatter_model(x, y, amp, cls, H, W, oys, oxs, offs, rcuts, invs, Ps, poffs, plens):
-    """Per pixel: the number of particle disks covering it, sum a_j P_j and sum a_j."""
-    n_cov = np.zeros(H * W)
-    s_p = np.zeros(H * W)
-    s_a = np.zeros(H * W)
+def scatter_model(x, y, amp, cls, H, W, oys, oxs, offs, rcuts, invs, Ps, poffs, plens, n_cov,
+                  s_p, s_a):
+    """Per pixel, into the (H W,) arrays given (re-used: fresh pages cost more than the
+    pass): the number of particle disks covering it, sum a_j P_j and sum a_j."""
+    n_cov[:] = 0.0
+    s_p[:] = 0.0
+    s_a[:] = 0.0
     for j in range(len(x)):
         c = cls[j]
         if c < 0:
@@ -45,10 +47,10 @@ def scatter_model(x, y, amp, cls, H, W, oys, oxs, offs, rcuts, invs, Ps, poffs, 
 
 
 @njit(cache=True, nogil=True)
-def model_residual(img, n_cov, s_p, s_a):
-    """(B, I - M, mad) as the numpy reference computes them: B = median of every 4th pixel
-    no disk covers (0 if none), M = B + sum a_j P_j - B sum a_j, mad = median of every 4th
-    |I - M| of the covered pixels (0 if none)."""
+def model_residual(img, n_cov, s_p, s_a, res):
+    """(B, mad) as the numpy reference computes them, and I - M into ``res``: B = median of
+    every 4th pixel no disk covers (0 if none), M = B + sum a_j P_j - B sum a_j, mad =
+    median of every 4th |I - M| of the covered pixels (0 if none)."""
     n = img.size
     n_free = 0
     for i in range(n):
@@ -65,7 +67,6 @@ def model_residual(img, n_cov, s_p, s_a):
                     k += 1
                 q += 1
         B = np.median(buf[:k])
-    res = np.empty(n)
     buf2 = np.empty((n - n_free + 3) // 4)
     k = q = 0
     for i in range(n):
@@ -77,7 +78,7 @@ def model_residual(img, n_cov, s_p, s_a):
                 k += 1
             q += 1
     mad = np.median(buf2[:k]) if k > 0 else 0.0
-    return B, res, mad
+    return B, mad
 
 
 @njit(cache=True, nogil=True)
