@@ -243,3 +243,24 @@ def test_trackpy_import_leaves_ipython_importable():
                          env=os.environ.copy(), timeout=120)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "ok"
+
+
+def test_compiled_radial_average_equals_bincount():
+    """The compiled per-bin sums = numpy's bincount route (1e-12 relative; the same sums in
+    the same order), with NaN pixels, a mask, pixels beyond the last edge and empty bins."""
+    rng = np.random.default_rng(12)
+    img = rng.normal(5.0, 2.0, (50, 70))
+    img[rng.random(img.shape) < 0.1] = np.nan
+    mask = rng.random(img.shape) < 0.8
+    edges = np.array([0.0, 0.5, 1.0, 2.0, 3.0, 3.05, 4.0, 9.0, 10.0])  # the last: empty
+    for m in (None, mask):
+        kw = {"centre_px": (20.3, 31.7), "pixel_size_m": 0.1, "bin_edges_m": edges, "mask": m}
+        fast = radial_average_image(img, **kw)
+        ref = radial_average_image(img, **kw, compiled=False)
+        assert np.array_equal(fast["value_count"], ref["value_count"])
+        assert (ref["value_count"] == 0).any() and (ref["value_count"] > 100).any()
+        for c in ("value_mean", "value_std"):
+            a, b = fast[c].to_numpy(), ref[c].to_numpy()
+            assert np.array_equal(np.isnan(a), np.isnan(b))
+            ok = ~np.isnan(b)
+            assert np.max(np.abs(a[ok] - b[ok])) < 1e-12 * np.abs(b[ok]).max()

@@ -103,7 +103,7 @@ def _pixel_bins(shape: tuple[int, int], cx: float, cy: float, pixel_size_m: floa
 
 def radial_average_image(image: np.ndarray, *, centre_px: tuple[float, float],
                          pixel_size_m: float, bin_edges_m, mask: np.ndarray | None = None,
-                         name: str = "value") -> pd.DataFrame:
+                         name: str = "value", compiled: bool = True) -> pd.DataFrame:
     """Azimuthal average of a 2-D field (e.g. blue intensity or delta sigma') in radial bins.
 
     Args:
@@ -112,6 +112,8 @@ def radial_average_image(image: np.ndarray, *, centre_px: tuple[float, float],
         bin_edges_m: bin edges [m].
         mask: optional boolean (rows, cols); only True (and finite) pixels count.
         name: prefix of the value columns.
+        compiled: the per-bin sums in one compiled pass (:mod:`.radial_numba`, the same
+            sums in the same order); else numpy's bincount (the reference).
 
     Returns:
         One row per bin (empty bins included, count 0): ``r_m``, ``r_lo_m``, ``r_hi_m`` [m],
@@ -124,18 +126,26 @@ def radial_average_image(image: np.ndarray, *, centre_px: tuple[float, float],
     edges = _check_edges(bin_edges_m)
     bins = _pixel_bins(image.shape, float(centre_px[0]), float(centre_px[1]),
                        float(pixel_size_m), edges.tobytes())
-    ok = np.isfinite(image)
-    if mask is not None:
-        ok &= np.asarray(mask, bool)
-    ok &= bins >= 0
-    b, v = bins[ok], image[ok]
     nb = len(edges) - 1
-    n = np.bincount(b, minlength=nb).astype(float)
-    s1 = np.bincount(b, weights=v, minlength=nb)
+    if compiled:
+        from .radial_numba import binned_moments
+
+        m = np.zeros((0, 0), bool) if mask is None else np.ascontiguousarray(mask, bool)
+        n, s1, s2 = binned_moments(np.ascontiguousarray(image), m, bins, nb)
+    else:
+        ok = np.isfinite(image)
+        if mask is not None:
+            ok &= np.asarray(mask, bool)
+        ok &= bins >= 0
+        b, v = bins[ok], image[ok]
+        n = np.bincount(b, minlength=nb).astype(float)
+        s1 = np.bincount(b, weights=v, minlength=nb)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            mean = np.where(n > 0, s1 / np.where(n > 0, n, 1), np.nan)
+            dev = v - mean[b]
+        s2 = np.bincount(b, weights=dev * dev, minlength=nb)
     with np.errstate(invalid="ignore", divide="ignore"):
         mean = np.where(n > 0, s1 / np.where(n > 0, n, 1), np.nan)
-        dev = v - mean[b]
-        s2 = np.bincount(b, weights=dev * dev, minlength=nb)
         std = np.where(n > 1, np.sqrt(s2 / np.where(n > 1, n - 1, 1)), np.nan)
     return pd.DataFrame({"r_m": 0.5 * (edges[:-1] + edges[1:]), "r_lo_m": edges[:-1],
                          "r_hi_m": edges[1:], f"{name}_mean": mean, f"{name}_std": std,
