@@ -33,6 +33,7 @@ the field, its value and the valid range. Reading and writing case files is
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -334,7 +335,9 @@ class Numerics:
         return from_mapping(type(self), {**self.to_dict(), **changes})
 
 
+@functools.cache
 def _unit(cls: type, name: str) -> str:
+    """The unit in the metadata of field ``name`` of dataclass ``cls`` (fields never change)."""
     for f in dataclasses.fields(cls):
         if f.name == name:
             return f.metadata.get("unit", "")

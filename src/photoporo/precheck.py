@@ -23,6 +23,7 @@ The ranges and why (docs/reproduction.md, "Plausibility check", repeats them):
 
 from __future__ import annotations
 
+import functools
 import math
 import warnings
 from dataclasses import dataclass
@@ -150,6 +151,12 @@ def groups(params) -> dict[str, float]:
 
 def experiment_envelope() -> dict[str, tuple[float, float]]:
     """(min, max) of each group over the paper's experiments: Q 5-220 mL/min x three oils."""
+    return dict(_experiment_envelope())
+
+
+@functools.cache
+def _experiment_envelope() -> tuple[tuple[str, tuple[float, float]], ...]:
+    """The envelope, computed once a process (it builds six Parameters: 3 ms a sweep case)."""
     from .parameters import Parameters
 
     values: dict[str, list[float]] = {}
@@ -157,7 +164,7 @@ def experiment_envelope() -> dict[str, tuple[float, float]]:
         for q_ml in (5.0, 220.0):
             for k, v in groups(Parameters.paper(Q=q_ml * ML_PER_MIN, eta_o=eta_o)).items():
                 values.setdefault(k, []).append(v)
-    return {k: (min(v), max(v)) for k, v in values.items()}
+    return tuple((k, (min(v), max(v))) for k, v in values.items())
 
 
 def _group_message(params) -> str | None:

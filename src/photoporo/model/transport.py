@@ -32,16 +32,34 @@ from scipy.linalg import get_lapack_funcs
 from ..constitutive import drelperm_oil, drelperm_water, relperm_oil, relperm_water
 from ..parameters import Parameters
 
+INFLECTION_LATTICE = 200_000  # S_inflection is k / INFLECTION_LATTICE for an integer k
+INFLECTION_COARSE = 100  # lattice points between the samples of the first pass
+
 
 class RelativePermeability:
     """Phase mobilities and the fractional flow of water for a parameter set."""
 
     def __init__(self, params: Parameters) -> None:
         self.p = params
-        S = np.linspace(0.0, 1.0, 200_001)
-        _, df = self.fractional_flow_and_derivative(S)
-        # inflection point of f_w: where f_w' is largest
-        self.S_inflection = float(S[np.argmax(df)])
+        self.S_inflection = self._inflection()
+
+    def _inflection(self) -> float:
+        """The inflection point of f_w, where f_w' is largest, on the lattice S = k / 200,000.
+
+        The lattice's argmax, found in two passes (every 100th point, then the points within
+        two coarse spacings of the best): 2,400 evaluations instead of 200,001 (12 ms a run,
+        a third of a 60-cell sweep case). f_w' is unimodal for Corey laws, so this is the
+        full lattice's argmax (tests/model/test_transport_inflection.py checks it by brute
+        force over exponents from 1 to 6 and asymmetric residual saturations).
+        """
+        S = np.linspace(0.0, 1.0, INFLECTION_LATTICE + 1)
+        coarse = np.arange(0, S.size, INFLECTION_COARSE)
+        _, df = self.fractional_flow_and_derivative(S[coarse])
+        k = int(coarse[np.argmax(df)])
+        fine = np.arange(max(k - 2 * INFLECTION_COARSE, 0),
+                         min(k + 2 * INFLECTION_COARSE, INFLECTION_LATTICE) + 1)
+        _, df = self.fractional_flow_and_derivative(S[fine])
+        return float(S[fine[np.argmax(df)]])
 
     def mobilities_and_derivatives(self, S):
         """lambda_w = k0 k_rw/eta_w, lambda_o = k0 k_ro/eta_o [m^2/(Pa s)] and d/dS_w."""
