@@ -30,7 +30,8 @@ NUMERICS = ("photoporo.units", "photoporo.validation", "photoporo.parameters", "
             "photoporo.experiment.radial", "photoporo.experiment.plausibility",
             "photoporo.experiment.photoelastic.chains", "photoporo.experiment.synthetic",
             "photoporo.experiment.sizeclass", "photoporo.experiment.modelfit",
-            "photoporo.experiment.modelfit_numba",
+            "photoporo.experiment.modelfit_numba", "photoporo.experiment.detect_numba",
+            "photoporo.experiment.radial_numba",
             "photoporo.experiment.photoelastic.gradient_numba")
 
 
