@@ -7,6 +7,7 @@ count of finite values.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 
 import numpy as np
@@ -86,9 +87,23 @@ def pixel_radii_m(shape: tuple[int, int], *, centre_px: tuple[float, float],
     return np.hypot(cols - centre_px[0], rows - centre_px[1]) * pixel_size_m
 
 
+@functools.lru_cache(maxsize=2)
+def _pixel_bins(shape: tuple[int, int], cx: float, cy: float, pixel_size_m: float,
+                edges: bytes) -> np.ndarray:
+    """Bin index of every pixel centre (-1 outside the edges), read-only: computed once per
+    frame geometry (shape, centre, pixel size, bins) and shared by every field averaged."""
+    e = np.frombuffer(edges, dtype=float)
+    r = pixel_radii_m(shape, centre_px=(cx, cy), pixel_size_m=pixel_size_m)
+    b = np.searchsorted(e, r, side="right") - 1
+    b[(b < 0) | (b >= len(e) - 1)] = -1
+    b = b.astype(np.int32)
+    b.flags.writeable = False
+    return b
+
+
 def radial_average_image(image: np.ndarray, *, centre_px: tuple[float, float],
                          pixel_size_m: float, bin_edges_m, mask: np.ndarray | None = None,
-                         name: str = "value") -> pd.DataFrame:
+                         name: str = "value", compiled: bool = True) -> pd.DataFrame:
     """Azimuthal average of a 2-D field (e.g. blue intensity or delta sigma') in radial bins.
 
     Args:
@@ -97,6 +112,8 @@ def radial_average_image(image: np.ndarray, *, centre_px: tuple[float, float],
         bin_edges_m: bin edges [m].
         mask: optional boolean (rows, cols); only True (and finite) pixels count.
         name: prefix of the value columns.
+        compiled: the per-bin sums in one compiled pass (:mod:`.radial_numba`, the same
+            sums in the same order); else numpy's bincount (the reference).
 
     Returns:
         One row per bin (empty bins included, count 0): ``r_m``, ``r_lo_m``, ``r_hi_m`` [m],
@@ -107,21 +124,28 @@ def radial_average_image(image: np.ndarray, *, centre_px: tuple[float, float],
         msg = f"image has shape {image.shape}; give a 2-D field (select a channel first)."
         raise ValueError(msg)
     edges = _check_edges(bin_edges_m)
-    r = pixel_radii_m(image.shape, centre_px=centre_px, pixel_size_m=pixel_size_m)
-    ok = np.isfinite(image)
-    if mask is not None:
-        ok &= np.asarray(mask, bool)
-    b = np.searchsorted(edges, r[ok], side="right") - 1
-    v = image[ok]
-    inside = (b >= 0) & (b < len(edges) - 1)
-    b, v = b[inside], v[inside]
+    bins = _pixel_bins(image.shape, float(centre_px[0]), float(centre_px[1]),
+                       float(pixel_size_m), edges.tobytes())
     nb = len(edges) - 1
-    n = np.bincount(b, minlength=nb).astype(float)
-    s1 = np.bincount(b, weights=v, minlength=nb)
+    if compiled:
+        from .radial_numba import binned_moments
+
+        m = np.zeros((0, 0), bool) if mask is None else np.ascontiguousarray(mask, bool)
+        n, s1, s2 = binned_moments(np.ascontiguousarray(image), m, bins, nb)
+    else:
+        ok = np.isfinite(image)
+        if mask is not None:
+            ok &= np.asarray(mask, bool)
+        ok &= bins >= 0
+        b, v = bins[ok], image[ok]
+        n = np.bincount(b, minlength=nb).astype(float)
+        s1 = np.bincount(b, weights=v, minlength=nb)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            mean = np.where(n > 0, s1 / np.where(n > 0, n, 1), np.nan)
+            dev = v - mean[b]
+        s2 = np.bincount(b, weights=dev * dev, minlength=nb)
     with np.errstate(invalid="ignore", divide="ignore"):
         mean = np.where(n > 0, s1 / np.where(n > 0, n, 1), np.nan)
-        dev = v - mean[b]
-        s2 = np.bincount(b, weights=dev * dev, minlength=nb)
         std = np.where(n > 1, np.sqrt(s2 / np.where(n > 1, n - 1, 1)), np.nan)
     return pd.DataFrame({"r_m": 0.5 * (edges[:-1] + edges[1:]), "r_lo_m": edges[:-1],
                          "r_hi_m": edges[1:], f"{name}_mean": mean, f"{name}_std": std,
