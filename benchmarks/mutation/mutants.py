@@ -161,15 +161,15 @@ MUTANTS = [
            "    return cls", "size classes indexed in sorted, not the given, order"),
     # ---- phase diagrams and statistics -------------------------------------------------------
     Mutant("phase", FITS,
-           "    t = _stats().t.ppf(0.5 + confidence / 2, o.dof)\n    se = np.sqrt(np.diag(o.cov))"
+           "    t = _t_quantile(0.5 + confidence / 2, o.dof)\n    se = np.sqrt(np.diag(o.cov))"
            "\n    log_A, B",
-           "    t = _stats().norm.ppf(0.5 + confidence / 2)\n    se = np.sqrt(np.diag(o.cov))"
+           "    t = _normal_quantile(0.5 + confidence / 2)\n    se = np.sqrt(np.diag(o.cov))"
            "\n    log_A, B",
            "power-law A, B intervals with z instead of Student t"),
     Mutant("phase", FITS,
-           "    t = _stats().t.ppf(0.5 + confidence / 2, o.dof)\n    se = np.sqrt(np.diag(o.cov))"
+           "    t = _t_quantile(0.5 + confidence / 2, o.dof)\n    se = np.sqrt(np.diag(o.cov))"
            "\n    beta, alpha",
-           "    t = _stats().norm.ppf(0.5 + confidence / 2)\n    se = np.sqrt(np.diag(o.cov))"
+           "    t = _normal_quantile(0.5 + confidence / 2)\n    se = np.sqrt(np.diag(o.cov))"
            "\n    beta, alpha",
            "linear (strength) fit intervals with z instead of Student t"),
     Mutant("phase", FITS, "float(cov[1, 1] + cov[2, 2] - 2 * cov[1, 2])",
