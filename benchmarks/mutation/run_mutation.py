@@ -166,6 +166,9 @@ def report(before: list[dict] | None, after: list[dict], rerun: list[dict] | Non
         test = r["test"].replace("|", "\\|")
         lines.append(f"| {i} | {r['group']} | {r['path']} | {r['bug']} | {b} | {a} | {f} | "
                      f"`{test}` | {r['seconds']} |")
+    notes = Path(__file__).with_name("notes.md")  # what the numbers need said beside them
+    if notes.is_file():
+        lines += ["", notes.read_text().rstrip()]
     return "\n".join(lines) + "\n"
 
 
