@@ -286,4 +286,8 @@ MUTANTS = [
            "phiL = prm.phi + prm.b * (J - 1.0) + p / prm.M\n        kf, _",
            "phiL = prm.phi + prm.b * (J - 1.0)\n        kf, _",
            "finite strain: storage p/M dropped from the residual's fluid content"),
+    Mutant("exact+constitutive", "constitutive.py",
+           "return lam * eps_kk + 2.0 * G * eps_rr, lam * eps_kk + 2.0 * G * eps_tt",
+           "return lam * eps_kk - 2.0 * G * eps_rr, lam * eps_kk + 2.0 * G * eps_tt",
+           "effective_stresses: sign of 2G eps_rr (a survivor of the mutmut run)"),
 ]

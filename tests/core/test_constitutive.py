@@ -65,3 +65,21 @@ def test_signed_stress_difference_follows_the_paper():
     rng = np.random.default_rng(1)
     a, b = rng.normal(size=100), rng.normal(size=100)
     np.testing.assert_allclose(np.abs(delta_sigma_eff(a, b)), np.abs(a - b))
+
+
+def test_effective_stresses_of_the_drained_cylinder_are_its_closed_form():
+    """lambda eps_kk + 2G eps_rr and lambda eps_kk + 2G eps_tt of the drained cylinder's exact
+    strains give its closed-form stresses 2(lambda + G) A -+ 2 G B / r^2 (derived separately in
+    exact/steady.py): agreement to round-off (rtol 1e-12). A mutmut run flipped the sign of
+    2G eps_rr and replaced 2G by 2/G unseen by the constitutive and cylinder tests."""
+    from photoporo.constitutive import effective_stresses
+    from photoporo.exact import pressurised_cylinder
+
+    p = Parameters.paper()
+    r = np.linspace(p.r0, p.R, 7)
+    sol = pressurised_cylinder(r, P=1e5, r0=p.r0, R=p.R, K=p.K, nu=p.nu)
+    lam, G = lame(p.K, p.nu)
+    s_rr, s_tt = effective_stresses(sol.eps_rr + sol.eps_tt, sol.eps_rr, sol.eps_tt, lam, G)
+    np.testing.assert_allclose(s_rr, sol.sigma_rr_eff, rtol=1e-12)
+    np.testing.assert_allclose(s_tt, sol.sigma_tt_eff, rtol=1e-12)
+    assert s_rr[0] == pytest.approx(-1e5, rel=1e-12)  # sigma'_rr(r0) = -P
