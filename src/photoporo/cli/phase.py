@@ -39,9 +39,10 @@ def _say(args: argparse.Namespace, text: str) -> None:
 
 def cmd_model(args: argparse.Namespace) -> int:
     """``photoporo phase-diagram model``: sweep the experiments' range and fit Fig. 9b."""
+    import importlib
+
     from .. import phase as pdg
     from ..parameters import Numerics
-    from ..phase import plots as phase_plots
     from ..sweeps import sweep
 
     out = Path(args.out)
@@ -50,8 +51,12 @@ def cmd_model(args: argparse.Namespace) -> int:
     numerics = Numerics(cells=args.cells)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", category=UserWarning)
+        # matplotlib (~0.4 s) is imported while the workers run the cases, if there are any
         table = sweep(base, cases, numerics=numerics, out_dir=out / "sweep",
-                      workers=args.workers, scheduler=args.scheduler, quiet=args.quiet)
+                      workers=args.workers, scheduler=args.scheduler, quiet=args.quiet,
+                      while_waiting=lambda: importlib.import_module("photoporo.phase.plots"))
+    from ..phase import plots as phase_plots
+
     analysis = pdg.analyse_hoop_stress(table)
     cols = ["case_id", "status", "eta_o", "Q", "t_end", "cells", "q_tilde",
             "max_hoop_effective_stress_Pa", "sigma_tilde_t_max", "peak_P_inj_Pa",

@@ -28,7 +28,7 @@ from __future__ import annotations
 
 import contextlib
 import warnings
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -102,7 +102,8 @@ def sweep(base: Parameters, vary: Mapping[str, Sequence[Any]] | Sequence[Mapping
           numerics: Numerics | None = None, out_dir: str | Path | None = None,
           workers: int | None = None, client=None, scheduler: str | None = None,
           keep_datasets: bool = False, quiet: bool = False, runner: Runner | None = None,
-          mode: str = "grid", retry_errors: bool = False) -> pd.DataFrame:
+          mode: str = "grid", retry_errors: bool = False,
+          while_waiting: Callable[[], Any] | None = None) -> pd.DataFrame:
     """Run the simulator over a grid or list of cases and return one tidy table.
 
     Args:
@@ -124,6 +125,10 @@ def sweep(base: Parameters, vary: Mapping[str, Sequence[Any]] | Sequence[Mapping
         runner: the function run per case (default :func:`simulate_summary`).
         mode: "grid" or "zip", for a mapping ``vary``.
         retry_errors: recompute finished cases whose runner raised an error.
+        while_waiting: called once in this process after the cases are handed to worker
+            processes or a Dask cluster, while they run (work the caller needs next, such as
+            importing matplotlib for the figure, then costs no wall time); not called when
+            the cases run in this process.
 
     Returns:
         DataFrame, one row per case in expansion order: ``case_id``, ``status`` ("ok",
@@ -149,11 +154,12 @@ def sweep(base: Parameters, vary: Mapping[str, Sequence[Any]] | Sequence[Mapping
     lock = folder_lock(out) if out is not None else contextlib.nullcontext()
     with lock:
         return _sweep_locked(cases, out, rname, base, numerics, workers, client, scheduler,
-                             keep_datasets, quiet, runner, mode, retry_errors)
+                             keep_datasets, quiet, runner, mode, retry_errors, while_waiting)
 
 
 def _sweep_locked(cases, out, rname, base, numerics, workers, client, scheduler,
-                  keep_datasets, quiet, runner, mode, retry_errors) -> pd.DataFrame:
+                  keep_datasets, quiet, runner, mode, retry_errors,
+                  while_waiting) -> pd.DataFrame:
     refused: list[str] = []
     finished = (load_finished(out, require_dataset=keep_datasets, refused=refused)
                 if out is not None else {})
@@ -188,14 +194,15 @@ def _sweep_locked(cases, out, rname, base, numerics, workers, client, scheduler,
             stream = iter_serial(todo, runner, keep_datasets)
             info["executor"] = "serial"
         elif workers is None:
-            stream = iter_auto(todo, runner, keep_datasets, n_workers, info=info)
+            stream = iter_auto(todo, runner, keep_datasets, n_workers, info=info,
+                               while_waiting=while_waiting)
         else:
             stream = iter_processes(todo, runner, keep_datasets, min(n_workers, len(todo)),
-                                    info=info)
+                                    info=info, while_waiting=while_waiting)
         if stream is None:
             with dask_client(client, scheduler, workers) as cl:
-                _consume(iter_dask(todo, runner, keep_datasets, cl), out, rname, records,
-                         datasets, bar)
+                _consume(iter_dask(todo, runner, keep_datasets, cl, while_waiting=while_waiting),
+                         out, rname, records, datasets, bar)
         else:
             _consume(stream, out, rname, records, datasets, bar)
     finally:

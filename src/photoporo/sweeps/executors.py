@@ -79,7 +79,7 @@ def pool_pays(rest_s: float, cases: int, workers: int, method: str) -> bool:
     return parallel < (1.0 - POOL_MIN_GAIN) * rest_s
 
 
-def iter_auto(todo, runner, keep, workers, *, info: dict | None = None):
+def iter_auto(todo, runner, keep, workers, *, info: dict | None = None, while_waiting=None):
     """Run a case or two here; the rest here or on a pool, whichever is estimated faster.
 
     The first case pays for first-use imports (and compilation), so when it is short (below
@@ -104,7 +104,8 @@ def iter_auto(todo, runner, keep, workers, *, info: dict | None = None):
     method = start_method()
     if pool_pays(rest_s, len(rest), workers, method):
         yield from iter_processes(rest, runner, keep, min(workers, len(rest)), method=method,
-                                  mean_case_s=rest_s / len(rest), info=info)
+                                  mean_case_s=rest_s / len(rest), info=info,
+                                  while_waiting=while_waiting)
         info["executor"] = f"{k} case(s) here, then {info['executor']}"
     else:
         info["executor"] = (f"serial (a pool would not pay: about {rest_s:.3g} s of work left "
@@ -113,8 +114,8 @@ def iter_auto(todo, runner, keep, workers, *, info: dict | None = None):
         yield from iter_serial(rest, runner, keep)
 
 
-def iter_dask(todo, runner, keep, client):
-    """Run the cases on the workers of a Dask ``client``."""
+def iter_dask(todo, runner, keep, client, *, while_waiting=None):
+    """Run the cases on the workers of a Dask ``client`` (``while_waiting()`` once submitted)."""
     from distributed import as_completed
 
     futures = {}
@@ -122,6 +123,8 @@ def iter_dask(todo, runner, keep, client):
         fut = client.submit(run_case, c.params, c.numerics, runner, keep, pure=False)
         futures[fut.key] = (fut, c)
     try:
+        if while_waiting is not None:
+            while_waiting()
         for fut in as_completed([f for f, _ in futures.values()]):
             case = futures[fut.key][1]
             if fut.status == "error":

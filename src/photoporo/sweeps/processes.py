@@ -160,11 +160,13 @@ def _failed(exc: BaseException) -> tuple[dict, None]:
 
 
 def iter_processes(todo, runner, keep, workers, *, method: str | None = None,
-                   mean_case_s: float | None = None, info: dict | None = None):
+                   mean_case_s: float | None = None, info: dict | None = None,
+                   while_waiting=None):
     """Run the cases on a pool of ``workers`` local processes started once for all of them.
 
     Yields ``(case, (record, dataset))`` as chunks finish. ``mean_case_s`` [s], when known,
     sizes the first chunks. ``info["executor"]`` is set to the pool's description.
+    ``while_waiting()`` is called once, after the first chunks are handed out.
     """
     method = method or start_method()
     if info is not None:
@@ -195,6 +197,8 @@ def iter_processes(todo, runner, keep, workers, *, method: str | None = None,
 
         try:
             fill()
+            if while_waiting is not None:
+                while_waiting()
             while running:
                 finished, _ = cf.wait(running, return_when=cf.FIRST_COMPLETED)
                 for fut in finished:
