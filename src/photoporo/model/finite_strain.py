@@ -38,7 +38,7 @@ from ..constitutive import relperm_oil, relperm_water
 from ..grid import RadialGrid
 from ..parameters import Numerics, Parameters
 from .hyperelastic import piola_total
-from .porosity import permeability_factor
+from .porosity import lagrangian_porosity, permeability_factor
 from .transport import RelativePermeability
 
 KL = KU = 5
@@ -134,7 +134,7 @@ class FiniteStrainNewton:
         _, lr, lt, J = self.stretches(u)
         if not (np.all(lr > 0.0) and np.all(lt > 0.0)):
             return False
-        phiL = self.prm.phi + self.prm.b * (J - 1.0) + p / self.prm.M
+        phiL = lagrangian_porosity(J, p, self.prm.phi, self.prm.b, self.prm.M)
         return bool(np.all(phiL > 0.0) and np.all(phiL < J))
 
     # ---- residual --------------------------------------------------------------------------
@@ -144,7 +144,7 @@ class FiniteStrainNewton:
         prm, N = self.prm, self.N
         P, u, p, S = self.unpack(x)
         r, lr, lt, J = self.stretches(u)
-        phiL = prm.phi + prm.b * (J - 1.0) + p / prm.M
+        phiL = lagrangian_porosity(J, p, prm.phi, prm.b, prm.M)
         kf, _ = permeability_factor(phiL / J, prm.phi, self.law)
         # faces: current geometry and permeability
         rc = 0.5 * (r[:, 1:] + r[:, :-1])
@@ -213,7 +213,7 @@ class FiniteStrainNewton:
         """
         prm, num, N = self.prm, self.num, self.N
         _, _, _, J_old = self.stretches(u_old)
-        phiL_old = prm.phi + prm.b * (J_old - 1.0) + p_old / prm.M
+        phiL_old = lagrangian_porosity(J_old, p_old, prm.phi, prm.b, prm.M)
         r0_old = self.X[0] + u_old[0]
         x = self.pack(*(guess if guess is not None else (P_old, u_old, p_old, S_old)))
         if not self.admissible(self.unpack(x)[1][0], x[self.ip]):

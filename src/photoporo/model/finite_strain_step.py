@@ -19,6 +19,7 @@ import numpy as np
 from .errors import ModelValidityError
 from .finite_strain import FiniteStrainNewton
 from .hyperelastic import cauchy_effective, piola_total, piola_total_derivatives
+from .porosity import lagrangian_porosity
 
 
 def numpy_engine(numerics):
@@ -55,7 +56,7 @@ class FiniteStrainStepper:
         if not res.converged:
             raise _Rejected("finite-strain Newton did not converge", res.residual, 0.25)
         J = res.J
-        phiL = prm.phi + prm.b * (J - 1.0) + res.p / prm.M
+        phiL = lagrangian_porosity(J, res.p, prm.phi, prm.b, prm.M)
         n = phiL / J
         if np.any(J <= 1.0 - prm.phi) or np.any(n <= 0.0) or np.any(n >= 1.0):
             i = int(np.argmin(np.minimum(J - (1.0 - prm.phi), np.minimum(n, 1.0 - n))))
