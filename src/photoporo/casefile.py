@@ -23,7 +23,14 @@ def read_toml_file(path: str | Path, what: str) -> dict[str, Any]:
     path = Path(path)
     name = f"config = {str(path)!r}"
     try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
+        text = path.read_text(encoding="utf-8")
+        if text.startswith("\ufeff"):  # a byte-order mark (Windows editors): not TOML, dropped
+            text = text[1:]
+        return tomllib.loads(text)
+    except RecursionError:
+        msg = (f"{name} nests its tables or arrays too deeply to read; give {what} with "
+               "[parameters] and [numerics] tables of NAME = VALUE lines.")
+        raise ValueError(msg) from None
     except FileNotFoundError:
         msg = f"{name} does not exist; give the path of {what}."
         raise ValueError(msg) from None

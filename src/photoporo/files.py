@@ -42,6 +42,48 @@ def exclusive_lock(lock_path: str | Path, in_use: str) -> Iterator[None]:
         lock.release()
 
 
+STAGE_PREFIX = ".photoporo-stage-"
+
+
+@contextmanager
+def staged_outputs(out_dir: str | Path) -> Iterator[Path]:
+    """Yield a hidden folder inside ``out_dir`` to write a command's outputs into, as one set.
+
+    When the block ends without an exception, every file written under the stage is moved onto
+    its name under ``out_dir`` (``os.replace``, each atomic) and the stage is removed; when it
+    raises, the stage is removed and ``out_dir`` holds none of the new files (a refused table or
+    a full disk leaves nothing behind). Stages that a killed command left are removed first.
+    An operating-system error that names no file (a full disk inside a library) is raised
+    again naming ``out_dir``.
+
+    Args:
+        out_dir: the output folder [path]; created if missing.
+    """
+    import shutil
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    for old in out.glob(STAGE_PREFIX + "*"):
+        if old.is_dir() and not old.is_symlink():
+            shutil.rmtree(old, ignore_errors=True)
+    stage = out / f"{STAGE_PREFIX}{secrets.token_hex(6)}"
+    os.mkdir(stage)
+    try:
+        try:
+            yield stage
+            for src in sorted(stage.rglob("*")):
+                if src.is_file():
+                    dest = out / src.relative_to(stage)
+                    dest.parent.mkdir(parents=True, exist_ok=True)
+                    os.replace(src, dest)
+        except OSError as exc:
+            if exc.filename is None:
+                raise OSError(exc.errno, exc.strerror or str(exc), str(out)) from exc
+            raise
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+
+
 @contextmanager
 def atomic_path(path: str | Path) -> Iterator[Path]:
     """Yield a temporary path beside ``path``; on success, rename it onto ``path``.

@@ -40,7 +40,13 @@ from typing import Any
 
 import numpy as np
 
-from .units import convert_fields, to_si, unknown_name_message
+from .units import (
+    ValueTextError,
+    check_value_text,
+    convert_fields,
+    to_si,
+    unknown_name_message,
+)
 from .validation import MAX_OUTPUT_BYTES as MAX_OUTPUT_BYTES  # re-exported
 from .validation import MAX_OUTPUT_TIMES as MAX_OUTPUT_TIMES
 from .validation import check_mechanics as _check_mechanics
@@ -357,6 +363,10 @@ def from_mapping(cls: type, values: dict[str, Any], *, where: str = ""):
     return cls(**values)
 
 
+_TRUE = ("1", "true", "yes", "on")
+_FALSE = ("0", "false", "no", "off")
+
+
 def parse_value(cls: type, name: str, text: str) -> Any:
     """Convert the text of ``NAME=VALUE`` to the type of field ``name`` of ``cls``.
 
@@ -371,8 +381,12 @@ def parse_value(cls: type, name: str, text: str) -> Any:
     unit = f.metadata.get("unit", "")
     try:
         if isinstance(default, bool):
-            return text.strip().lower() in ("1", "true", "yes")
+            word = text.strip().lower()
+            if word not in _TRUE + _FALSE:
+                raise ValueError(f"; valid are {', '.join(_TRUE + _FALSE)}.")
+            return word in _TRUE
         if isinstance(default, int):
+            check_value_text(name, text)
             return int(text)
         if name == "output_times":
             return tuple(to_si(name, x, unit) for x in text.split(",") if x.strip())
@@ -380,11 +394,13 @@ def parse_value(cls: type, name: str, text: str) -> Any:
             return to_si(name, text.strip().strip("'\""), unit)
         return text.strip().strip("'\"")
     except ValueError as exc:
-        if isinstance(default, float | None) and "wrong dimension" in str(exc):
+        if isinstance(exc, ValueTextError) or (isinstance(default, float | None)
+                                               and "wrong dimension" in str(exc)):
             raise
         kind = ("comma-separated list of times" if name == "output_times"
                 else "number" if default is None else type(default).__name__)
-        msg = f"{name} = {text!r} is not a valid {kind}."
+        shown = text if len(text) <= 40 else text[:37] + "..."
+        msg = f"{name} = {shown!r} is not a valid {kind}."
         if isinstance(default, float | None):
             msg = msg[:-1] + " or a quantity with a unit" + str(exc)[str(exc).find(";"):]
         raise ValueError(msg) from None

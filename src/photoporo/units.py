@@ -81,6 +81,7 @@ def _quantity(name: str, value: Any, unit: str) -> Any:
         return ureg.Quantity(mag, str(value.units))
     if isinstance(value, str):
         text = value.strip()
+        check_value_text(name, value, unit)
         try:
             return float(text)
         except ValueError:
@@ -94,6 +95,42 @@ def _quantity(name: str, value: Any, unit: str) -> Any:
             raise ValueError(msg) from None
         return q
     return value
+
+
+MAX_VALUE_CHARS = 100
+"""The longest text of one number with its unit (pint's parser is slow on megabyte strings)."""
+
+
+class ValueTextError(ValueError):
+    """The text of a value is refused before it is read (:func:`check_value_text`)."""
+
+
+def check_value_text(name: str, text: str, unit: str = "") -> None:
+    """Refuse text that would silently change meaning as a quantity; one-line ValueError.
+
+    pint reads ``"1,5"`` (a decimal comma) as 15 and ``"[1, 2]"`` (a list) as 2, takes its
+    time on a 100,000-character string, and an invisible format character (a right-to-left
+    mark, a zero-width space) hides what the value is. Each is refused, naming the value.
+    """
+    shown = text if len(text) <= 40 else text[:37] + "..."
+    if len(text) > MAX_VALUE_CHARS:
+        msg = (f"{name} = {shown!r} is {len(text)} characters long; give one number with an "
+               f"optional unit (at most {MAX_VALUE_CHARS} characters), e.g. "
+               f"{name}=\"{_example(unit)}\".")
+        raise ValueTextError(msg)
+    for ch in text:
+        if not ch.isprintable() and ch != " ":
+            msg = (f"{name} = {shown!r} holds the invisible character U+{ord(ch):04X}; type "
+                   f"the value again, e.g. {name}=\"{_example(unit)}\".")
+            raise ValueTextError(msg)
+    if any(c in text for c in "[]{};"):
+        msg = (f"{name} = {shown!r} is not one number; give one value with an optional unit, "
+               f"e.g. {name}=\"{_example(unit)}\".")
+        raise ValueTextError(msg)
+    if "," in text:
+        msg = (f"{name} = {shown!r} holds a comma; write a decimal point (1.5, not 1,5) and "
+               "give one value, not a list.")
+        raise ValueTextError(msg)
 
 
 def _example(unit: str) -> str:

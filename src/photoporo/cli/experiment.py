@@ -12,8 +12,8 @@ import argparse
 from pathlib import Path
 
 from ..figures import add_figure_format_option, figure_format, save_figure
-from ..files import write_csv_atomic, write_json_atomic
-from .options import check_csv, nonnegative_int
+from ..files import staged_outputs, write_csv_atomic, write_json_atomic
+from .options import check_csv, nonnegative_int, run_file_argument
 
 
 def _pair(name: str, text: str | None) -> tuple[float, float] | None:
@@ -218,16 +218,23 @@ def run_calibrate(args: argparse.Namespace) -> int:
 def run_compare(args: argparse.Namespace) -> int:
     """``photoporo compare``: experiment particles (dots) against the model (dashed)."""
     from ..experiment.analysis import read_analysis
-    from ..experiment.compare import model_profiles, run_radius
+    from ..experiment.compare import (
+        check_geometry,
+        model_profiles,
+        rescale_profiles,
+        run_radius,
+    )
     from ..experiment.plotting import plot_radial_comparison, snapshot_frames
     from ..results import open_run_file
 
     res = read_analysis(args.analysis)
-    run = Path(args.run)
-    if not run.is_file():
-        msg = f"run = '{run}' does not exist; give a model run.nc."
-        raise ValueError(msg)
+    run = run_file_argument(args.run, "run")
     ds = open_run_file(run)  # one-line errors; checked against its folder's manifest
+    if args.rescale and args.allow_geometry_mismatch:
+        msg = "--rescale and --allow-geometry-mismatch exclude each other; give one."
+        raise ValueError(msg)
+    if not (args.rescale or args.allow_geometry_mismatch):
+        check_geometry(ds, res.meta)
     p = res.particles
     frames = _ints("--frames", args.frames) or snapshot_frames(p["frame"].unique())
     known = set(p["frame"].unique())
@@ -240,17 +247,24 @@ def run_compare(args: argparse.Namespace) -> int:
                            time_offset_s=args.time_offset_s)
     frames = [f for f in frames if f in set(model["frame"])]
     R = run_radius(ds, default=res.meta.get("cell_radius_m"))
+    if args.rescale:
+        R_exp = res.meta.get("cell_radius_m")
+        if R_exp is None:
+            msg = "--rescale needs the experiment's cell_radius_m; rerun analyze with it."
+            raise ValueError(msg)
+        model = rescale_profiles(model, float(R_exp) / R)
+        R = float(R_exp)
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    write_csv_atomic(model, out / "model_profiles.csv")
-    _save(args, plot_radial_comparison(p, "u_r_m", frames=frames, R_m=R, model=model),
-          out / "fig5b_u_r_compare.png")
-    _save(args, plot_radial_comparison(p, "eps_kk", frames=frames, R_m=R, model=model),
-          out / "fig6b_eps_kk_compare.png")
-    if "delta_sigma_eff_pa" in p.columns:
-        _save(args, plot_radial_comparison(p, "delta_sigma_eff_pa", frames=frames, R_m=R,
-                                     model=model, profile=res.stress_radial),
-              out / "fig8b_delta_sigma_compare.png")
+    with staged_outputs(out) as stage:  # every file, or none
+        write_csv_atomic(model, stage / "model_profiles.csv")
+        _save(args, plot_radial_comparison(p, "u_r_m", frames=frames, R_m=R, model=model),
+              stage / "fig5b_u_r_compare.png")
+        _save(args, plot_radial_comparison(p, "eps_kk", frames=frames, R_m=R, model=model),
+              stage / "fig6b_eps_kk_compare.png")
+        if "delta_sigma_eff_pa" in p.columns:
+            _save(args, plot_radial_comparison(p, "delta_sigma_eff_pa", frames=frames, R_m=R,
+                                               model=model, profile=res.stress_radial),
+                  stage / "fig8b_delta_sigma_compare.png")
     if not args.quiet:
         print(f"compared {len(frames)} frames with {run}; wrote {out}")
     return 0
@@ -342,7 +356,11 @@ def add_commands(subparsers) -> None:
         description="Draw the particles' u_r, eps_kk and delta sigma' (dots) of an analysis "
                     "folder against the model run.nc (dashed) at matching times.")
     m.add_argument("analysis", help="--out folder of photoporo analyze")
-    m.add_argument("run", help="model run.nc")
+    m.add_argument("run", help="model run.nc, or the results folder holding it")
+    m.add_argument("--rescale", action="store_true",
+                   help="scale the model's r and u_r to the experiment's cell radius")
+    m.add_argument("--allow-geometry-mismatch", action="store_true",
+                   help="compare although the cell radii differ by more than 10 %%")
     m.add_argument("--frames", default=None, help="frames to draw, e.g. 0,10,20")
     m.add_argument("--time-offset-s", type=float, default=0.0,
                    help="model time = experiment time + offset [s]")

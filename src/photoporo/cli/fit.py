@@ -14,6 +14,8 @@ import os
 import sys
 from pathlib import Path
 
+from .options import add_set_option, case_from_args, positive_int
+
 
 def _t_range(text: str | None):
     if text is None:
@@ -30,7 +32,6 @@ def _t_range(text: str | None):
 def cmd_fit(args) -> int:
     import matplotlib.pyplot as plt  # noqa: F401  (Agg backend set by photoporo.plotting)
 
-    from photoporo.cli.simulate import case_from_args
     from photoporo.files import save_figure_atomic, write_json_atomic
     from photoporo.fit import fit_trace, misfit_profiles
     from photoporo.fit.plots import figure_fit, figure_profiles
@@ -126,14 +127,15 @@ def add_commands(sub) -> None:
     p.add_argument("--free", default="M,k0,c_sys",
                    help="free parameters, comma separated (default M,k0,c_sys)")
     p.add_argument("--config", help="TOML case file ([parameters] and [numerics] tables)")
-    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                   help="set a parameter or numerical setting (SI units), repeatable")
-    p.add_argument("--cells", type=int, help="number of cells")
+    add_set_option(p)
+    p.add_argument("--cells", type=positive_int, help="number of cells")
     p.add_argument("--t-range", help="START,END of the samples fitted [s]")
     p.add_argument("--time-unit", help="unit of the time column, if not in its header")
     p.add_argument("--pressure-unit", help="unit of the pressure column, if not in its header")
-    p.add_argument("--workers", type=int, help="processes for the Jacobian (default: cores)")
-    p.add_argument("--profile-points", type=int, default=7, help="points per misfit profile")
+    p.add_argument("--workers", type=positive_int,
+                   help="processes for the Jacobian (default: cores)")
+    p.add_argument("--profile-points", type=positive_int, default=7,
+                   help="points per misfit profile")
     p.add_argument("--no-profile", action="store_true", help="skip the misfit profiles")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
     p.add_argument("--out", required=True, help="output folder")

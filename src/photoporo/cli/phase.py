@@ -14,7 +14,7 @@ import warnings
 from pathlib import Path
 
 from ..figures import add_figure_format_option, figure_format, save_figure
-from ..files import write_csv_atomic, write_json_atomic
+from ..files import staged_outputs, write_csv_atomic, write_json_atomic
 from .options import (
     add_dask_options,
     add_param_option,
@@ -106,33 +106,35 @@ def cmd_tensile(args: argparse.Namespace) -> int:
                                 trace_column=args.trace_column, time_column=args.time_column,
                                 pressure_column=args.pressure_column, window_s=args.window_s,
                                 noise_factor=args.noise_factor)
-    write_csv_atomic(res, out / "tensile_strength.csv")
     found = res[res["onset_found"]]
-    if len(found) < 3:
-        msg = (f"table = {str(table_path)!r} gave {len(found)} fracture onsets; valid range is "
-               "at least 3 experiments with an onset to fit sigma~'_c = alpha C + beta.")
+    if len(found) < 3 or found["C"].nunique() < 2:
+        msg = (f"table = {str(table_path)!r} gave {len(found)} fracture onsets at "
+               f"{found['C'].nunique()} distinct C; valid range is at least 3 experiments with "
+               "an onset, at 2 or more C, to fit sigma~'_c = alpha C + beta.")
         raise ValueError(msg)
     fit = pdg.fit_linear(found["C"], found["sigma_tilde_c"])
-    write_json_atomic(out / "linear_fit.json", {
-        "fit": fit.to_dict(), "paper": {"alpha": pdg.PAPER_LINEAR_ALPHA,
-                                        "beta": pdg.PAPER_LINEAR_BETA},
-        "K_Pa": args.K, "experiments_without_onset": int((~res["onset_found"]).sum())})
-    fig_path = save_figure(
-        phase_plots.plot_tensile_strength(found["C"], found["sigma_tilde_c"], fit),
-        out / "fig9c_tensile_strength.png", fmt=figure_format(args))
-    if args.plot_onsets:
-        for _, row in res.iterrows():
-            tr = pdg.read_pressure_trace(table_path.parent / str(row[args.trace_column]),
-                                         time_column=args.time_column,
-                                         pressure_column=args.pressure_column,
-                                         strict=False)
-            on = pdg.detect_fracture_onset(tr["time_s"], tr["pressure_Pa"],
-                                           window_s=args.window_s,
-                                           noise_factor=args.noise_factor)
-            fig = phase_plots.plot_onset(tr["time_s"], tr["pressure_Pa"], on,
-                                         title=str(row[args.trace_column]))
-            name = Path(str(row[args.trace_column])).stem
-            save_figure(fig, out / "onsets" / f"{name}.png", fmt=figure_format(args))
+    with staged_outputs(out) as stage:  # all files or none
+        write_csv_atomic(res, stage / "tensile_strength.csv")
+        write_json_atomic(stage / "linear_fit.json", {
+            "fit": fit.to_dict(), "paper": {"alpha": pdg.PAPER_LINEAR_ALPHA,
+                                            "beta": pdg.PAPER_LINEAR_BETA},
+            "K_Pa": args.K, "experiments_without_onset": int((~res["onset_found"]).sum())})
+        fig_path = out / save_figure(
+            phase_plots.plot_tensile_strength(found["C"], found["sigma_tilde_c"], fit),
+            stage / "fig9c_tensile_strength.png", fmt=figure_format(args)).name
+        if args.plot_onsets:
+            for _, row in res.iterrows():
+                tr = pdg.read_pressure_trace(table_path.parent / str(row[args.trace_column]),
+                                             time_column=args.time_column,
+                                             pressure_column=args.pressure_column,
+                                             strict=False)
+                on = pdg.detect_fracture_onset(tr["time_s"], tr["pressure_Pa"],
+                                               window_s=args.window_s,
+                                               noise_factor=args.noise_factor)
+                fig = phase_plots.plot_onset(tr["time_s"], tr["pressure_Pa"], on,
+                                             title=str(row[args.trace_column]))
+                name = Path(str(row[args.trace_column])).stem
+                save_figure(fig, stage / "onsets" / f"{name}.png", fmt=figure_format(args))
     _say(args, f"fit: sigma~'_c = alpha C + beta with alpha = {fit.alpha:.4g} "
                f"[{fit.alpha_ci[0]:.4g}, {fit.alpha_ci[1]:.4g}], beta = {fit.beta:.4g} "
                f"[{fit.beta_ci[0]:.4g}, {fit.beta_ci[1]:.4g}] ({fit.n} experiments); paper: "
@@ -180,11 +182,13 @@ def cmd_classify(args: argparse.Namespace) -> int:
                        gamma_N_m=args.gamma, d_m=args.d)
     out = Path(args.out) if args.out else table_path.parent
     stem = table_path.stem
-    write_csv_atomic(res, out / f"{stem}_classified.csv")
     show_fit = law == "fits"
     fig = phase_plots.plot_phase_diagram(res, fit_lin=lin if show_fit else None,
                                          fit_pow=pw if show_fit else None)
-    fig_path = save_figure(fig, out / f"{stem}_phase_diagram.png", fmt=figure_format(args))
+    with staged_outputs(out) as stage:  # the table and the figure, or neither
+        write_csv_atomic(res, stage / f"{stem}_classified.csv")
+        fig_path = out / save_figure(fig, stage / f"{stem}_phase_diagram.png",
+                                     fmt=figure_format(args)).name
     a, b, n = pdg.crossover_coefficients(lin, pw)
     if law == "paper":
         _say(args, f"crossover (paper, printed): q~* = ({pdg.PAPER_CROSSOVER_A} C + "

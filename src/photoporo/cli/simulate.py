@@ -15,16 +15,15 @@ import warnings
 from pathlib import Path
 
 from ..figures import add_figure_format_option
+from .options import add_set_option, case_from_args, positive_int
 
 
 def add_commands(sub) -> None:
     """Add ``simulate``, ``params`` and ``plot`` to the subparsers of ``photoporo``."""
     p = sub.add_parser("simulate", help="run the two-phase poroelastic injection model")
     p.add_argument("--config", help="TOML case file ([parameters] and [numerics] tables)")
-    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                   help="set a parameter or numerical setting, repeatable: a bare number is SI, "
-                   "or give a unit: --set Q=\"100 mL/min\" --set K=\"200 kPa\"")
-    p.add_argument("--cells", type=int, help="number of cells")
+    add_set_option(p)
+    p.add_argument("--cells", type=positive_int, help="number of cells")
     p.add_argument("--t-end", type=float, help="end time [s]")
     p.add_argument("--max-wall-s", type=float, help="give up after this wall time [s]")
     p.add_argument("--out", required=True, help="output folder")
@@ -44,41 +43,6 @@ def add_commands(sub) -> None:
     add_figure_format_option(p)
     p.add_argument("--pressure-trace", help="measured trace CSV to draw on Fig. 4a (dots)")
     p.set_defaults(func=cmd_plot, without_dask=True)
-
-
-def case_from_args(args: argparse.Namespace):
-    """Parameters and Numerics from --config, then --set, then --cells / --t-end."""
-    from ..parameters import Numerics, Parameters, load_toml, parse_value
-
-    params, numerics = (load_toml(args.config) if args.config else
-                        (Parameters.paper(), Numerics()))
-    p_changes, n_changes = {}, {}
-    p_names = set(Parameters.__dataclass_fields__)
-    n_names = set(Numerics.__dataclass_fields__)
-    for item in args.set:
-        if "=" not in item:
-            msg = f"--set {item!r} is not of the form NAME=VALUE."
-            raise ValueError(msg)
-        name, text = (s.strip() for s in item.split("=", 1))
-        if name in p_names:
-            p_changes[name] = parse_value(Parameters, name, text)
-        elif name in n_names:
-            n_changes[name] = parse_value(Numerics, name, text)
-        else:
-            from ..units import with_hint
-
-            msg = (f"unknown name {name} in --set; valid names are "
-                   f"{', '.join(sorted(p_names))} (parameters) and "
-                   f"{', '.join(sorted(n_names))} (numerics).")
-            raise ValueError(with_hint(msg, [name], [*Parameters.__dataclass_fields__,
-                                                     *Numerics.__dataclass_fields__]))
-    if args.cells is not None:
-        n_changes["cells"] = args.cells
-    if args.t_end is not None:
-        n_changes["t_end"] = args.t_end
-    if getattr(args, "max_wall_s", None) is not None:
-        n_changes["max_wall_s"] = args.max_wall_s
-    return params.replace(**p_changes), numerics.replace(**n_changes)
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:

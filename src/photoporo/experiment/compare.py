@@ -79,3 +79,51 @@ def run_radius(ds: xr.Dataset, default: float | None = None) -> float:
         msg = "run has no attribute R and no r_node; cannot scale r / R."
         raise ValueError(msg)
     return default
+
+
+#: relative difference of the cell (or port) radii above which a comparison is refused [-]:
+#: the analysis's R defaults to the farthest particle + d/2, a few per cent inside the wall
+GEOMETRY_RTOL = 0.10
+
+
+def check_geometry(ds: xr.Dataset, meta: Mapping, *, rtol: float = GEOMETRY_RTOL) -> None:
+    """Refuse an experiment and a run of different cells (r / R would not mean the same).
+
+    Compares the analysis's ``cell_radius_m`` (and ``port_radius_m`` when it has one) with the
+    run's ``R`` (and ``r0``). One-line ValueError naming both values and the options of
+    ``photoporo compare`` that override it (``--rescale`` or ``--allow-geometry-mismatch``).
+
+    Args:
+        ds: the model run.
+        meta: the analysis's metadata (``analysis.json``).
+        rtol: largest accepted relative difference [-].
+    """
+    pairs = (("cell radius", "cell_radius_m", "R"), ("port radius", "port_radius_m", "r0"))
+    for what, exp_key, run_key in pairs:
+        e, m = meta.get(exp_key), ds.attrs.get(run_key)
+        if e is None or m is None:
+            continue
+        e, m = float(e), float(m)
+        if not (np.isfinite(e) and np.isfinite(m)) or abs(e - m) > rtol * max(abs(e), abs(m)):
+            msg = (f"the experiment's {what} {exp_key} = {e:g} m differs from the run's "
+                   f"{run_key} = {m:g} m by more than {100 * rtol:g} %; compare a run of the "
+                   "same cell, or give --rescale (model r and u_r scaled by the ratio of the "
+                   "cell radii) or --allow-geometry-mismatch.")
+            raise ValueError(msg)
+
+
+def rescale_profiles(model: pd.DataFrame, factor: float) -> pd.DataFrame:
+    """Model profiles of a geometrically similar cell ``factor`` times larger.
+
+    Lengths (``r_m``, ``u_r_m``) are multiplied by ``factor``; strains and stresses are kept
+    (their value at the same r / R is unchanged by a uniform scaling of the geometry when the
+    flow is self-similar, which the caller asserts by asking for it).
+    """
+    if not (np.isfinite(factor) and factor > 0):
+        msg = f"rescale factor = {factor!r} is out of range; valid range is (0, inf)."
+        raise ValueError(msg)
+    out = model.copy()
+    for col in ("r_m", "u_r_m"):
+        if col in out:
+            out[col] = out[col] * factor
+    return out
