@@ -23,23 +23,58 @@ import numpy as np
 
 @contextmanager
 def exclusive_lock(lock_path: str | Path, in_use: str) -> Iterator[None]:
-    """Hold the file lock ``lock_path`` (filelock, portable) or refuse at once.
+    """Hold the file lock ``lock_path`` or refuse at once; the lock file is removed at the end.
+
+    POSIX: ``flock`` on the file, which the operating system releases when the process dies.
+    The file is unlinked while still locked, when the block ends whatever its outcome; a
+    process that opened it just before then locks an unlinked file, sees that the path no
+    longer names it, and retries on a fresh file. Elsewhere (Windows): :mod:`filelock`.
 
     Args:
         lock_path: the lock file [path].
         in_use: the one-line message of the ValueError raised when another process holds it.
     """
-    from filelock import FileLock, Timeout
-
-    lock = FileLock(lock_path, timeout=0)
     try:
-        lock.acquire()
-    except Timeout:
-        raise ValueError(in_use) from None
+        import fcntl
+    except ImportError:  # pragma: no cover - Windows
+        fcntl = None
+    if fcntl is None:  # pragma: no cover - Windows
+        from filelock import FileLock, Timeout
+
+        lock = FileLock(lock_path, timeout=0)
+        try:
+            lock.acquire()
+        except Timeout:
+            raise ValueError(in_use) from None
+        try:
+            yield
+        finally:
+            lock.release()
+        return
+    path = os.fspath(lock_path)
+    while True:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            raise ValueError(in_use) from None
+        held = os.fstat(fd)
+        try:
+            now = os.stat(path)
+        except FileNotFoundError:
+            now = None
+        if now is not None and (now.st_ino, now.st_dev) == (held.st_ino, held.st_dev):
+            break
+        os.close(fd)  # locked a file its holder had already unlinked: try the new one
     try:
         yield
     finally:
-        lock.release()
+        try:
+            os.unlink(path)
+        except OSError:
+            pass
+        os.close(fd)
 
 
 STAGE_PREFIX = ".photoporo-stage-"

@@ -38,12 +38,39 @@ FORMAT = "photoporo-results-folder/1"
 _RUN_FILE = re.compile(r"^(run\.nc|summary\.json|manifest\.json|fig[^/]*\.png|\..*\.part)$")
 
 
+#: the longest file name of common file systems (ext4, APFS, NTFS) [bytes]
+NAME_MAX = 255
+_ID_CHARS = 32  # a uuid4 in hex
+
+
+def _stem(folder: Path) -> str:
+    """The part of the folder's name its hidden siblings carry (shortened to fit NAME_MAX).
+
+    ``.NAME.new-<32 hex>`` is 39 bytes longer than NAME: a long legal name (250 bytes) keeps
+    its first bytes and a hash of the whole name, so siblings stay unique and under 255 bytes.
+    """
+    name = folder.name
+    room = NAME_MAX - len(".") - len(".new-") - _ID_CHARS
+    if len(name.encode()) <= room:
+        return name
+    digest = hashlib.sha256(name.encode()).hexdigest()[:12]
+    head = name.encode()[:room - 13].decode("utf-8", "ignore")
+    return f"{head}~{digest}"
+
+
 def _siblings(folder: Path, kind: str) -> list[Path]:
-    return sorted(folder.parent.glob(f".{folder.name}.{kind}-*"))
+    return sorted(folder.parent.glob(f".{glob_escape(_stem(folder))}.{kind}-*"))
+
+
+def glob_escape(text: str) -> str:
+    """``text`` with the glob metacharacters * ? [ quoted (a folder named ``run[1]``)."""
+    import glob
+
+    return glob.escape(text)
 
 
 def _lock_path(folder: Path) -> Path:
-    return folder.parent / f".{folder.name}.lock"
+    return folder.parent / f".{_stem(folder)}.lock"
 
 
 def _fsync_dir(path: Path) -> None:
@@ -110,6 +137,14 @@ def verify(folder: str | Path, names: tuple[str, ...] | None = None) -> str | No
     return str(manifest["run_id"])
 
 
+def read_manifest_or_none(folder: Path) -> dict[str, Any] | None:
+    """The manifest of ``folder``, or None when it has none or it cannot be read."""
+    try:
+        return read_manifest(folder)
+    except (ValueError, OSError):
+        return None
+
+
 def _complete(stage: Path) -> bool:
     try:
         return verify(stage) is not None
@@ -130,11 +165,20 @@ def recover(folder: str | Path) -> None:
     if not folder.exists():
         for new in _siblings(folder, "new"):
             run_id = new.name.rsplit("-", 1)[1]
-            old = folder.parent / f".{folder.name}.old-{run_id}"
-            if old.is_dir() and _complete(new):
+            old = folder.parent / f".{_stem(folder)}.old-{run_id}"
+            if not old.is_dir():
+                continue
+            # the kill fell between the two renames: finish the swap if the new run is whole,
+            # else undo it (a stage is complete before the first rename, so an incomplete
+            # one was damaged afterwards: the old run is the only whole one left)
+            if _complete(new):
                 os.rename(new, folder)
-                _fsync_dir(folder.parent)
-                break
+            elif _complete(old) or read_manifest_or_none(old) is None:
+                os.rename(old, folder)
+            else:
+                continue
+            _fsync_dir(folder.parent)
+            break
     for leftover in _siblings(folder, "new") + _siblings(folder, "old"):
         shutil.rmtree(leftover, ignore_errors=True)
     if folder.is_dir():
@@ -152,7 +196,7 @@ class FolderTransaction:
     def __init__(self, folder: Path, run_id: str) -> None:
         self.folder = folder
         self.run_id = run_id
-        self.stage = folder.parent / f".{folder.name}.new-{run_id}"
+        self.stage = folder.parent / f".{_stem(folder)}.new-{run_id}"
 
     def _write_manifest(self, extra: dict[str, Any]) -> None:
         files = {}
@@ -174,7 +218,7 @@ class FolderTransaction:
         self._write_manifest(extra or {})
         old = None
         if self.folder.exists():
-            old = self.folder.parent / f".{self.folder.name}.old-{self.run_id}"
+            old = self.folder.parent / f".{_stem(self.folder)}.old-{self.run_id}"
             os.rename(self.folder, old)
         os.rename(self.stage, self.folder)
         _fsync_dir(self.folder.parent)
@@ -253,18 +297,20 @@ class FolderWriteError(OSError):
 
 
 def prepare_to_read(folder: str | Path) -> None:
-    """Before reading a results folder: finish a swap a killed run left half done.
+    """Before reading a results folder: what :func:`recover` does, if no run holds the lock.
 
-    Takes the folder's lock without waiting; if a run holds it, reads what is there.
+    A swap a killed run left half done is finished, and the staging folders and ``*.part``
+    files of killed runs are removed (every reader recovers, like every writer). Takes the
+    folder's lock without waiting; if a run holds it, reads what is there.
     """
-    from filelock import FileLock, Timeout
-
     folder = Path(folder).resolve()
-    if folder.exists() or not _siblings(folder, "new"):
+    leftovers = _siblings(folder, "new") + _siblings(folder, "old")
+    if folder.is_dir():
+        leftovers += list(folder.glob(".*.part"))
+    if not leftovers:
         return
-    lock = FileLock(_lock_path(folder), timeout=0)
     try:
-        with lock:
+        with exclusive_lock(_lock_path(folder), "in use"):
             recover(folder)
-    except (Timeout, OSError):
+    except (ValueError, OSError):
         pass

@@ -166,7 +166,7 @@ def test_os_errors_are_one_line_exit_1(tmp_path, capsys, monkeypatch):
 
     monkeypatch.setattr("photoporo.results.write_atomic", full)
     _fails(["simulate", *FAST, "--out", tmp_path / "o"], 1, "No space left on device", capsys)
-    assert sorted(os.listdir(tmp_path)) == [".o.lock"]
+    assert sorted(os.listdir(tmp_path)) == []  # nothing left behind, not even the lock
 
 
 def test_netcdf_hdf_error_is_one_line_exit_1(tmp_path, capsys, monkeypatch):

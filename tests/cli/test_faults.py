@@ -61,7 +61,7 @@ def _kill_at_random_moments(tmp_path: Path, kills: int, seed: int) -> set[str]:
     subprocess.run(_simulate_cmd(out, 3.0e-6, figures=False), check=True,
                    stderr=subprocess.DEVNULL)
     assert assert_one_whole_run(out) == 3.0e-6
-    assert sorted(p for p in os.listdir(tmp_path) if p.startswith(".run.")) == [".run.lock"]
+    assert sorted(p for p in os.listdir(tmp_path) if p.startswith(".run.")) == []
     return outcomes
 
 
@@ -118,7 +118,7 @@ def test_a_full_disk_keeps_the_old_run_and_says_so(tmp_path, capsys):
         assert code == 1 and err.count("\n") == 1 and "Traceback" not in err
         assert "No space left on device" in err or "HDF error" in err, err
         assert assert_one_whole_run(out) == old
-        assert sorted(os.listdir(disk)) == [".run.lock", "run"]
+        assert sorted(os.listdir(disk)) == ["run"]
 
 
 def test_a_read_only_folder_is_one_line_exit_1(tmp_path, capsys):

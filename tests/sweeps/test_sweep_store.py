@@ -148,9 +148,10 @@ def test_sweep_files_get_the_permissions_of_the_umask(tmp_path):
                  out_dir=tmp_path, keep_datasets=True, quiet=True)
     finally:
         os.umask(old)
-    files = [tmp_path / "manifest.json", tmp_path / "results.csv", tmp_path / ".lock",
+    files = [tmp_path / "manifest.json", tmp_path / "results.csv",
              *(tmp_path / "cases").iterdir()]
-    assert len(files) == 5  # the record and the Dataset of the case
+    assert len(files) == 4  # the record and the Dataset of the case
+    assert not (tmp_path / ".lock").exists()  # removed when the sweep ends
     assert {p.name: oct(p.stat().st_mode & 0o777) for p in files} == {
         p.name: "0o644" for p in files}
 

@@ -115,6 +115,13 @@ def failure_message(exc: BaseException) -> tuple[int, str]:
 
     if isinstance(exc, ConvergenceError | ModelValidityError):
         return EXIT_FAILURE, str(exc)
+    if isinstance(exc, RecursionError):  # a file nested thousands of levels deep
+        return EXIT_USAGE, ("the input nests its tables, arrays or objects too deeply to read; "
+                            "give a flat file (see the command's --help).")
+    if type(exc) is RuntimeError and str(exc).startswith("Symlink loop from"):
+        where = str(exc).removeprefix("Symlink loop from").strip()  # pathlib's resolve()
+        return EXIT_USAGE, (f"the path {where} is a loop of symbolic links; give a real file "
+                            "or folder.")
     if isinstance(exc, RuntimeError):  # netCDF4/HDF5 errors and friends
         return EXIT_FAILURE, f"{exc} ({type(exc).__name__})"
     return EXIT_FAILURE, (f"internal error {type(exc).__name__}: {exc} (run again with --debug "
