@@ -391,7 +391,7 @@ def parse_value(cls: type, name: str, text: str) -> Any:
         if name == "output_times":
             return tuple(to_si(name, x, unit) for x in text.split(",") if x.strip())
         if isinstance(default, float) or default is None:
-            return to_si(name, text.strip().strip("'\""), unit)
+            return to_si(name, text.strip(" \t\r\n").strip("'\""), unit)
         return text.strip().strip("'\"")
     except ValueError as exc:
         if isinstance(exc, ValueTextError) or (isinstance(default, float | None)

@@ -72,6 +72,8 @@ def _is_physical(unit: str) -> bool:
 
 def _quantity(name: str, value: Any, unit: str) -> Any:
     """``value`` as a Quantity of the package registry, or a plain number (SI)."""
+    if isinstance(value, str):
+        check_value_text(name, value, unit)  # before pint: a long string is refused at once
     ureg = registry()
     if _is_quantity(value):
         mag = value.magnitude
@@ -81,7 +83,6 @@ def _quantity(name: str, value: Any, unit: str) -> Any:
         return ureg.Quantity(mag, str(value.units))
     if isinstance(value, str):
         text = value.strip()
-        check_value_text(name, value, unit)
         try:
             return float(text)
         except ValueError:
@@ -112,6 +113,7 @@ def check_value_text(name: str, text: str, unit: str = "") -> None:
     time on a 100,000-character string, and an invisible format character (a right-to-left
     mark, a zero-width space) hides what the value is. Each is refused, naming the value.
     """
+    text = text.strip(" \t\r\n")
     shown = text if len(text) <= 40 else text[:37] + "..."
     if len(text) > MAX_VALUE_CHARS:
         msg = (f"{name} = {shown!r} is {len(text)} characters long; give one number with an "

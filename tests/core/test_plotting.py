@@ -95,3 +95,45 @@ def test_save_figure_replaces_the_suffix_and_rejects_unknown_formats(tmp_path):
     assert (tmp_path / "a.svg").is_file() and not (tmp_path / "a.png").exists()
     with pytest.raises(ValueError, match="figure format = 'jpeg'.*png, pdf, svg"):
         check_format("jpeg")
+
+
+def test_fig4_profile_times_show_the_evolution_and_are_the_marked_times():
+    """Six of the eight profiles before breakthrough (2.1 s), two after; panel (a) marks
+    exactly those times; p(r) is drawn to the wall value p(R) = 0, inside the axes."""
+    from photoporo.plotting import profile_times
+
+    t = np.round(np.arange(0.05, 6.0001, 0.05), 10)
+    ds = _run_like()
+    ds = ds.interp(t=t, kwargs={"fill_value": "extrapolate"})
+    times = profile_times(ds)
+    assert len(times) == 8 and sum(tt <= 2.1 + 1e-9 for tt in times) == 6
+    np.testing.assert_allclose(times[:6], np.linspace(0, 2.1, 7)[1:], atol=0.025)
+    fig = figure_pressure_saturation(ds)
+    marked = fig.axes[0].collections[0].get_offsets()[:, 0]
+    np.testing.assert_allclose(marked, times)
+    ax = fig.axes[1]
+    assert ax.get_ylim()[0] <= 0.0
+    assert all(line.get_ydata()[-1] == 0.0 and line.get_xdata()[-1] == 1.0 for line in ax.lines)
+
+
+def test_sign_rule_flips_where_the_magnitudes_cross():
+    """sigma'_r = -1 + r, sigma'_t = 0.5 (|s_t| = |s_r| at r = 0.5 and r = 1.5): the flips are
+    found there (linear data: interpolation exact), and Fig. 8b marks them and draws
+    sigma'_t - sigma'_r beside delta sigma'."""
+    from photoporo.plotting import sign_rule_flips
+
+    r = np.linspace(0.01, 2.01, 41)  # no node on a crossing or on the kink of |s_r| at 1
+    flips = sign_rule_flips(r, -1.0 + r, np.full_like(r, 0.5))
+    np.testing.assert_allclose(flips, [0.5, 1.5], atol=1e-12)
+    d = np.array([1.0, 0.0, -1.0, -1.0, 0.0, 0.0, 2.0])  # zeros on nodes: one flip each
+    assert sign_rule_flips(np.arange(7.0), np.full(7, 5.0), 5.0 + d) == [1.0, 4.0]
+    ds = _run_like()
+    x = ds.r.values / ds.attrs["R"]
+    s_r = np.tile(-2e4 * (1 - x), (ds.sizes["t"], 1))
+    s_t = np.full_like(s_r, 1e4)
+    ds["sigma_rr_eff"] = (("t", "r"), s_r)
+    ds["sigma_tt_eff"] = (("t", "r"), s_t)
+    fig = figure_profiles(ds, "delta_sigma_eff", scale=1e-3, sign_rule=True)
+    vlines = [ln for ln in fig.axes[0].lines if ln.get_linestyle() == ":"]
+    assert len(vlines) == 1 and vlines[0].get_xdata()[0] == pytest.approx(0.5, abs=1e-9)
+    assert any("flips the sign" in t.get_text() for t in fig.texts)

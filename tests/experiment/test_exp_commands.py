@@ -96,6 +96,47 @@ def test_compare_with_a_model_run(files, tmp_path):
               "--time-offset-s", "10", "--quiet"])
 
 
+def test_compare_refuses_a_run_of_another_cell_or_rescales_it(files, tmp_path):
+    """A run of the paper's cell (R = 0.053 m) against a 0.015 m experiment: refused, naming
+    both radii and the options; ``--rescale`` scales the model's lengths by 0.015 / 0.053
+    (checked against the cylinder formula at the scaled radii); a results folder is a run."""
+    root, _ = files
+    out = root / "out_cmp_geom"
+    _run(_analyze_args(root / "bright", out, "--cell-radius-m", str(RC)))
+    R_run = 0.053
+    rn, t = np.linspace(4e-3, R_run, 21), np.linspace(0, 0.3, 7)
+    r = 0.5 * (rn[1:] + rn[:-1])
+
+    def sol(x, ti):
+        return pressurised_cylinder(x, P=20e3 * min(ti / 0.2, 1.0), r0=4e-3, R=R_run, K=200e3,
+                                    nu=0.4)
+
+    ds = xr.Dataset({
+        "u_r": (("t", "r_node"), np.array([sol(rn, ti).u_r for ti in t])),
+        "eps_kk": (("t", "r"), np.array([sol(r, ti).eps_kk for ti in t]))},
+        coords={"t": t, "r": r, "r_node": rn}, attrs={"R": R_run, "r0": 4e-3})
+    folder = tmp_path / "paper"
+    folder.mkdir()
+    ds.to_netcdf(folder / "run.nc")
+    cmp = tmp_path / "cmp"
+    with pytest.raises(ValueError, match=r"cell_radius_m = 0.015 m differs from the run's "
+                                         r"R = 0.053 m.*--rescale.*--allow-geometry-mismatch"):
+        _run(["compare", str(out), str(folder), "--out", str(cmp), "--quiet"])
+    assert not cmp.exists()  # nothing written
+    assert _run(["compare", str(out), str(folder), "--out", str(cmp), "--quiet",
+                 "--rescale"]) == 0
+    prof = pd.read_csv(cmp / "model_profiles.csv")
+    m = prof[(prof["frame"] == 1) & prof["u_r_m"].notna()]
+    k = RC / R_run
+    np.testing.assert_allclose(m["r_m"], rn * k, rtol=1e-12)
+    np.testing.assert_allclose(m["u_r_m"], k * sol(m["r_m"].to_numpy() / k, 0.1).u_r,
+                               rtol=1e-10)
+    assert _run(["compare", str(out), str(folder / "run.nc"), "--out", str(tmp_path / "c2"),
+                 "--quiet", "--allow-geometry-mismatch"]) == 0
+    with pytest.raises(ValueError, match="is a folder without run.nc"):
+        _run(["compare", str(out), str(tmp_path), "--out", str(cmp), "--quiet"])
+
+
 def test_calibrate_command(tmp_path):
     cal = synthetic.synthetic_calibration(pressures_pa=[2e3, 4e3, 6e3],
                                           inner_radii_m=[4e-3, 4.5e-3, 5e-3], F_per_pa=5e-3,

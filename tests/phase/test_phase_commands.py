@@ -76,6 +76,41 @@ def test_tensile_command_fits_synthetic_traces(rng, tmp_path, capsys):
     assert len(list((tmp_path / "o" / "onsets").glob("*.png"))) == 9
 
 
+@pytest.mark.parametrize("Cs", [[0.01], [0.02, 0.02]])
+def test_a_refused_tensile_table_leaves_no_file(rng, tmp_path, Cs):
+    """One trace, or two at the same C: refused (exit 2 in the CLI) before anything is written."""
+    rows = []
+    for i, C in enumerate(Cs):
+        P_f = 200e3 * (28.23 * C + 0.37)
+        t, P = fracture_trace(rng, P_f=P_f, noise=0.005 * P_f)
+        pd.DataFrame({"t": t, "p": P}).to_csv(tmp_path / f"e{i}.csv", index=False)
+        rows.append({"trace": f"e{i}.csv", "C": C})
+    pd.DataFrame(rows).to_csv(tmp_path / "tensile.csv", index=False)
+    out = tmp_path / "o"
+    with pytest.raises(ValueError, match="fracture onsets"):
+        run(["phase-diagram", "tensile", str(tmp_path / "tensile.csv"), "--out", str(out),
+             "--time-column", "t", "--pressure-column", "p"])
+    assert not out.exists() or list(out.iterdir()) == []
+
+
+def test_classify_on_a_full_disk_leaves_no_partial_table_and_names_the_folder(
+        rng, tmp_path, monkeypatch, capsys):
+    from photoporo.cli import main
+
+    experiments_table(rng).to_csv(tmp_path / "experiments.csv", index=False)
+
+    def full(*args, **kwargs):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr("matplotlib.figure.Figure.savefig", full)
+    out = tmp_path / "o"
+    assert main(["phase-diagram", "classify", str(tmp_path / "experiments.csv"), "--out",
+                 str(out)]) == 1
+    err = capsys.readouterr().err
+    assert "No space left on device" in err and str(out) in err and err.count("\n") == 1
+    assert list(out.iterdir()) == []  # neither the table nor a stage
+
+
 def test_capillary_command(capsys):
     assert run(["phase-diagram", "capillary", "--param", "Q_mL_min=100", "--gamma",
                 "0.035"]) == 0

@@ -184,3 +184,37 @@ def test_cli_sweep_without_scheduler_imports_no_dask(tmp_path):
     args = build_parser().parse_args(["sweep", "--config", "s", "--out", "o", "--scheduler",
                                       "local"])
     assert args.without_dask is False
+
+
+def test_a_sweep_whose_cases_all_fail_exits_1_and_prints_the_error_and_its_hint(tmp_path,
+                                                                               capsys):
+    """``vary Q = [100]`` (m^3/s, a unit mistake): the error, its count and the precheck's
+    did-you-mean are printed, exit 1; the folder stays a valid, resumable sweep."""
+    from photoporo.cli import main
+
+    path = tmp_path / "s.toml"
+    path.write_text("[numerics]\ncells = 8\nt_end = 0.05\n[vary]\nQ = [100, 200]\n")
+    out = tmp_path / "out"
+    assert main(["sweep", "--config", str(path), "--out", str(out), "--quiet"]) == 1
+    err = capsys.readouterr().err
+    assert "2 case(s) failed with ModelValidityError" not in err  # two kinds: two messages
+    assert err.count("failed with ModelValidityError") == 2
+    assert "did you mean 100 mL/min" in err
+    assert "no case of the sweep succeeded" in err
+    table = pd.read_csv(out / "results.csv")
+    assert list(table["status"]) == ["error", "error"]
+    assert main(["sweep", "--config", str(path), "--out", str(out), "--quiet"]) == 1
+    assert "2 from earlier runs" in capsys.readouterr().out  # resumable
+
+
+def test_error_summary_groups_by_kind_commonest_first():
+    from photoporo.cli.sweep import error_summary
+
+    table = pd.DataFrame({"status": ["error", "ok", "error", "error", "failed"],
+                          "error_type": ["A", None, "B", "B", "C"],
+                          "error_message": ["a", None, "b", "b", "c"],
+                          "warnings": [None, None, "W: x; Y: z", None, None]})
+    lines = error_summary(table)
+    assert lines[0] == "2 case(s) failed with B: b"
+    assert lines[1] == "  warning of the first such case: W: x; Y: z"
+    assert lines[2:] == ["1 case(s) failed with A: a", "1 case(s) failed with C: c"]

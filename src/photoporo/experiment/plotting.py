@@ -169,6 +169,12 @@ def plot_calibration(cal) -> Figure:
     ax_i.set_xlabel("r [mm]")
     ax_i.set_ylabel(r"$I(r)$ [counts]")
     ax_i.legend(fontsize=7)
+    from matplotlib.lines import Line2D
+
+    ax_s.legend(handles=[Line2D([], [], color="0.3", lw=1.2, label=r"measured, $I / F$"),
+                         Line2D([], [], color="r", lw=1.0, ls="--",
+                                label="theory (pressurised cylinder)")],
+                fontsize=7, frameon=False)
     ax_s.set_xlabel("r [mm]")
     ax_s.set_ylabel(r"$\delta\sigma'$ [kPa]")
     ax_s.set_title(f"F = {cal.F_per_pa * 1e3:.4g} ± {cal.F_std_per_pa * 1e3:.2g} counts/kPa",

@@ -39,14 +39,31 @@ def figure_profiles(profiles) -> Figure:
     n = max(len(profiles), 1)
     fig = Figure(figsize=(3.2 * n, 3.0), layout="constrained")
     axes = np.atleast_1d(fig.subplots(1, n, squeeze=False)[0])
+    from matplotlib.ticker import MaxNLocator, ScalarFormatter
+
     for ax, pr in zip(axes, profiles, strict=False):
         ax.plot(pr.values, pr.delta_chi2, "ko-", ms=3, lw=1, label="model")
         ax.plot(pr.values, pr.quadratic, "C3--", lw=1, label="linearised")
         ax.axhline(3.84, color="0.6", lw=0.8, ls=":")
-        ax.set(xscale="log", xlabel=f"{pr.name} [SI]", title=pr.name)
+        # a linear axis with at most 4 ticks and a common power of ten: the profiles span a
+        # factor of a few, where a log axis labels its minor ticks on top of each other
+        ax.xaxis.set_major_locator(MaxNLocator(4))
+        fmt = ScalarFormatter(useMathText=True)
+        fmt.set_powerlimits((-2, 3))
+        ax.xaxis.set_major_formatter(fmt)
+        ax.set(xlabel=f"{pr.name} [{_unit(pr.name)}]", title=pr.name)
     axes[0].set_ylabel(r"$\Delta\chi^2$")
     axes[0].legend(frameon=False, fontsize=8)
     return fig
+
+
+def _unit(name: str) -> str:
+    """The SI unit of parameter ``name`` as drawn on an axis ('-' for a dimensionless one)."""
+    from photoporo.parameters import Parameters
+    from photoporo.units import field_unit
+
+    unit = field_unit(Parameters, name)
+    return {"": "-", "1": "-", "m^2": "m$^2$", "m^3/s": "m$^3$/s", "m^3": "m$^3$"}.get(unit, unit)
 
 
 def figure_trace_on_fig4(ds, trace, comparison: dict | None = None):
