@@ -15,8 +15,11 @@ hooks:
   - docs/api_pages.py          # one API reference page per module, from the docstrings
 plugins:
   - search
-  - mkdocs-jupyter:            # the example notebooks, rendered as stored (not executed)
-      execute: false
+  - mkdocs-jupyter:            # the example notebooks, executed in the build: pages show figures
+      # (outputs cached in .cache/mkdocs-jupyter, keyed by the notebook; not committed).
+      # PHOTOPORO_DOCS_EXECUTE=false builds without running them (the fast link check).
+      execute: !ENV [PHOTOPORO_DOCS_EXECUTE, true]
+      allow_errors: false
       include_source: true
       include: ["*.ipynb"]
   - mkdocstrings:
@@ -35,6 +38,11 @@ plugins:
             filters: ["!^_"]
             show_if_no_docstring: false
             heading_level: 2
+validation:                    # with --strict, a broken link or anchor fails the build
+  omitted_files: info            # the API pages are reached from api/index.md, not the nav
+  absolute_links: warn
+  unrecognized_links: warn
+  anchors: warn
 markdown_extensions:
   - tables
   - admonition

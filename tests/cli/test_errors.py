@@ -61,8 +61,14 @@ def _bad_runs(good: str, folder):
         "no time step": (put("not", lambda p: ds.isel(t=slice(0, 0)).to_netcdf(
             p, unlimited_dims=["t"])), "holds 0 output times"),
         "all NaN": (put("nan", lambda p: nan.to_netcdf(p)), "not finite numbers"),
-        "a folder": (folder / "not", "is a folder"),
+        # a results folder stands for its run.nc (plot and compare take either)
+        "a folder without run.nc": (_mkdir(folder / "no_run"), "is a folder without run.nc"),
     }
+
+
+def _mkdir(path):
+    path.mkdir(exist_ok=True)
+    return path
 
 
 def test_plot_refuses_bad_files_with_one_line(good_run, tmp_path, capsys):

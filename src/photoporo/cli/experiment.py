@@ -13,7 +13,7 @@ from pathlib import Path
 
 from ..figures import add_figure_format_option, figure_format, save_figure
 from ..files import staged_outputs, write_csv_atomic, write_json_atomic
-from .options import check_csv, nonnegative_int, run_file_argument
+from .options import check_csv, nonnegative_int, output_folder, run_file_argument
 
 
 def _pair(name: str, text: str | None) -> tuple[float, float] | None:
@@ -72,6 +72,7 @@ def run_analyze(args: argparse.Namespace) -> int:
         snapshot_frames,
     )
 
+    out = output_folder(args.out)
     src = Path(args.frames)
     is_csv = src.suffix.lower() == ".csv"
     if is_csv and not src.is_file():
@@ -101,35 +102,37 @@ def run_analyze(args: argparse.Namespace) -> int:
         cell_radius_m=args.cell_radius_m, invasion=args.invasion,
         snapshot_frames=field_snaps, quiet=args.quiet,
     )
-    out = Path(args.out)
-    write_analysis(res, out, fmt=args.format)
-    p = res.particles
-    if snaps is not None:
-        _check_frames("--snapshot-frames", snaps, p["frame"].unique())
-    frames = snapshot_frames(p["frame"].unique()) if snaps is None else snaps
-    R = res.meta["cell_radius_m"]
-    _save(args, plot_particle_field(p, "u_r_m", frames=frames, R_m=R),
-          out / "fig5a_u_r_field.png")
-    _save(args, plot_particle_field(p, "eps_kk", frames=frames, R_m=R),
-          out / "fig6a_eps_kk_field.png")
-    _save(args, plot_radial_comparison(p, "u_r_m", frames=frames, R_m=R, profile=res.radial),
-          out / "fig5b_u_r_radial.png")
-    _save(args, plot_radial_comparison(p, "eps_kk", frames=frames, R_m=R, profile=res.radial),
-          out / "fig6b_eps_kk_radial.png")
-    if "delta_sigma_eff_pa" in p.columns:
-        _save(args, plot_particle_field(p, "delta_sigma_eff_pa", frames=frames, R_m=R),
-              out / "fig8a_delta_sigma_particles.png")
-        _save(args, plot_radial_comparison(p, "delta_sigma_eff_pa", frames=frames, R_m=R,
-                                     profile=res.stress_radial),
-              out / "fig8b_delta_sigma_radial.png")
-    if res.stress_fields:
-        times = {f: f / res.meta["frame_rate_hz"] for f in res.stress_fields}
-        _save(args, plot_image_fields(res.stress_fields, pixel_size_m=res.meta["pixel_size_m"],
-                                centre_px=tuple(res.meta["centre_px"]),
-                                label=r"$\delta\sigma'$ [kPa]", scale=1e-3, times_s=times),
-              out / "fig8a_delta_sigma_field.png")
-    if res.invasion is not None:
-        _save(args, plot_invasion(res.invasion), out / "fig_invasion.png")
+    with staged_outputs(out) as stage:  # the tables and figures, or nothing
+        write_analysis(res, stage, fmt=args.format)
+        p = res.particles
+        if snaps is not None:
+            _check_frames("--snapshot-frames", snaps, p["frame"].unique())
+        frames = snapshot_frames(p["frame"].unique()) if snaps is None else snaps
+        R = res.meta["cell_radius_m"]
+        _save(args, plot_particle_field(p, "u_r_m", frames=frames, R_m=R),
+              stage / "fig5a_u_r_field.png")
+        _save(args, plot_particle_field(p, "eps_kk", frames=frames, R_m=R),
+              stage / "fig6a_eps_kk_field.png")
+        _save(args, plot_radial_comparison(p, "u_r_m", frames=frames, R_m=R,
+                                           profile=res.radial), stage / "fig5b_u_r_radial.png")
+        _save(args, plot_radial_comparison(p, "eps_kk", frames=frames, R_m=R,
+                                           profile=res.radial), stage / "fig6b_eps_kk_radial.png")
+        if "delta_sigma_eff_pa" in p.columns:
+            _save(args, plot_particle_field(p, "delta_sigma_eff_pa", frames=frames, R_m=R),
+                  stage / "fig8a_delta_sigma_particles.png")
+            _save(args, plot_radial_comparison(p, "delta_sigma_eff_pa", frames=frames, R_m=R,
+                                               profile=res.stress_radial),
+                  stage / "fig8b_delta_sigma_radial.png")
+        if res.stress_fields:
+            times = {f: f / res.meta["frame_rate_hz"] for f in res.stress_fields}
+            _save(args, plot_image_fields(res.stress_fields,
+                                          pixel_size_m=res.meta["pixel_size_m"],
+                                          centre_px=tuple(res.meta["centre_px"]),
+                                          label=r"$\delta\sigma'$ [kPa]", scale=1e-3,
+                                          times_s=times),
+                  stage / "fig8a_delta_sigma_field.png")
+        if res.invasion is not None:
+            _save(args, plot_invasion(res.invasion), stage / "fig_invasion.png")
     _report(res.meta, out, quiet=args.quiet)
     return 0
 
@@ -164,8 +167,8 @@ def run_calibrate(args: argparse.Namespace) -> int:
 
     from ..experiment.frames import FrameSequence, select_channel
     from ..experiment.photoelastic import calibrate_from_frames
-    from ..experiment.plotting import plot_calibration
 
+    out = output_folder(args.out)
     table_path = Path(args.table)
     if not table_path.is_file():
         msg = (f"--table = '{table_path}' does not exist; give a CSV with columns frame, "
@@ -198,20 +201,25 @@ def run_calibrate(args: argparse.Namespace) -> int:
                                 bin_width_m=args.bin_width_m, background=background,
                                 intercept=args.intercept, channel=args.channel,
                                 measure=args.measure, quiet=args.quiet)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    write_json_atomic(out / "calibration.json", {
-        **cal.to_dict(), "measure": args.measure, "channel": args.channel,
-        "centre_px": list(centre), "pixel_size_m": args.pixel_size_m,
-        "R_m": args.R_m, "K_pa": args.K_pa, "nu": args.nu, "bin_width_m": args.bin_width_m})
-    write_csv_atomic(cal.profiles, out / "calibration_profiles.csv")
-    _save(args, plot_calibration(cal), out / "fig7_calibration.png")
+    with staged_outputs(out) as stage:  # every file, or none
+        _write_calibration(args, cal, centre, stage)
     if not args.quiet:
         unit = "counts/Pa" if args.measure == "intensity" else "counts^2/px^2/Pa"
         print(f"F = {cal.F_per_pa:.6g} +- {cal.F_std_per_pa:.2g} {unit} "
               f"({100 * cal.confidence:.0f}% CI [{cal.ci_low_per_pa:.6g}, "
               f"{cal.ci_high_per_pa:.6g}]); wrote {out}")
     return 0
+
+
+def _write_calibration(args: argparse.Namespace, cal, centre, stage: Path) -> None:
+    from ..experiment.plotting import plot_calibration
+
+    write_json_atomic(stage / "calibration.json", {
+        **cal.to_dict(), "measure": args.measure, "channel": args.channel,
+        "centre_px": list(centre), "pixel_size_m": args.pixel_size_m,
+        "R_m": args.R_m, "K_pa": args.K_pa, "nu": args.nu, "bin_width_m": args.bin_width_m})
+    write_csv_atomic(cal.profiles, stage / "calibration_profiles.csv")
+    _save(args, plot_calibration(cal), stage / "fig7_calibration.png")
 
 
 # ---- compare ---------------------------------------------------------------------------------
@@ -227,6 +235,7 @@ def run_compare(args: argparse.Namespace) -> int:
     from ..experiment.plotting import plot_radial_comparison, snapshot_frames
     from ..results import open_run_file
 
+    out = output_folder(args.out)
     res = read_analysis(args.analysis)
     run = run_file_argument(args.run, "run")
     ds = open_run_file(run)  # one-line errors; checked against its folder's manifest
@@ -254,7 +263,6 @@ def run_compare(args: argparse.Namespace) -> int:
             raise ValueError(msg)
         model = rescale_profiles(model, float(R_exp) / R)
         R = float(R_exp)
-    out = Path(args.out)
     with staged_outputs(out) as stage:  # every file, or none
         write_csv_atomic(model, stage / "model_profiles.csv")
         _save(args, plot_radial_comparison(p, "u_r_m", frames=frames, R_m=R, model=model),

@@ -14,7 +14,7 @@ import os
 import sys
 from pathlib import Path
 
-from .options import add_set_option, case_from_args, positive_int
+from .options import add_set_option, case_from_args, output_folder, positive_int
 
 
 def _t_range(text: str | None):
@@ -32,21 +32,18 @@ def _t_range(text: str | None):
 def cmd_fit(args) -> int:
     import matplotlib.pyplot as plt  # noqa: F401  (Agg backend set by photoporo.plotting)
 
-    from photoporo.files import save_figure_atomic, write_json_atomic
+    from photoporo.files import save_figure_atomic, staged_outputs, write_json_atomic
     from photoporo.fit import fit_trace, misfit_profiles
     from photoporo.fit.plots import figure_fit, figure_profiles
     from photoporo.fit.problem import resolve_free
     from photoporo.phase import read_pressure_trace
     from photoporo.progress import progress_bar
 
+    out = output_folder(args.out)
     params, numerics = case_from_args(args)
     free = resolve_free(args.free, params)
     trace = read_pressure_trace(args.trace, time_unit=args.time_unit,
                                 pressure_unit=args.pressure_unit)
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        msg = f"--out {str(out)!r} is a file; give a folder."
-        raise ValueError(msg)
     workers = args.workers or min(len(free), os.cpu_count() or 1)
     with progress_bar(total=None, desc="fit", quiet=args.quiet, unit="run") as bar:
 
@@ -61,10 +58,11 @@ def cmd_fit(args) -> int:
     data = result.to_dict()
     data["profiles"] = [p.to_dict() for p in profiles]
     data["trace"] = str(args.trace)
-    write_json_atomic(out / "fit.json", data)
-    save_figure_atomic(figure_fit(result), out / "fit.png")
-    if profiles:
-        save_figure_atomic(figure_profiles(profiles), out / "fit_profile.png")
+    with staged_outputs(out) as stage:  # fit.json and the figures, or nothing
+        write_json_atomic(stage / "fit.json", data)
+        save_figure_atomic(figure_fit(result), stage / "fit.png")
+        if profiles:
+            save_figure_atomic(figure_profiles(profiles), stage / "fit_profile.png")
     for w in result.warnings:
         print(f"photoporo: warning: {w}", file=sys.stderr)
     if not args.quiet:

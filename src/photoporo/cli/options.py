@@ -216,3 +216,20 @@ def run_file_argument(text: str, what: str = "run") -> Path:
         msg = f"{what} = {text!r} does not exist; give a model run.nc or its results folder."
         raise ValueError(msg)
     return path
+
+
+def output_folder(text: str | Path, what: str = "--out") -> Path:
+    """The output folder of a command: refused at once if it is a file (or under one).
+
+    Every command checks its ``--out`` here, before any work, so that the mistake gets the
+    same one line and exit code 2 everywhere (``plot``, ``fit``, ``analyze``, ...).
+    """
+    path = Path(text)
+    for p in (path, *path.parents):
+        if p.exists() and not p.is_dir():
+            where = "is a file" if p == path else f"is under the file {str(p)!r}"
+            msg = f"{what} = {str(text)!r} {where}; give a folder (new, or an earlier one)."
+            raise ValueError(msg)
+        if p.exists():
+            break
+    return path

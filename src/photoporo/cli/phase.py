@@ -19,6 +19,7 @@ from .options import (
     add_dask_options,
     add_param_option,
     check_csv,
+    output_folder,
     params_from,
     positive_int,
 )
@@ -45,7 +46,7 @@ def cmd_model(args: argparse.Namespace) -> int:
     from ..parameters import Numerics
     from ..sweeps import sweep
 
-    out = Path(args.out)
+    out = output_folder(args.out)
     base = params_from(args.param)
     cases = pdg.model_cases(q_points=args.q_points, t_end_factor=args.t_end_factor)
     numerics = Numerics(cells=args.cells)
@@ -68,13 +69,14 @@ def cmd_model(args: argparse.Namespace) -> int:
     slim["Ca_star"] = [pdg.capillary_number(e, q, 2 * base.R, args.gamma, base.h, args.d)
                        for e, q in zip(slim["eta_o"], slim["Q"], strict=True)]
     slim["used_in_fit"] = slim["case_id"].isin(analysis.used["case_id"])
-    write_csv_atomic(slim, out / "hoop_stress_vs_q.csv")
     result = analysis.to_dict()
     result["numerics"] = {"cells": args.cells, "t_end_factor": args.t_end_factor}
-    write_json_atomic(out / "power_law_fit.json", result)
     fig = phase_plots.plot_hoop_stress(analysis.used, analysis.fit)
-    fig_path = save_figure(fig, out / "fig9b_hoop_stress.png", fmt=figure_format(args),
-                           tight=False, palette=True)
+    with staged_outputs(out) as stage:  # the table, the fit and the figure, or none
+        write_csv_atomic(slim, stage / "hoop_stress_vs_q.csv")
+        write_json_atomic(stage / "power_law_fit.json", result)
+        fig_path = out / save_figure(fig, stage / "fig9b_hoop_stress.png",
+                                     fmt=figure_format(args), tight=False, palette=True).name
     f = analysis.fit
     _say(args, f"fit: sigma~'_t,max = A q~^B with A = {f.A:.4g} [{f.A_ci[0]:.4g}, "
                f"{f.A_ci[1]:.4g}], B = {f.B:.4g} [{f.B_ci[0]:.4g}, {f.B_ci[1]:.4g}] "
@@ -99,9 +101,9 @@ def cmd_tensile(args: argparse.Namespace) -> int:
     from .. import phase as pdg
     from ..phase import plots as phase_plots
 
+    out = output_folder(args.out)
     table_path = check_csv(args.table, "table", numeric=("C", "C_fraction", "C_percent"))
     table = pd.read_csv(table_path)
-    out = Path(args.out)
     res = pdg.tensile_strengths(table, K_Pa=args.K, base_dir=table_path.parent,
                                 trace_column=args.trace_column, time_column=args.time_column,
                                 pressure_column=args.pressure_column, window_s=args.window_s,
@@ -180,7 +182,7 @@ def cmd_classify(args: argparse.Namespace) -> int:
     pw = fit_pow or (pdg.PAPER_POWER_A, pdg.PAPER_POWER_B)
     res = pdg.classify(exps, fit_lin=lin, fit_pow=pw, law=law, params=params,
                        gamma_N_m=args.gamma, d_m=args.d)
-    out = Path(args.out) if args.out else table_path.parent
+    out = output_folder(args.out) if args.out else table_path.parent
     stem = table_path.stem
     show_fit = law == "fits"
     fig = phase_plots.plot_phase_diagram(res, fit_lin=lin if show_fit else None,

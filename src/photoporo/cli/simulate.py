@@ -15,7 +15,13 @@ import warnings
 from pathlib import Path
 
 from ..figures import add_figure_format_option
-from .options import add_set_option, case_from_args, positive_int
+from .options import (
+    add_set_option,
+    case_from_args,
+    output_folder,
+    positive_int,
+    run_file_argument,
+)
 
 
 def add_commands(sub) -> None:
@@ -38,7 +44,7 @@ def add_commands(sub) -> None:
     p.set_defaults(func=cmd_params, without_dask=True)
 
     p = sub.add_parser("plot", help="redraw the figures of a run.nc")
-    p.add_argument("run", help="path of a run.nc file")
+    p.add_argument("run", help="a run.nc file, or the results folder holding it")
     p.add_argument("--out", help="output folder (default: the run's folder)")
     add_figure_format_option(p)
     p.add_argument("--pressure-trace", help="measured trace CSV to draw on Fig. 4a (dots)")
@@ -144,13 +150,16 @@ def cmd_plot(args: argparse.Namespace) -> int:
     Into the run's own folder (the default) as a transaction: the run's other files are linked
     into the stage beside the new figures, so the folder stays one whole run.
     """
+    from ..files import staged_outputs
     from ..plotting import write_run_figures
     from ..results import read_run
     from ..results_folder import MANIFEST, read_manifest, transaction, verify
     from .fit import read_trace_option, report_trace
 
     trace = read_trace_option(args.pressure_trace)
-    run = Path(args.run)
+    if args.out:
+        output_folder(args.out)
+    run = run_file_argument(args.run, "run")
     ds = read_run(run)
     folder = run.resolve().parent
     out = Path(args.out).resolve() if args.out else folder
@@ -159,9 +168,10 @@ def cmd_plot(args: argparse.Namespace) -> int:
             msg = (f"--out = {args.out!r} is the folder of another run; give a new folder, or "
                    "none to redraw into the run's own folder.")
             raise ValueError(msg)
-        paths = write_run_figures(ds, out, fmt=args.figure_format)
-        if trace is not None:
-            report_trace(ds, trace, out)
+        with staged_outputs(out) as stage:  # every figure, or none
+            paths = [out / p.name for p in write_run_figures(ds, stage, fmt=args.figure_format)]
+            if trace is not None:
+                report_trace(ds, trace, stage, shown_dir=out)
     else:
         verify(folder)  # the whole run, before its files are carried into the new folder
         manifest = read_manifest(folder)
