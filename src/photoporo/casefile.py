@@ -8,12 +8,21 @@ to SI by :mod:`photoporo.units` when the dataclasses are built.
 from __future__ import annotations
 
 import dataclasses
+import math
 import tomllib
+import warnings
 from pathlib import Path
 from typing import Any
 
-from .parameters import Numerics, Parameters, from_mapping
-from .units import with_hint
+from .parameters import USUAL_UNITS, Numerics, Parameters, from_mapping
+from .units import (
+    DEPRECATED_ALIASES,
+    field_unit,
+    is_physical,
+    registry,
+    to_si,
+    with_hint,
+)
 
 _TABLES = ("parameters", "numerics")
 
@@ -113,14 +122,12 @@ def toml_template(params: Parameters | None = None, numerics: Numerics | None = 
 
 def _usual_unit(name: str, value: float) -> str:
     """``' (= "100 mL/min")'`` where the field is usually quoted in another unit, else ''."""
-    from .precheck import RANGES
-    from .units import registry
-
-    r = RANGES.get(name)
-    if r is None or r.show == r.si:
+    show = USUAL_UNITS.get(name)
+    si = field_unit(Parameters, name)
+    if show is None or show == si:
         return ""
-    shown = float(registry().Quantity(value, r.si).to(r.show).magnitude)
-    return f' (= "{shown:.6g} {r.show}")'
+    shown = float(registry().Quantity(value, si).to(show).magnitude)
+    return f' (= "{shown:.6g} {show}")'
 
 
 def _toml_value(value: Any) -> str:
@@ -133,3 +140,44 @@ def _toml_value(value: Any) -> str:
     if isinstance(value, tuple | list):
         return "[" + ", ".join(_toml_value(v) for v in value) + "]"
     return repr(float(value))
+
+
+# ---- sweep files: the hook of the sweep-file reader (units -> SI) -------------------------
+def _convert_spec(name: str, spec: Any, unit: str) -> Any:
+    if isinstance(spec, list):
+        return [to_si(name, v, unit) for v in spec]
+    if isinstance(spec, dict):
+        return {k: (_convert_spec(name, v, unit) if k != "num" else v) for k, v in spec.items()}
+    return to_si(name, spec, unit)
+
+
+def sweep_entry(name: str, spec: Any) -> tuple[str, Any]:
+    """The hook of the sweep-file reader: ``(field name, spec in SI)`` for one ``name = spec``.
+
+    ``spec`` is a value, a list of values or a range table (``{ logspace = [a, b], num = N }``);
+    every value may be a bare SI number or a string with a unit (``"50 mL/min"``). The
+    deprecated ``Q_mL_min = 50`` maps to ``Q = "50 mL/min"`` (same conversion) with a
+    FutureWarning. Names that are not fields are returned unchanged (the reader rejects them).
+    """
+    if name in DEPRECATED_ALIASES:
+        si, unit = DEPRECATED_ALIASES[name]
+        warnings.warn(f"{name} is deprecated in sweep files; write {si} = \"... {unit}\" "
+                      f"(a quantity with its unit) instead.", FutureWarning, stacklevel=3)
+        return si, _convert_spec(si, _with_unit(spec, unit), field_unit(Parameters, si))
+    for cls in (Parameters, Numerics):
+        unit = field_unit(cls, name)
+        f = next((f for f in dataclasses.fields(cls) if f.name == name), None)
+        if f is not None and is_physical(unit) and not isinstance(f.default, bool | int | str):
+            return name, _convert_spec(name, spec, unit)
+    return name, spec
+
+
+def _with_unit(spec: Any, unit: str) -> Any:
+    """Attach ``unit`` to every bare number of a sweep spec (for the deprecated aliases)."""
+    if isinstance(spec, list):
+        return [_with_unit(v, unit) for v in spec]
+    if isinstance(spec, dict):
+        return {k: (_with_unit(v, unit) if k != "num" else v) for k, v in spec.items()}
+    if isinstance(spec, int | float) and not isinstance(spec, bool) and math.isfinite(spec):
+        return registry().Quantity(float(spec), unit)
+    return spec

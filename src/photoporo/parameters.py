@@ -47,15 +47,18 @@ from .units import (
     to_si,
     unknown_name_message,
 )
-from .validation import MAX_OUTPUT_BYTES as MAX_OUTPUT_BYTES  # re-exported
-from .validation import MAX_OUTPUT_TIMES as MAX_OUTPUT_TIMES
 from .validation import check_mechanics as _check_mechanics
-from .validation import check_positive as check_positive
+from .validation import check_positive as check_positive  # experiment/ imports it from here
 from .validation import check_range as _check_range
 from .validation import check_run_size as _check_run_size
 from .validation import output_times as _output_times
 
 ML_PER_MIN = 1e-6 / 60.0  # [m^3/s] in one mL/min
+
+#: the unit each dimensional parameter is usually quoted in, where it is not its SI unit
+#: (case-file templates show it beside the SI value; the plausibility check names it)
+USUAL_UNITS: dict[str, str] = {"Q": "mL/min", "K": "kPa", "M": "kPa", "r0": "mm", "R": "mm",
+                               "h": "mm", "V_sys": "mL"}
 
 # Choices where the paper is ambiguous (see docs/reproduction.md).
 INJECTION_MOBILITIES = ("water", "cell")
@@ -417,16 +420,3 @@ def _document_fields(cls: type) -> None:
 
 _document_fields(Parameters)
 _document_fields(Numerics)
-
-
-_MOVED = {"load_toml", "read_toml_file", "toml_template"}
-
-
-def __getattr__(name: str) -> Any:
-    """The case-file functions moved to :mod:`photoporo.casefile`; still importable from here."""
-    if name in _MOVED:
-        from . import casefile
-
-        return getattr(casefile, name)
-    msg = f"module {__name__!r} has no attribute {name!r}"
-    raise AttributeError(msg)

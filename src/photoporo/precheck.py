@@ -28,9 +28,9 @@ import math
 import warnings
 from dataclasses import dataclass
 
+from .parameters import ML_PER_MIN, USUAL_UNITS, Parameters
 from .units import registry
 
-ML_PER_MIN = 1e-6 / 60.0
 MARGIN = 100.0
 """Factor by which every range of the paper's experiments is widened each way."""
 
@@ -54,7 +54,7 @@ class Range:
 _PA = ("kPa", "MPa", "GPa")
 RANGES: dict[str, Range] = {
     # Q: experiments 5-220 mL/min (calibration 2 mL/min)
-    "Q": Range(5 * ML_PER_MIN / MARGIN, 220 * ML_PER_MIN * MARGIN, "m^3/s", "mL/min",
+    "Q": Range(5 * ML_PER_MIN / MARGIN, 220 * ML_PER_MIN * MARGIN, "m^3/s", USUAL_UNITS["Q"],
                ("mL/min", "mL/s", "uL/min", "mL/h", "L/min"), 100 * ML_PER_MIN),
     # viscosities: water 1 mPa s to the 300 kcSt oil (291.3 Pa s); calibration oil 5 cSt
     "eta_o": Range(1e-3 / MARGIN, 291.3 * MARGIN, "Pa s", "Pa s", ("mPa s",), 291.3),
@@ -62,15 +62,16 @@ RANGES: dict[str, Range] = {
     # k0: 1e-10 m^2 in the paper; granular packs from silt to gravel
     "k0": Range(1e-14, 1e-6, "m^2", "m^2", ("darcy", "um^2", "mm^2", "cm^2"), 1e-10),
     # moduli: the paper's soft pack (K = 200 kPa, M = 1.49 MPa) to dense glass or sand packs
-    "K": Range(200e3 / MARGIN, 100e9, "Pa", "kPa", _PA, 200e3),
-    "M": Range(1.49e6 / MARGIN, 100e9, "Pa", "kPa", _PA, 1.49e6),
+    "K": Range(200e3 / MARGIN, 100e9, "Pa", USUAL_UNITS["K"], _PA, 200e3),
+    "M": Range(1.49e6 / MARGIN, 100e9, "Pa", USUAL_UNITS["M"], _PA, 1.49e6),
     # the cell: port 4 mm, radius 53 mm, gap 1.92 mm
-    "r0": Range(4e-3 / MARGIN, 4e-3 * MARGIN, "m", "mm", ("mm", "cm"), 4e-3),
-    "R": Range(5.3e-2 / MARGIN, 5.3e-2 * MARGIN, "m", "mm", ("mm", "cm"), 5.3e-2),
-    "h": Range(1.92e-3 / MARGIN, 1.92e-3 * MARGIN, "m", "mm", ("mm", "um", "cm"), 1.92e-3),
+    "r0": Range(4e-3 / MARGIN, 4e-3 * MARGIN, "m", USUAL_UNITS["r0"], ("mm", "cm"), 4e-3),
+    "R": Range(5.3e-2 / MARGIN, 5.3e-2 * MARGIN, "m", USUAL_UNITS["R"], ("mm", "cm"), 5.3e-2),
+    "h": Range(1.92e-3 / MARGIN, 1.92e-3 * MARGIN, "m", USUAL_UNITS["h"], ("mm", "um", "cm"),
+               1.92e-3),
     # the injection system: 30 mL, 6e-8 1/Pa (up to a system full of air at 1 atm)
-    "V_sys": Range(30e-6 / MARGIN, 30e-6 * MARGIN, "m^3", "mL", ("mL", "uL", "L", "cm^3"),
-                   30e-6),
+    "V_sys": Range(30e-6 / MARGIN, 30e-6 * MARGIN, "m^3", USUAL_UNITS["V_sys"],
+                   ("mL", "uL", "L", "cm^3"), 30e-6),
     "c_sys": Range(0.0, 1e-5, "1/Pa", "1/Pa", ("1/kPa", "1/MPa", "1/GPa"), 6e-8),
 }
 
@@ -157,8 +158,6 @@ def experiment_envelope() -> dict[str, tuple[float, float]]:
 @functools.cache
 def _experiment_envelope() -> tuple[tuple[str, tuple[float, float]], ...]:
     """The envelope, computed once a process (it builds six Parameters: 3 ms a sweep case)."""
-    from .parameters import Parameters
-
     values: dict[str, list[float]] = {}
     for eta_o in (29.13, 97.1, 291.3):
         for q_ml in (5.0, 220.0):

@@ -365,9 +365,12 @@ SUMMARY_NULL_MEANS = {
 }
 
 
-def write_summary(ds: xr.Dataset, path: str | Path) -> Path:
-    """Write :func:`summary` as strict JSON (a null says what it means under null_means)."""
+def write_summary(ds: xr.Dataset, path: str | Path, s: dict[str, Any] | None = None) -> Path:
+    """Write :func:`summary` as strict JSON (a null says what it means under null_means).
+
+    ``s``: the summary of ``ds`` if the caller has it already (it is then not computed again).
+    """
     generic = "not a finite number"
-    s = summary(ds)
+    s = summary(ds) if s is None else s
     notes = {k: SUMMARY_NULL_MEANS.get(k, generic) for k in s}
     return write_json_atomic(path, s, null_means=notes)

@@ -8,8 +8,8 @@ so a quantity of the wrong dimension is a one-line :class:`ValueError` naming th
 value and the expected unit. Inside the package everything is SI floats.
 
 The same module holds the "did you mean ...?" suggestion for misspelt names
-(:func:`unknown_name_message`) and the hook the sweep-file reader calls
-(:func:`sweep_entry`), which also maps the deprecated ``Q_mL_min`` spelling.
+(:func:`unknown_name_message`). It imports nothing of the package: the input layer flows one
+way, units -> parameters -> casefile (case and sweep files) -> precheck (plausibility).
 """
 
 from __future__ import annotations
@@ -19,7 +19,6 @@ import difflib
 import functools
 import math
 import sys
-import warnings
 from collections.abc import Iterable
 from fractions import Fraction
 from typing import Any
@@ -66,7 +65,8 @@ def field_unit(cls: type, name: str) -> str:
     return ""
 
 
-def _is_physical(unit: str) -> bool:
+def is_physical(unit: str) -> bool:
+    """True for a field with a physical unit (converted by :func:`to_si`)."""
     return unit not in ("",)
 
 
@@ -207,7 +207,7 @@ def convert_fields(obj: Any) -> None:
     """
     for f in dataclasses.fields(obj):
         unit = f.metadata.get("unit", "")
-        if not _is_physical(unit) or isinstance(f.default, bool | int | str):
+        if not is_physical(unit) or isinstance(f.default, bool | int | str):
             continue
         value = getattr(obj, f.name)
         if isinstance(value, str) or _is_quantity(value):
@@ -258,45 +258,3 @@ def unknown_name_message(what: str, unknown: Iterable[str], names: Iterable[str]
     msg = (f"unknown {what} name{'' if single else '(s)'} {', '.join(unknown)}{where}; "
            f"valid names are {', '.join(names)}.")
     return with_hint(msg, unknown, names)
-
-
-def _convert_spec(name: str, spec: Any, unit: str) -> Any:
-    if isinstance(spec, list):
-        return [to_si(name, v, unit) for v in spec]
-    if isinstance(spec, dict):
-        return {k: (_convert_spec(name, v, unit) if k != "num" else v) for k, v in spec.items()}
-    return to_si(name, spec, unit)
-
-
-def sweep_entry(name: str, spec: Any) -> tuple[str, Any]:
-    """The hook of the sweep-file reader: ``(field name, spec in SI)`` for one ``name = spec``.
-
-    ``spec`` is a value, a list of values or a range table (``{ logspace = [a, b], num = N }``);
-    every value may be a bare SI number or a string with a unit (``"50 mL/min"``). The
-    deprecated ``Q_mL_min = 50`` maps to ``Q = "50 mL/min"`` (same conversion) with a
-    FutureWarning. Names that are not fields are returned unchanged (the reader rejects them).
-    """
-    from .parameters import Numerics, Parameters
-
-    if name in DEPRECATED_ALIASES:
-        si, unit = DEPRECATED_ALIASES[name]
-        warnings.warn(f"{name} is deprecated in sweep files; write {si} = \"... {unit}\" "
-                      f"(a quantity with its unit) instead.", FutureWarning, stacklevel=3)
-        return si, _convert_spec(si, _with_unit(spec, unit), field_unit(Parameters, si))
-    for cls in (Parameters, Numerics):
-        unit = field_unit(cls, name)
-        f = next((f for f in dataclasses.fields(cls) if f.name == name), None)
-        if f is not None and _is_physical(unit) and not isinstance(f.default, bool | int | str):
-            return name, _convert_spec(name, spec, unit)
-    return name, spec
-
-
-def _with_unit(spec: Any, unit: str) -> Any:
-    """Attach ``unit`` to every bare number of a sweep spec (for the deprecated aliases)."""
-    if isinstance(spec, list):
-        return [_with_unit(v, unit) for v in spec]
-    if isinstance(spec, dict):
-        return {k: (_with_unit(v, unit) if k != "num" else v) for k, v in spec.items()}
-    if isinstance(spec, int | float) and not isinstance(spec, bool) and math.isfinite(spec):
-        return registry().Quantity(float(spec), unit)
-    return spec

@@ -89,3 +89,78 @@ def test_the_rule_sees_a_violation():
 def test_only_the_cli_imports_the_cli(name):
     bad = sorted(i for i in _imports(MODULES[name]) if _is(i, ("photoporo.cli",)))
     assert not bad, f"{name} imports {bad}"
+
+
+def _graph() -> dict[str, set[str]]:
+    """Module -> the photoporo modules it imports (lazy imports count; a package's own
+    ``__init__`` re-exports are edges too)."""
+    out = {}
+    for name, path in MODULES.items():
+        deps = set()
+        for imp in _imports(path):
+            parts = imp.split(".")
+            while parts and ".".join(parts) not in MODULES:
+                parts.pop()
+            dep = ".".join(parts)
+            if dep and dep != name and not name.startswith(dep + "."):  # not its own package
+                deps.add(dep)
+        out[name] = deps
+    return out
+
+
+def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components with more than one module (Tarjan)."""
+    index, low, stack, on, comps, n = {}, {}, [], set(), [], [0]
+
+    def visit(v):
+        index[v] = low[v] = n[0]
+        n[0] += 1
+        stack.append(v)
+        on.add(v)
+        for w in graph.get(v, ()):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                comps.append(sorted(comp))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return comps
+
+
+#: the input layer, one way: each may import only those before it
+INPUT_LAYER = ("photoporo.units", "photoporo.parameters", "photoporo.casefile",
+               "photoporo.precheck")
+
+
+def test_the_input_layer_flows_one_way():
+    graph = _graph()
+    for k, name in enumerate(INPUT_LAYER):
+        later = set(INPUT_LAYER[k + 1:])
+        assert not graph[name] & later, f"{name} imports {sorted(graph[name] & later)}"
+
+
+def test_no_import_cycle_outside_the_model():
+    """No two modules import each other, directly or in a circle (lazy imports count).
+
+    model/ is exempt while the lead rewrites its time loop (engine_numba, finite_strain_step
+    and time_loop import each other lazily today); the exemption goes with that rewrite.
+    """
+    bad = [c for c in _cycles(_graph()) if not all(_is(m, ("photoporo.model",)) for m in c)]
+    assert not bad, bad
+
+
+def test_the_cycle_finder_sees_a_cycle():
+    assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]

@@ -10,9 +10,9 @@ import pint
 import pytest
 
 from photoporo import ML_PER_MIN, Numerics, Parameters
-from photoporo.casefile import load_toml
+from photoporo.casefile import load_toml, sweep_entry
 from photoporo.parameters import from_mapping, parse_value
-from photoporo.units import did_you_mean, sweep_entry, to_si, ureg
+from photoporo.units import did_you_mean, to_si, ureg
 
 
 @pytest.mark.parametrize(("name", "text", "si"), [

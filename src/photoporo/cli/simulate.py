@@ -58,7 +58,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     the start, every file staged aside and swapped in whole at the end.
     """
     from ..model import ModelValidityWarning, simulate
-    from ..precheck import PlausibilityWarning, plausibility
+    from ..precheck import PlausibilityWarning
     from ..progress import progress_bar
     from ..results import summary, write_run, write_summary
     from ..results_folder import transaction
@@ -66,9 +66,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
     params, numerics = case_from_args(args)
     trace = read_trace_option(args.pressure_trace)
-    for w in plausibility(params):  # before the run: a likely unit mistake
-        print(f"photoporo: warning: {w}", file=sys.stderr)
-    out = Path(args.out)
+    out = output_folder(args.out)
     with transaction(out, "--out") as txn:
         with progress_bar(total=numerics.t_end, desc="simulate", quiet=args.quiet,
                           unit="s", bar_format="{l_bar}{bar}| {n:.3f}/{total:.3f} s "
@@ -78,18 +76,21 @@ def cmd_simulate(args: argparse.Namespace) -> int:
                 bar.update(t - bar.n)
 
             with warnings.catch_warnings():
-                warnings.simplefilter("ignore", ModelValidityWarning)
-                warnings.simplefilter("ignore", PlausibilityWarning)  # printed above
+                warnings.simplefilter("ignore", ModelValidityWarning)  # in the summary
+                # the model checks plausibility once, before its first step: print its
+                # warnings at once (the run may be long), not after the run
+                warnings.simplefilter("always", PlausibilityWarning)
+                warnings.showwarning = _print_at_once(warnings.showwarning)
                 ds = simulate(params, numerics, progress=progress)
+        s = summary(ds)  # once: written, then printed
         write_run(ds, txn.stage / "run.nc")
-        write_summary(ds, txn.stage / "summary.json")
+        write_summary(ds, txn.stage / "summary.json", s)
         if not args.no_figures:
             from ..plotting import write_run_figures
 
             write_run_figures(ds, txn.stage, fmt=args.figure_format)
         if trace is not None:  # the overlay belongs to the run: written inside its folder
             report_trace(ds, trace, txn.stage, quiet=True, figure=not args.no_figures)
-    s = summary(ds)
     for w in s["validity_warnings"]:
         print(f"photoporo: warning: {w}", file=sys.stderr)
     if not args.quiet:
@@ -101,6 +102,19 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
         print(format_comparison(compare_run_to_trace(ds, trace)))
     return 0
+
+
+def _print_at_once(show):
+    """A ``warnings.showwarning`` that prints a PlausibilityWarning as one line at once."""
+    from ..precheck import PlausibilityWarning
+
+    def showwarning(message, category, filename, lineno, file=None, line=None):
+        if issubclass(category, PlausibilityWarning):
+            print(f"photoporo: warning: {message}", file=sys.stderr, flush=True)
+        else:
+            show(message, category, filename, lineno, file, line)
+
+    return showwarning
 
 
 def format_summary(s: dict, out: Path | None = None, *, figures: bool = True,
@@ -138,7 +152,8 @@ def format_summary(s: dict, out: Path | None = None, *, figures: bool = True,
 
 def cmd_params(args: argparse.Namespace) -> int:
     """``photoporo params``: a TOML case file of every parameter with its unit."""
-    from ..parameters import Parameters, toml_template
+    from ..casefile import toml_template
+    from ..parameters import Parameters
 
     print(toml_template(Parameters.paper()), end="")
     return 0

@@ -10,7 +10,7 @@
 The command ``photoporo fit`` is :mod:`photoporo.cli.fit`. See docs/fitting.md.
 """
 
-from photoporo.fit.least_squares import FitResult, fit_trace
+from photoporo.fit.least_squares import fit_trace
 from photoporo.fit.problem import (
     FREE_ALIASES,
     FitProblem,
@@ -22,10 +22,10 @@ from photoporo.fit.problem import (
 from photoporo.fit.profile import MisfitProfile, misfit_profiles
 from photoporo.fit.report import (
     compare_run_to_trace,
-    constrained_combination,
     correlation_warnings,
     format_comparison,
 )
+from photoporo.fit.result import FitResult, constrained_combination
 
 __all__ = [
     "FREE_ALIASES",

@@ -15,74 +15,14 @@ import math
 import multiprocessing
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
 from photoporo.fit.problem import FitProblem, _run_point, trace_warnings
+from photoporo.fit.result import FitResult
 from photoporo.parameters import Numerics, Parameters
-
-
-@dataclass
-class FitResult:
-    """The outcome of :func:`fit_trace` (SI units throughout).
-
-    Attributes:
-        free: the fitted :class:`Parameters` fields.
-        value, initial, stderr: best values, starting values and standard errors [SI].
-        log_cov: covariance of ln(theta) [-]; correlation: its correlation matrix [-].
-        chi2: sum of squared weighted residuals at the best fit [-]; dof = n - p.
-        rms_Pa: root-mean-square residual P_model - P [Pa].
-        sigma_source: "trace" (the sensor sigma column) or "residuals" (one sigma estimated
-            as rms * sqrt(n / dof), then chi2 = dof by construction); sigma_Pa that estimate.
-        n_model_runs: model runs made; converged: least_squares stopped on a tolerance;
-            model_cpu_s: their CPU time, in whichever process ran them [s].
-        time_s, pressure_Pa: the samples fitted; model_Pa, initial_model_Pa: the model there
-            at the best and at the starting parameters [Pa].
-        params: the case at the best fit.
-        warnings: one line each (units, strong correlations).
-    """
-
-    free: tuple[str, ...]
-    value: np.ndarray
-    initial: np.ndarray
-    stderr: np.ndarray
-    log_cov: np.ndarray
-    correlation: np.ndarray
-    chi2: float
-    dof: int
-    rms_Pa: float
-    sigma_source: str
-    sigma_Pa: float
-    n_model_runs: int
-    converged: bool
-    message: str
-    time_s: np.ndarray
-    pressure_Pa: np.ndarray
-    model_Pa: np.ndarray
-    initial_model_Pa: np.ndarray
-    params: Parameters
-    warnings: list[str] = field(default_factory=list)
-    problem: FitProblem | None = field(default=None, repr=False)
-    bounds_factor: float = 1.0e3
-    workers: int = 1
-    model_cpu_s: float = 0.0
-
-    def interval(self, confidence: float = 0.95) -> tuple[np.ndarray, np.ndarray]:
-        """(low, high) intervals of theta [SI]: exp(ln theta -+ t_{dof} se(ln theta))."""
-        from scipy import stats
-
-        t = float(stats.t.ppf(0.5 + confidence / 2, max(self.dof, 1)))
-        se = np.sqrt(np.diag(self.log_cov))
-        return self.value * np.exp(-t * se), self.value * np.exp(t * se)
-
-    def to_dict(self) -> dict[str, Any]:
-        """The content of fit.json (see docs/fitting.md)."""
-        from photoporo.fit.report import result_to_dict
-
-        return result_to_dict(self)
 
 
 class _Evaluator:

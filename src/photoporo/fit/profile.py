@@ -17,7 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from photoporo.fit.least_squares import FitResult, _Evaluator, _NullPool, _pool
+from photoporo.fit.least_squares import _Evaluator, _NullPool, _pool
+from photoporo.fit.result import FitResult
 
 
 @dataclass(frozen=True)

@@ -1,34 +1,25 @@
-"""What a fit reports: fit.json, the combination a correlated pair constrains, a run vs a trace.
+"""What a fit reports: the warnings on correlated pairs, a run against a measured trace.
 
-A pair of free parameters with |rho| > 0.95 is not determined separately; what the trace does
-determine is the stiff direction of their 2x2 covariance in ln(theta): the eigenvector v of the
-smallest eigenvalue lambda_min, i.e. the combination theta_i * theta_j^(v_j / v_i), known to a
-relative standard error sqrt(lambda_min) / |v_i|.
+A pair of free parameters with |rho| > 0.95 is not determined separately; the warning names
+the combination the trace does determine (:func:`photoporo.fit.result.constrained_combination`).
 """
 
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+from photoporo.fit.result import FitResult, constrained_combination
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas as pd
     import xarray as xr
 
-    from photoporo.fit.least_squares import FitResult
 
 CORRELATION_THRESHOLD = 0.95
 """|rho| above which two free parameters are reported as not separately determined."""
-
-
-def constrained_combination(log_cov: np.ndarray, i: int, j: int) -> tuple[float, float]:
-    """(exponent e, relative standard error) of the best-determined theta_i * theta_j^e."""
-    sub = np.asarray(log_cov, dtype=float)[np.ix_([i, j], [i, j])]
-    w, v = np.linalg.eigh(sub)
-    vi, vj = v[0, 0], v[1, 0]
-    return float(vj / vi), float(math.sqrt(max(w[0], 0.0)) / abs(vi))
 
 
 def _power(name: str, e: float) -> str:
@@ -55,43 +46,6 @@ def correlation_warnings(result: FitResult, threshold: float = CORRELATION_THRES
                        f"the trace constrains {combo} (to {100 * rel:.2g} %), not "
                        f"{names[i]} and {names[j]} separately; see their misfit profiles.")
     return out
-
-
-def result_to_dict(result: FitResult) -> dict[str, Any]:
-    """fit.json: the schema of docs/fitting.md (SI units; no NaN: null where undefined)."""
-
-    def num(v: float) -> float | None:
-        v = float(v)
-        return v if math.isfinite(v) else None
-
-    lo, hi = result.interval(0.95)
-    params = {name: {"value": num(result.value[k]), "stderr": num(result.stderr[k]),
-                     "initial": num(result.initial[k])} for k, name in enumerate(result.free)}
-    combos = {}
-    for i in range(len(result.free)):
-        for j in range(i + 1, len(result.free)):
-            e, rel = constrained_combination(result.log_cov, i, j)
-            combos[f"{result.free[i]},{result.free[j]}"] = {"exponent": num(e),
-                                                           "relative_stderr": num(rel)}
-    return {
-        "parameters": params,
-        "free": list(result.free),
-        "correlation": [[num(c) for c in row] for row in result.correlation],
-        "chi2": num(result.chi2),
-        "dof": int(result.dof),
-        "rms_Pa": num(result.rms_Pa),
-        "n_model_runs": int(result.n_model_runs),
-        "model_cpu_s": num(result.model_cpu_s),
-        "converged": bool(result.converged),
-        "message": str(result.message),
-        "sigma_source": result.sigma_source,
-        "sigma_Pa": num(result.sigma_Pa),
-        "intervals_95": {name: [num(lo[k]), num(hi[k])] for k, name in enumerate(result.free)},
-        "pair_combinations": combos,
-        "t_range_s": [num(result.time_s[0]), num(result.time_s[-1])],
-        "n_samples": int(result.time_s.size),
-        "warnings": list(result.warnings),
-    }
 
 
 def compare_run_to_trace(ds: xr.Dataset, trace: pd.DataFrame) -> dict[str, float | None]:

@@ -9,8 +9,9 @@ from typing import Any
 
 import numpy as np
 
+from photoporo.casefile import sweep_entry
 from photoporo.parameters import Numerics, Parameters
-from photoporo.units import DEPRECATED_ALIASES, sweep_entry
+from photoporo.units import DEPRECATED_ALIASES
 
 from .cases import expand_cases
 from .runners import DemoRunner, Runner, simulate_summary
