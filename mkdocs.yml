@@ -59,6 +59,7 @@ nav:
       - Fitting a measured trace: fitting.md
       - Finite strain: finite_strain.md
       - Design and numerical method: design.md
+      - Performance: performance.md
   - Verification:
       - Exact-solution tests: verification.md
       - Derivations: verification_exact.md

@@ -208,7 +208,8 @@ def write_json_atomic(path: str | Path, data: Any,
 
 def write_netcdf_atomic(ds, path: str | Path) -> Path:
     """Write an xarray Dataset to netCDF atomically."""
-    return write_atomic(path, lambda p: ds.to_netcdf(p))
+    encoding = {name: {"_FillValue": None} for name in ds.coords}  # CF: no fill on coordinates
+    return write_atomic(path, lambda p: ds.to_netcdf(p, encoding=encoding))
 
 
 def write_csv_atomic(df, path: str | Path, **kwargs: Any) -> Path:

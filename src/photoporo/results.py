@@ -106,13 +106,14 @@ def to_dataset(rec: RunRecord) -> xr.Dataset:
     # pandas indexes, not arrays: xarray then has nothing to convert, and does not import pint
     # (~0.2 s, to look for pint arrays) when the Dataset is built
     coords = {
-        "t": ("t", pd.Index(t), {"units": "s", "long_name": "time", "standard_name": "time",
-                                 "axis": "T"}),
+        # t is the time since the start of injection, a duration: CF's standard_name "time"
+        # (and axis T) would need units "s since <a calendar date>", which an experiment's
+        # clock does not have, so neither is given (a CF checker accepts a plain "s")
+        "t": ("t", pd.Index(t), {"units": "s", "long_name": "time since the start of injection"}),
         "r": ("r", pd.Index(rc), {"units": "m", "long_name": "radius of cell centres"}),
         "r_node": ("r_node", pd.Index(rn), {"units": "m", "long_name": "radius of nodes"}),
-        "t_series": ("t_series", pd.Index(ts), {"units": "s",
-                                                "long_name": "time of accepted steps",
-                                                "standard_name": "time"}),
+        "t_series": ("t_series", pd.Index(ts), {
+            "units": "s", "long_name": "time of accepted steps since the start of injection"}),
     }
     ds = xr.Dataset(data_vars, coords=coords)
     i_peak = int(np.argmax(rec.series_P))
@@ -194,8 +195,12 @@ NETCDF_COMPRESSION = {"zlib": True, "complevel": 4}
 
 
 def netcdf_encoding(ds: xr.Dataset) -> dict[str, dict[str, Any]]:
-    """The netCDF encoding of :func:`write_run`: zlib on every data variable."""
-    return {name: dict(NETCDF_COMPRESSION) for name in ds.data_vars}
+    """The netCDF encoding of :func:`write_run`: zlib on every data variable, and no
+    ``_FillValue`` on the coordinates (CF 2.5.1: a coordinate has no missing values; xarray
+    would otherwise give every float one of NaN)."""
+    enc: dict[str, dict[str, Any]] = {name: dict(NETCDF_COMPRESSION) for name in ds.data_vars}
+    enc.update({name: {"_FillValue": None} for name in ds.coords})
+    return enc
 
 
 def parameters_of(ds: xr.Dataset) -> Parameters:

@@ -24,8 +24,9 @@ def test_cf_global_attributes(run, tmp_path):
         assert "photoporo" in nc.getncattr("history") and "created" in nc.getncattr("history")
         assert nc.getncattr("source").startswith("photoporo ")
         assert "Meng, Li & Juanes" in nc.getncattr("references")
-        assert nc.variables["t"].getncattr("standard_name") == "time"
-        assert nc.variables["t_series"].getncattr("standard_name") == "time"
+        for name in ("t", "r", "r_node", "t_series"):  # CF 2.5.1: coordinates have no fill
+            assert "_FillValue" not in nc.variables[name].ncattrs(), name
+        assert nc.variables["t"].getncattr("units") == "s"
 
 
 def test_every_parameter_attribute_has_its_unit(run):
@@ -64,7 +65,7 @@ def test_zlib_compression_is_lossless_and_smaller(tmp_path):
     back = read_run(path)
     for name in run.data_vars:
         np.testing.assert_array_equal(back[name].values, run[name].values)
-    assert set(netcdf_encoding(run)) == set(run.data_vars)
+    assert set(netcdf_encoding(run)) == set(run.data_vars) | set(run.coords)
     xr.testing.assert_identical(back.drop_attrs(), run.drop_attrs())
 
 
