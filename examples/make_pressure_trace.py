@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from photoporo import Numerics, Parameters
-from photoporo.files import write_text_atomic
 from photoporo.fit import model_pressure
+from photoporo.io.files import write_text_atomic
 
 SIGMA_KPA = 2.0
 SEED = 20261215

@@ -27,7 +27,8 @@ Every field takes a bare number in its SI unit, or a quantity with a unit (a str
 (:mod:`photoporo.units`; the unit in each field's metadata declares its dimension). Both
 dataclasses then validate every field and raise :class:`ValueError` with one sentence naming
 the field, its value and the valid range. Reading and writing case files is
-:mod:`photoporo.casefile`; the pre-run plausibility check is :mod:`photoporo.precheck`.
+:mod:`photoporo.io.casefile`; the pre-run plausibility check is
+:mod:`photoporo.checks.plausibility`.
 """
 
 from __future__ import annotations
@@ -40,6 +41,14 @@ from typing import Any
 
 import numpy as np
 
+from photoporo.checks.validation import check_mechanics as _check_mechanics
+from photoporo.checks.validation import (
+    check_positive as check_positive,  # experiment/ imports it from here
+)
+from photoporo.checks.validation import check_range as _check_range
+from photoporo.checks.validation import check_run_size as _check_run_size
+from photoporo.checks.validation import output_times as _output_times
+
 from .units import (
     ValueTextError,
     check_value_text,
@@ -47,11 +56,6 @@ from .units import (
     to_si,
     unknown_name_message,
 )
-from .validation import check_mechanics as _check_mechanics
-from .validation import check_positive as check_positive  # experiment/ imports it from here
-from .validation import check_range as _check_range
-from .validation import check_run_size as _check_run_size
-from .validation import output_times as _output_times
 
 ML_PER_MIN = 1e-6 / 60.0  # [m^3/s] in one mL/min
 

@@ -12,12 +12,13 @@ import numpy as np
 import pandas as pd
 import xarray as xr
 
+from photoporo.checks.validation import check_input_file
+from photoporo.io.files import write_atomic, write_json_atomic
+
 from . import __version__
 from .constitutive import delta_sigma_eff, effective_stresses, hoop_stress_at_port
-from .files import write_atomic, write_json_atomic
 from .model.time_loop import RunRecord, validity_messages
 from .parameters import Numerics, Parameters, from_mapping
-from .validation import check_input_file
 
 SUMMARY_KEYS = (
     "breakthrough_time_s",
@@ -337,7 +338,7 @@ def read_run(path: str | Path) -> xr.Dataset:
     """Read and check a run written by :func:`write_run`.
 
     Raises ValueError (one line) for a file that is missing, not netCDF, not a whole run, or
-    that differs from the run its folder's manifest names (see :mod:`photoporo.results_folder`).
+    that differs from the run its folder's manifest names (see :mod:`photoporo.io.results_folder`).
     """
     return check_run(open_run_file(path), f"run = {str(path)!r}")
 
@@ -347,7 +348,7 @@ def open_run_file(path: str | Path) -> xr.Dataset:
 
     For readers that need only some of a run's variables.
     """
-    from .results_folder import prepare_to_read, verify
+    from photoporo.io.results_folder import prepare_to_read, verify
 
     path = Path(path)
     prepare_to_read(path.parent)

@@ -17,8 +17,8 @@ import numpy as np
 import pytest
 
 from photoporo.cli import main
+from photoporo.io.results_folder import MANIFEST, prepare_to_read, read_manifest, verify
 from photoporo.results import read_run
-from photoporo.results_folder import MANIFEST, prepare_to_read, read_manifest, verify
 
 BASE = ["--cells", "12", "--t-end", "0.3", "--quiet"]
 

@@ -1,4 +1,4 @@
-"""``--figure-format png|pdf|svg`` on the commands that draw (photoporo.figures.save_figure)."""
+"""``--figure-format png|pdf|svg`` on the commands that draw (photoporo.plotting.save)."""
 
 from __future__ import annotations
 

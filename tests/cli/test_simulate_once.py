@@ -11,7 +11,7 @@ FAST = ["--cells", "8", "--t-end", "0.05", "--no-figures", "--quiet"]
 
 @pytest.fixture
 def calls(monkeypatch):
-    import photoporo.precheck as precheck
+    import photoporo.checks.plausibility as precheck
     import photoporo.results as results
 
     n = {"plausibility": 0, "summary": 0}

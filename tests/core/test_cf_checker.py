@@ -7,7 +7,7 @@ and the checker's own sensitivity (it reports the NaN _FillValue of issue 20) ru
 The checker (``compliance-checker``, in the dev extra) ships the CF standard-name table
 (``compliance_checker/data/cf-standard-name-table.xml``), so the check runs offline. The files:
 ``run.nc`` of the linear model and of the finite-strain option (``write_run``), and a sweep's
-kept case Dataset (``cases/<id>.nc``, :func:`photoporo.files.write_netcdf_atomic`). Any
+kept case Dataset (``cases/<id>.nc``, :func:`photoporo.io.files.write_netcdf_atomic`). Any
 *error* (high priority) or *warning* (medium priority) fails the test, except the dimension
 order warning of section 2.4: CF *recommends* T, Z, Y, X, and our radial dimension r is
 "unknown" to it, so every (t, r) variable gets the warning although (t, r) is that order.
@@ -52,7 +52,7 @@ def _problems(suite, path) -> list[str]:
 def files(tmp_path_factory):
     d = tmp_path_factory.mktemp("cf")
     lin = simulate(Parameters.paper(), Numerics(cells=10, t_end=0.1, output_interval=0.05))
-    from photoporo.files import write_netcdf_atomic
+    from photoporo.io.files import write_netcdf_atomic
 
     def finite_strain():
         fs = simulate(Parameters.paper(), Numerics(cells=10, t_end=0.1, output_interval=0.05,

@@ -1,4 +1,4 @@
-"""photoporo.files: atomic writes (a killed writer leaves the old file), umask, strict JSON."""
+"""photoporo.io.files: atomic writes (a killed writer leaves the old file), umask, strict JSON."""
 
 import json
 import math
@@ -12,7 +12,7 @@ import time
 import numpy as np
 import pytest
 
-from photoporo.files import strict_json, write_csv_atomic, write_json_atomic, write_text_atomic
+from photoporo.io.files import strict_json, write_csv_atomic, write_json_atomic, write_text_atomic
 
 
 def _no_constants(text):
@@ -56,7 +56,7 @@ def test_json_is_strict_and_says_what_null_means(tmp_path):
 
 _WRITER = """
 import sys
-from photoporo.files import write_json_atomic
+from photoporo.io.files import write_json_atomic
 path = sys.argv[1]
 payload = ["x" * 100] * 20000
 i = 0

@@ -15,12 +15,13 @@ import pytest
 SRC = Path(__file__).resolve().parents[2] / "src" / "photoporo"
 
 #: output and terminal: what numerical modules must never import
-OUTPUT = ("photoporo.plotting", "photoporo.figures", "photoporo.files", "photoporo.results_folder",
-          "photoporo.progress", "photoporo.cli", "matplotlib", "tqdm")
+OUTPUT = ("photoporo.plotting", "photoporo.io", "photoporo.files", "photoporo.progress",
+          "photoporo.cli", "matplotlib", "tqdm")
 
 #: the numerical modules (packages: every module inside): pure functions of arrays and tables
-NUMERICS = ("photoporo.units", "photoporo.validation", "photoporo.parameters", "photoporo.grid",
-            "photoporo.constitutive", "photoporo.precheck", "photoporo.profiles",
+NUMERICS = ("photoporo.units", "photoporo.checks", "photoporo.validation",
+            "photoporo.parameters", "photoporo.grid", "photoporo.constitutive",
+            "photoporo.precheck", "photoporo.profiles",
             "photoporo.paper", "photoporo.model", "photoporo.exact", "photoporo.phase.laws",
             "photoporo.phase.groups", "photoporo.phase.fits", "photoporo.phase.crossover",
             "photoporo.phase.traces", "photoporo.phase.experiments",
@@ -141,8 +142,8 @@ def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
 
 
 #: the input layer, one way: each may import only those before it
-INPUT_LAYER = ("photoporo.units", "photoporo.parameters", "photoporo.casefile",
-               "photoporo.precheck")
+INPUT_LAYER = ("photoporo.units", "photoporo.parameters", "photoporo.io.casefile",
+               "photoporo.checks.plausibility")
 
 
 def test_the_input_layer_flows_one_way():

@@ -10,8 +10,8 @@ import pytest
 import xarray as xr
 from PIL import Image
 
-from photoporo.figures import check_format, save_figure
 from photoporo.plotting import figure_pressure_saturation, figure_profiles, write_run_figures
+from photoporo.plotting.save import check_format, save_figure
 
 
 def _run_like(n: int = 60) -> xr.Dataset:

@@ -1,4 +1,4 @@
-"""photoporo.precheck: warnings before a run for cases far outside the paper's experiments.
+"""photoporo.checks.plausibility: warnings before a run for cases far outside the experiments.
 
 The expected numbers are computed by hand from the parameters (e.g. 100 m^3/s = 100 * 6e7
 mL/min = 6e9 mL/min), and the envelope of the groups from the paper's stated ranges.
@@ -10,13 +10,13 @@ import warnings
 import pytest
 
 from photoporo import Numerics, Parameters, PlausibilityWarning, plausibility, simulate
-from photoporo.model.errors import ModelValidityError
-from photoporo.precheck import (
+from photoporo.checks.plausibility import (
     drained_injection_pressure,
     expected_port_strain,
     experiment_envelope,
     groups,
 )
+from photoporo.model.errors import ModelValidityError
 
 
 def test_the_paper_case_and_the_experiments_range_are_plausible():

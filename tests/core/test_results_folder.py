@@ -1,4 +1,4 @@
-"""photoporo.results_folder: manifest checks, the swap, recovery after kills, the lock."""
+"""photoporo.io.results_folder: manifest checks, the swap, recovery after kills, the lock."""
 
 import json
 import math
@@ -8,14 +8,14 @@ import netCDF4
 import pytest
 
 from photoporo import Numerics, Parameters, read_run, simulate
-from photoporo.results import write_run, write_summary
-from photoporo.results_folder import (
+from photoporo.io.results_folder import (
     MANIFEST,
     read_manifest,
     recover,
     transaction,
     verify,
 )
+from photoporo.results import write_run, write_summary
 
 
 def _commit(folder, files):
@@ -165,7 +165,7 @@ def test_recovery_refuses_a_stage_without_a_manifest(tmp_path):
 
 def test_a_reader_removes_the_stage_of_a_killed_run(tmp_path):
     """``read_run`` (what ``plot`` and ``compare`` call) cleans a killed writer's stage."""
-    from photoporo.results_folder import prepare_to_read
+    from photoporo.io.results_folder import prepare_to_read
 
     folder = tmp_path / "r"
     _commit(folder, {"run.nc": "1"})

@@ -10,7 +10,7 @@ import pint
 import pytest
 
 from photoporo import ML_PER_MIN, Numerics, Parameters
-from photoporo.casefile import load_toml, sweep_entry
+from photoporo.io.casefile import load_toml, sweep_entry
 from photoporo.parameters import from_mapping, parse_value
 from photoporo.units import did_you_mean, to_si, ureg
 
@@ -157,7 +157,7 @@ def test_to_si_leaves_non_text_values_to_the_validation():
 
 
 def test_the_template_shows_the_usual_unit_and_loads_back(tmp_path):
-    from photoporo.casefile import toml_template
+    from photoporo.io.casefile import toml_template
 
     text = toml_template()
     assert ('Q = 1.6666666666666667e-06  # [m^3/s] water injection flow rate '

@@ -28,7 +28,7 @@ document = st.fixed_dictionaries({}, optional={
 @settings(max_examples=200, deadline=None)
 @given(doc=document)
 def test_any_document_is_a_config_or_a_one_line_value_error(doc):
-    with mock.patch("photoporo.casefile.read_toml_file", return_value=doc):
+    with mock.patch("photoporo.io.casefile.read_toml_file", return_value=doc):
         try:
             cfg = sw.load_sweep_config("fuzz.toml")
         except ValueError as exc:

@@ -141,7 +141,7 @@ def test_resume_refuses_case_files_of_another_format_or_with_other_inputs(tmp_pa
 
 def test_sweep_files_get_the_permissions_of_the_umask(tmp_path):
     """Issue 12: every file a sweep writes gets what the umask gives a new file (0644 for 022;
-    files written through photoporo.files and the lock)."""
+    files written through photoporo.io.files and the lock)."""
     old = os.umask(0o022)
     try:
         sw.sweep(BASE, {"eta_o": [29.13]}, numerics=NUM, runner=sw.demo_runner, workers=1,

@@ -130,7 +130,7 @@ def failure_message(exc: BaseException) -> tuple[int, str]:
 
 def os_error_message(exc: OSError) -> str:
     """One line for an operating-system error: what failed, on which path, and why."""
-    from ..results_folder import FolderWriteError
+    from photoporo.io.results_folder import FolderWriteError
 
     if isinstance(exc, FolderWriteError):
         return str(exc)

@@ -11,8 +11,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..figures import add_figure_format_option, figure_format, save_figure
-from ..files import staged_outputs, write_csv_atomic, write_json_atomic
+from photoporo.io.files import staged_outputs, write_csv_atomic, write_json_atomic
+from photoporo.plotting.save import add_figure_format_option, figure_format, save_figure
+
 from .options import check_csv, nonnegative_int, output_folder, run_file_argument
 
 

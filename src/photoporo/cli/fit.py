@@ -32,10 +32,10 @@ def _t_range(text: str | None):
 def cmd_fit(args) -> int:
     import matplotlib.pyplot as plt  # noqa: F401  (Agg backend set by photoporo.plotting)
 
-    from photoporo.files import save_figure_atomic, staged_outputs, write_json_atomic
     from photoporo.fit import fit_trace, misfit_profiles
     from photoporo.fit.plots import figure_fit, figure_profiles
     from photoporo.fit.problem import resolve_free
+    from photoporo.io.files import save_figure_atomic, staged_outputs, write_json_atomic
     from photoporo.phase import read_pressure_trace
     from photoporo.progress import progress_bar
 

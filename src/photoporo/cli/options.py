@@ -7,7 +7,7 @@ import csv
 from pathlib import Path
 from typing import Any
 
-from ..validation import check_input_file
+from photoporo.checks.validation import check_input_file
 
 
 def positive_int(text: str) -> int:
@@ -81,7 +81,8 @@ def case_from_args(args: argparse.Namespace):
     name, or ``--set t_end=...`` beside ``--t-end``) with different values is refused, naming
     both: the later one would otherwise silently win, unchecked.
     """
-    from ..casefile import load_toml
+    from photoporo.io.casefile import load_toml
+
     from ..parameters import Numerics, Parameters, parse_value
     from ..units import with_hint
 

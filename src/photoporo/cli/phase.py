@@ -13,8 +13,9 @@ import json
 import warnings
 from pathlib import Path
 
-from ..figures import add_figure_format_option, figure_format, save_figure
-from ..files import staged_outputs, write_csv_atomic, write_json_atomic
+from photoporo.io.files import staged_outputs, write_csv_atomic, write_json_atomic
+from photoporo.plotting.save import add_figure_format_option, figure_format, save_figure
+
 from .options import (
     add_dask_options,
     add_param_option,

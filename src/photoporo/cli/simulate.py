@@ -14,7 +14,8 @@ import sys
 import warnings
 from pathlib import Path
 
-from ..figures import add_figure_format_option
+from photoporo.plotting.save import add_figure_format_option
+
 from .options import (
     add_set_option,
     case_from_args,
@@ -54,14 +55,15 @@ def add_commands(sub) -> None:
 def cmd_simulate(args: argparse.Namespace) -> int:
     """``photoporo simulate``: run one case, write run.nc, summary.json and the figures.
 
-    The folder is written as one transaction (:mod:`photoporo.results_folder`): locked from
+    The folder is written as one transaction (:mod:`photoporo.io.results_folder`): locked from
     the start, every file staged aside and swapped in whole at the end.
     """
+    from photoporo.checks.plausibility import PlausibilityWarning
+    from photoporo.io.results_folder import transaction
+
     from ..model import ModelValidityWarning, simulate
-    from ..precheck import PlausibilityWarning
     from ..progress import progress_bar
     from ..results import summary, write_run, write_summary
-    from ..results_folder import transaction
     from .fit import read_trace_option, report_trace
 
     params, numerics = case_from_args(args)
@@ -86,7 +88,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         write_run(ds, txn.stage / "run.nc")
         write_summary(ds, txn.stage / "summary.json", s)
         if not args.no_figures:
-            from ..plotting import write_run_figures
+            from photoporo.plotting import write_run_figures
 
             write_run_figures(ds, txn.stage, fmt=args.figure_format)
         if trace is not None:  # the overlay belongs to the run: written inside its folder
@@ -106,7 +108,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
 def _print_at_once(show):
     """A ``warnings.showwarning`` that prints a PlausibilityWarning as one line at once."""
-    from ..precheck import PlausibilityWarning
+    from photoporo.checks.plausibility import PlausibilityWarning
 
     def showwarning(message, category, filename, lineno, file=None, line=None):
         if issubclass(category, PlausibilityWarning):
@@ -152,7 +154,8 @@ def format_summary(s: dict, out: Path | None = None, *, figures: bool = True,
 
 def cmd_params(args: argparse.Namespace) -> int:
     """``photoporo params``: a TOML case file of every parameter with its unit."""
-    from ..casefile import toml_template
+    from photoporo.io.casefile import toml_template
+
     from ..parameters import Parameters
 
     print(toml_template(Parameters.paper()), end="")
@@ -165,10 +168,11 @@ def cmd_plot(args: argparse.Namespace) -> int:
     Into the run's own folder (the default) as a transaction: the run's other files are linked
     into the stage beside the new figures, so the folder stays one whole run.
     """
-    from ..files import staged_outputs
-    from ..plotting import write_run_figures
+    from photoporo.io.files import staged_outputs
+    from photoporo.io.results_folder import MANIFEST, read_manifest, transaction, verify
+    from photoporo.plotting import write_run_figures
+
     from ..results import read_run
-    from ..results_folder import MANIFEST, read_manifest, transaction, verify
     from .fit import read_trace_option, report_trace
 
     trace = read_trace_option(args.pressure_trace)

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from photoporo.files import save_figure_atomic
+from photoporo.io.files import save_figure_atomic
 
 
 def figure_fit(result) -> Figure:

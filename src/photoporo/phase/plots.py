@@ -2,7 +2,7 @@
 
 Every function builds and returns a :class:`matplotlib.figure.Figure` without showing it
 (Agg-safe: it uses :class:`~matplotlib.figure.Figure` directly, never pyplot); save it with
-:func:`photoporo.files.save_figure_atomic`.
+:func:`photoporo.io.files.save_figure_atomic`.
 """
 
 from __future__ import annotations

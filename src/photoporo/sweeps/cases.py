@@ -105,7 +105,7 @@ def expand_cases(base: Parameters, vary: Mapping[str, Sequence[Any]] | Sequence[
     Returns:
         The cases, duplicates (same id) removed, in order.
     """
-    from photoporo.casefile import sweep_entry  # values with units -> SI (the table shows SI)
+    from photoporo.io.casefile import sweep_entry  # values with units -> SI (the table shows SI)
 
     vary = (dict(sweep_entry(k, v) for k, v in vary.items()) if isinstance(vary, Mapping)
             else [dict(sweep_entry(k, v) for k, v in c.items()) for c in vary])

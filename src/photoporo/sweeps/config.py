@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from photoporo.casefile import sweep_entry
+from photoporo.io.casefile import sweep_entry
 from photoporo.parameters import Numerics, Parameters
 from photoporo.units import DEPRECATED_ALIASES
 
@@ -196,7 +196,7 @@ def load_sweep_config(path: str | Path) -> SweepConfig:
     Instead of ``[vary]``, ``[[cases]]`` tables list the cases one by one. Unknown tables,
     keys and names are rejected with the list of valid ones.
     """
-    from photoporo.casefile import read_toml_file
+    from photoporo.io.casefile import read_toml_file
     from photoporo.parameters import from_mapping
 
     path = Path(path)
@@ -260,7 +260,7 @@ def load_sweep_config(path: str | Path) -> SweepConfig:
 
 def _base_case(name: Any, path: Path) -> tuple[Parameters, Numerics]:
     """The base case of ``[sweep] base``: "paper", or a case file relative to the sweep file."""
-    from photoporo.casefile import load_toml
+    from photoporo.io.casefile import load_toml
 
     if name == "paper":
         return Parameters.paper(), Numerics()

@@ -24,7 +24,7 @@ from typing import Any
 import pandas as pd
 
 from photoporo import __version__
-from photoporo.files import (
+from photoporo.io.files import (
     exclusive_lock,
     write_csv_atomic,
     write_json_atomic,

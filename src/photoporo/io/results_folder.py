@@ -29,8 +29,8 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from . import __version__
-from .files import exclusive_lock
+from photoporo import __version__
+from photoporo.io.files import exclusive_lock
 
 MANIFEST = "manifest.json"
 FORMAT = "photoporo-results-folder/1"

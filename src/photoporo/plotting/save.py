@@ -1,7 +1,7 @@
 """Saving figures: one format option (png, pdf, svg) for every command that draws.
 
 PNG is written at 300 dpi by default (sharp on a slide); pdf and svg are vector formats for
-papers and talks. Files are written atomically (:mod:`photoporo.files`). Nothing here chooses a
+papers and talks. Files are written atomically (:mod:`photoporo.io.files`). Nothing here chooses a
 matplotlib backend: :meth:`~matplotlib.figure.Figure.savefig` renders with the format's own
 canvas whatever the backend is.
 """
@@ -11,7 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from .files import write_atomic
+from photoporo.io.files import write_atomic
 
 FIGURE_FORMATS = ("png", "pdf", "svg")
 DEFAULT_FORMAT = "png"

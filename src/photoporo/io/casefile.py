@@ -14,8 +14,8 @@ import warnings
 from pathlib import Path
 from typing import Any
 
-from .parameters import USUAL_UNITS, Numerics, Parameters, from_mapping
-from .units import (
+from photoporo.parameters import USUAL_UNITS, Numerics, Parameters, from_mapping
+from photoporo.units import (
     DEPRECATED_ALIASES,
     field_unit,
     is_physical,

@@ -3,7 +3,7 @@
 Every function returns a :class:`matplotlib.figure.Figure` built without pyplot, so importing
 this module never selects a matplotlib backend (a notebook keeps its own; the command line
 needs no display). In a notebook the returned figure displays itself; save it with
-:func:`photoporo.figures.save_figure`.
+:func:`photoporo.plotting.save.save_figure`.
 """
 
 from __future__ import annotations
@@ -17,8 +17,8 @@ from matplotlib.cm import ScalarMappable
 from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 
-from .figures import DEFAULT_DPI, DEFAULT_FORMAT, save_figure
-from .parameters import ML_PER_MIN
+from photoporo.parameters import ML_PER_MIN
+from photoporo.plotting.save import DEFAULT_DPI, DEFAULT_FORMAT, save_figure
 
 SNAPSHOT_TIMES = (0.2, 1.2, 2.2, 3.2, 4.2)  # [s] the paper's snapshots (Figs. 3, 5, 6, 8)
 PROFILE_COUNT = 8  # profiles of Fig. 4b, c
