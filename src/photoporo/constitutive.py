@@ -18,6 +18,28 @@ def lame(K: float, nu: float) -> tuple[float, float]:
     return 3.0 * K * nu / (1.0 + nu), 1.5 * K * (1.0 - 2.0 * nu) / (1.0 + nu)
 
 
+def corey(x, a: float):
+    """The Corey power law of a normalised saturation and its derivative, (k, dk/dx) [-].
+
+    .. math:: k = \\mathrm{clip}(x, 0, 1)^a,\\qquad \\frac{dk}{dx} = a\\,x^{a-1}
+              \\text{ for } 0 < x < 1, \\text{ else } 0
+
+    The one definition of the paper's relative permeabilities (eq. 3): the numpy functions
+    below and the compiled Newton solve (:mod:`photoporo.model.kernel_numba`, which compiles this
+    very function) both call it. It takes an array or, compiled, a float: only ufuncs,
+    comparisons and arithmetic. Whole exponents up to 5 (the paper's a_w = 2, a_o = 5) are
+    powers by multiplication.
+
+    Args:
+        x: normalised saturation [-] (clamped to [0, 1]). a: exponent, >= 1 [-].
+    """
+    s = np.minimum(np.maximum(x, 0.0), 1.0)
+    s2 = s * s
+    t = (1.0 if a == 1.0 else s if a == 2.0 else s2 if a == 3.0 else s2 * s if a == 4.0
+         else s2 * s2 if a == 5.0 else s ** (a - 1.0))  # s**(a - 1)
+    return t * s, ((x > 0.0) & (x < 1.0)) * (a * t)
+
+
 def relperm_water(S_w, S_wc: float, a_w: float):
     """Corey water relative permeability, clamped to 0 below S_wc and to 1 at S_w = 1.
 
@@ -26,8 +48,7 @@ def relperm_water(S_w, S_wc: float, a_w: float):
     Args:
         S_w: water saturation [-]. S_wc: critical water saturation [-]. a_w: exponent [-].
     """
-    s = np.clip((np.asarray(S_w, dtype=float) - S_wc) / (1.0 - S_wc), 0.0, 1.0)
-    return s**a_w
+    return corey((np.asarray(S_w, dtype=float) - S_wc) / (1.0 - S_wc), a_w)[0]
 
 
 def relperm_oil(S_w, S_ro: float, a_o: float):
@@ -35,26 +56,17 @@ def relperm_oil(S_w, S_ro: float, a_o: float):
 
     .. math:: k_{ro} = \\left(1 - \\frac{S_w}{1 - S_{ro}}\\right)^{a_o}
     """
-    s = np.clip(1.0 - np.asarray(S_w, dtype=float) / (1.0 - S_ro), 0.0, 1.0)
-    return s**a_o
+    return corey(1.0 - np.asarray(S_w, dtype=float) / (1.0 - S_ro), a_o)[0]
 
 
 def drelperm_water(S_w, S_wc: float, a_w: float):
     """Derivative dk_rw/dS_w [-] of :func:`relperm_water` (0 where clamped)."""
-    S_w = np.asarray(S_w, dtype=float)
-    s = (S_w - S_wc) / (1.0 - S_wc)
-    inside = (s > 0.0) & (s < 1.0)
-    sc = np.clip(s, 0.0, 1.0)
-    return np.where(inside, a_w * sc ** (a_w - 1.0) / (1.0 - S_wc), 0.0)
+    return corey((np.asarray(S_w, dtype=float) - S_wc) / (1.0 - S_wc), a_w)[1] / (1.0 - S_wc)
 
 
 def drelperm_oil(S_w, S_ro: float, a_o: float):
     """Derivative dk_ro/dS_w [-] of :func:`relperm_oil` (0 where clamped)."""
-    S_w = np.asarray(S_w, dtype=float)
-    s = 1.0 - S_w / (1.0 - S_ro)
-    inside = (s > 0.0) & (s < 1.0)
-    sc = np.clip(s, 0.0, 1.0)
-    return np.where(inside, -a_o * sc ** (a_o - 1.0) / (1.0 - S_ro), 0.0)
+    return -corey(1.0 - np.asarray(S_w, dtype=float) / (1.0 - S_ro), a_o)[1] / (1.0 - S_ro)
 
 
 def effective_stresses(eps_kk, eps_rr, eps_tt, lam: float, G: float):

@@ -15,7 +15,8 @@ import xarray as xr
 from . import __version__
 from .constitutive import delta_sigma_eff, effective_stresses, hoop_stress_at_port
 from .files import write_atomic, write_json_atomic
-from .model.time_loop import RunRecord, validity_messages
+from .model.controller import RunRecord
+from .model.guards import validity_messages
 from .parameters import Numerics, Parameters, from_mapping
 from .validation import check_input_file
 

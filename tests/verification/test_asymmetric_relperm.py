@@ -33,9 +33,9 @@ def test_corey_laws_with_asymmetric_end_points():
 
 
 def test_both_engines_evaluate_the_same_asymmetric_mobilities():
-    """The numpy engine's RelativePermeability and the compiled kernel's own Corey code
-    against the constitutive laws, over S in [0, 1] (1e-13: round-off of x**a vs products)."""
-    from photoporo.model import engine_numba, kernel_numba
+    """The numpy engine's RelativePermeability and the compiled kernel's mobilities (which
+    compile constitutive.corey) against the constitutive laws, over S in [0, 1] (1e-13)."""
+    from photoporo.model import kernel_numba
     from photoporo.model.time_loop import Simulator
 
     prm = Parameters.paper(**ASYM)
@@ -44,7 +44,7 @@ def test_both_engines_evaluate_the_same_asymmetric_mobilities():
     expect = (cw * relperm_water(S, 0.1, 3.0), co * relperm_oil(S, 0.3, 2.0),
               cw * drelperm_water(S, 0.1, 3.0), co * drelperm_oil(S, 0.3, 2.0))
     kr = RelativePermeability(prm).mobilities_and_derivatives(S)
-    c, _ = engine_numba.constants(Simulator(prm, Numerics(cells=10)))
+    c = Simulator(prm, Numerics(cells=10)).stepper.newton.c
     kn = np.array([kernel_numba.mobilities(s, c) for s in S]).T
     for got in (kr, kn):
         for g, e in zip(got, expect, strict=True):

@@ -22,8 +22,8 @@ NUM = dict(cells=40, t_end=1.0, output_interval=0.1, dt_initial=0.02, dt_max=0.0
 
 def _run(Q, mechanics, cavity=True):
     sim = Simulator(Parameters.paper(Q=Q), Numerics(**NUM, mechanics=mechanics))
-    if sim.fs is not None:
-        sim.fs.newton.cavity = 1.0 if cavity else 0.0
+    if mechanics == "finite-strain":
+        sim.stepper.newton.cavity = 1.0 if cavity else 0.0
     return to_dataset(sim.run())
 
 

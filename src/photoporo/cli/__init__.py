@@ -97,7 +97,23 @@ def run_command(argv: list[str]) -> int:
     """
     argv, _ = _split_debug(list(argv))
     args = build_parser().parse_args(argv)
-    return int(args.func(args) or 0)
+    return _call(args)
+
+
+def _call(args: argparse.Namespace) -> int:
+    """Run the parsed command; with ``--quiet`` also without the numba compile note (in the
+    command's worker processes too: ``PHOTOPORO_QUIET=1`` while it runs)."""
+    if not getattr(args, "quiet", False):
+        return int(args.func(args) or 0)
+    before = os.environ.get("PHOTOPORO_QUIET")
+    os.environ["PHOTOPORO_QUIET"] = "1"
+    try:
+        return int(args.func(args) or 0)
+    finally:
+        if before is None:
+            os.environ.pop("PHOTOPORO_QUIET", None)
+        else:
+            os.environ["PHOTOPORO_QUIET"] = before
 
 
 def failure_message(exc: BaseException) -> tuple[int, str]:
@@ -162,11 +178,11 @@ def main(argv: list[str] | None = None) -> int:
     if whole_process:  # the backend is chosen here only: figures are files, never windows
         os.environ.setdefault("MPLBACKEND", "Agg")
     if debug:
-        return int(args.func(args) or 0)
+        return _call(args)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("default")
         try:
-            code = int(args.func(args) or 0)
+            code = _call(args)
         except KeyboardInterrupt:
             print("photoporo: interrupted", file=sys.stderr)
             return EXIT_INTERRUPTED

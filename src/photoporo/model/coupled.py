@@ -44,6 +44,8 @@ class CoupledResult:
     iterations: int
     residual: float
     converged: bool
+    eps: np.ndarray | None = None  # volumetric strain of the cells at the solution [-]
+    dzeta: np.ndarray | None = None  # change of fluid content b d eps + dp/M over the step [-]
 
 
 class CoupledNewton:
@@ -143,7 +145,7 @@ class CoupledNewton:
             if it > 0 and (res <= max(num.newton_tol, floor)
                            or (res <= max(100.0 * num.newton_tol, 10 * floor)
                                and res > 0.5 * res_prev)):
-                return CoupledResult(P, u, p, S, F, Fw, it, res, True)
+                return CoupledResult(P, u, p, S, F, Fw, it, res, True, eps, dzeta)
             res_prev = res
             if it == num.max_newton_iterations or not np.isfinite(res):
                 break
@@ -167,6 +169,27 @@ class CoupledNewton:
             S = np.clip(S_new, 0.0, 1.0)
         fl = self._faces(P, p, S)
         return CoupledResult(P, u, p, S, fl["F"], fl["Fw"], it, res, False)
+
+    def jacobian(self, *, dt: float, P: float, u: np.ndarray, p: np.ndarray, S: np.ndarray,
+                 p_old: np.ndarray, eps_old: np.ndarray, phi_star: np.ndarray) -> np.ndarray:
+        """The scaled Jacobian that Newton's method solves at the iterate (P, u, p, S), dense.
+
+        For diagnostics: its condition number bounds how far two correct linear solvers'
+        answers may differ (tests/model/test_engines.py).
+        """
+        eps = self.grid.volumetric_strain(u)
+        dzeta = self.prm.b * (eps - eps_old) + (p - p_old) / self.prm.M
+        fl = self._faces(P, p, S)
+        inj_scale = dt * self.Gf[0] * fl["lt"][0] + self.c_hat
+        wscale = self.V * np.maximum(phi_star, 1e-3)
+        ab = self._jacobian(dt, S, eps, dzeta, phi_star, fl, inj_scale, wscale)
+        A = np.zeros((self.n, self.n))
+        j = np.arange(self.n)
+        for k in range(NB):  # band row k = DIAG_ROW + i - j holds a[i, j]
+            i = j + k - DIAG_ROW
+            ok = (i >= 0) & (i < self.n)
+            A[i[ok], j[ok]] = ab[k, j[ok]]
+        return A
 
     def _faces(self, P, p, S):
         """Face fluxes, mobilities and their derivatives for the current iterate."""
@@ -235,7 +258,7 @@ class CoupledNewton:
         mr, mc, mv = self._mech
         ab = np.zeros((NB, self.n), order="F")
         np.add.at(ab, (DIAG_ROW + mr - mc, mc), mv)
-        self._ab_static = ab
+        self.ab_static = ab
 
     def _jacobian(self, dt, S, eps, dzeta, phi_star, fl, inj_scale, wscale):
         N, V, rn, b, M, s_u = self.N, self.V, self.rn, self.prm.b, self.prm.M, self.s_u
@@ -261,5 +284,5 @@ class CoupledNewton:
             vals += [coef[1:] * w, -coef[1:N] * w[:-1], dl * w, dr[1:] * w[:-1],
                      -coef[:N] * w, coef[:N] * w, -dl[:-1] * w[1:], -dr * w]
         vals = np.concatenate(vals)
-        ab = np.bincount(self._flat, weights=vals, minlength=self._ab_static.size)
-        return ab.reshape(self.n, NB).T + self._ab_static  # Fortran order: no copy in gbsv
+        ab = np.bincount(self._flat, weights=vals, minlength=self.ab_static.size)
+        return ab.reshape(self.n, NB).T + self.ab_static  # Fortran order: no copy in gbsv

@@ -1,7 +1,7 @@
 """The finite-strain option inside the time loop: one step, its guards, the port's hoop stress.
 
-:class:`FiniteStrainStepper` is what :class:`.time_loop.Simulator` calls instead of its linear
-steps when ``Numerics.mechanics == "finite-strain"``. The state keeps the same fields as the
+:class:`FiniteStrainStepper` is the stepper the one step controller (:mod:`.controller`) drives
+when ``Numerics.mechanics == "finite-strain"``. The state keeps the same fields as the
 linear model's, with ``eps`` = J - 1 (the cell's exact relative volume change), so the water
 accounting of the time loop (phi_L^n (S - S^n) + S (phi_L - phi_L^n) = phi_L S - phi_L^n S^n)
 is the conservative finite-strain balance.
@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 
+from .controller import Stepper, StepRejected
 from .errors import ModelValidityError
 from .finite_strain import FiniteStrainNewton
 from .hyperelastic import cauchy_effective, piola_total, piola_total_derivatives
@@ -36,7 +37,7 @@ def numpy_engine(numerics):
 VALIDITY_DT_FACTOR = 1.0e4  # a step this many dt_min long still reaching the limit is physics
 
 
-class FiniteStrainStepper:
+class FiniteStrainStepper(Stepper):
     """Finite-strain steps for a :class:`.time_loop.Simulator` (``sim``)."""
 
     def __init__(self, sim) -> None:
@@ -47,14 +48,12 @@ class FiniteStrainStepper:
                                          permeability=num.permeability)
 
     def step(self, st, dt: float, sign):
-        from .time_loop import _Rejected
-
         sim, prm = self.sim, self.sim.params
         guess = sim.extrapolated_guess(st, dt)
         res = self.newton.solve(dt=dt, P_old=st.P, u_old=st.u, p_old=st.p, S_old=st.S,
                                 guess=guess)
         if not res.converged:
-            raise _Rejected("finite-strain Newton did not converge", res.residual, 0.25)
+            raise StepRejected("finite-strain Newton did not converge", res.residual, 0.25)
         J = res.J
         phiL = lagrangian_porosity(J, res.p, prm.phi, prm.b, prm.M)
         n = phiL / J
@@ -67,9 +66,9 @@ class FiniteStrainStepper:
                        f"t = {st.t:.4g} s even with a step of {dt:.3g} s: the neo-Hookean "
                        "skeleton is compacted to its grains")
                 raise ModelValidityError(msg)
-            raise _Rejected("J <= 1 - phi0 or porosity outside (0, 1)", float(J[i]), 0.5)
+            raise StepRejected("J <= 1 - phi0 or porosity outside (0, 1)", float(J[i]), 0.5)
         phi_star = prm.phi + prm.b * st.eps + st.p / prm.M  # phi_L at the start of the step
-        new = sim._new_state(st, dt, phi_star, res.P_inj, res.u, res.p, res.S, J - 1.0,
+        new = sim.new_state(st, dt, phi_star, res.P_inj, res.u, res.p, res.S, J - 1.0,
                              res.face_flux, res.water_flux)
         return new, np.sign(res.face_flux), 1, res.iterations, 0.0
 

@@ -1,6 +1,6 @@
 """Run guards: one-line errors for runs that crawl or leave the model's range, and warnings.
 
-Shared by both engines (:mod:`.time_loop`, :mod:`.engine_numba`) so that their messages agree.
+Every message is written here once and raised by the one step controller (:mod:`.controller`).
 A run gives up (ConvergenceError) when its step falls below dt_min, when it passes its step
 budget ``max_steps`` or wall-time budget ``max_wall_s``, or when it crawls: every CRAWL_WINDOW
 accepted steps the mean step must be at least (t_end - t) / max_steps, the pace at which the
@@ -33,6 +33,27 @@ def validity_messages(min_phi_eff: float, phi_where, max_strain: float, strain_w
                     f" s, r = {strain_where[1]:.3g} m), above {strain_warning:g}: outside the "
                     "small-strain range of the model")
     return [with_valid_option(m) for m in msgs]
+
+
+def below_dt_min(dt: float, num: Numerics) -> str:
+    """The reason of a run whose step fell below ``dt_min``."""
+    return f"time step {dt:.3g} s fell below dt_min = {num.dt_min:.3g} s"
+
+
+def over_step_budget(num: Numerics) -> str:
+    """The reason of a run that passed ``max_steps`` (accepted + rejected steps)."""
+    return f"passed the step budget max_steps = {num.max_steps}"
+
+
+def over_wall_time(num: Numerics) -> str:
+    """The reason of a run that passed ``max_wall_s``."""
+    return f"passed the wall-time budget max_wall_s = {num.max_wall_s:g} s"
+
+
+def crawling(mean_step: float, floor: float) -> str:
+    """The reason of a run whose mean step over a crawl window fell below the floor."""
+    return (f"crawling: the mean step of the last {CRAWL_WINDOW} steps, {mean_step:.3g} s, is "
+            f"below the floor (t_end - t)/max_steps = {floor:.3g} s")
 
 
 def likely_cause(num: Numerics, max_strain: float, min_phi_eff: float) -> str:

@@ -1,22 +1,24 @@
-"""All the compiled (numba) code of ``engine="numba"``: banded LU, Newton step, step loop.
+"""The compiled (numba) Newton solve of the implicit step: residual, Jacobian, block solve.
 
-The Newton iteration of the fully implicit step (residual, Jacobian, banded LU) solves the same
-discrete equations, with the same unknown ordering, scaling, safeguards and convergence test,
-as :mod:`.coupled` (the numpy reference, ``engine="numpy"``), written as loops so that numba
-compiles them (``@njit(cache=True)``: compiled once per machine, then loaded from the cache).
-:func:`advance` is a line-by-line transcription of :meth:`.time_loop.Simulator.run` for
-``coupling="implicit"``. The Python side (constants, records, errors) is :mod:`.engine_numba`.
+The Newton iteration of the fully implicit step (residual, Jacobian, linear solve) solves the
+same discrete equations, with the same unknown ordering, scaling, safeguards and convergence
+test, as :mod:`.coupled` (the numpy reference, ``engine="numpy"``), written as loops so that
+numba compiles them (``@njit(cache=True)``: compiled once per machine, then loaded from the
+cache). The step loop is not here: it is the one controller's (:mod:`.controller`), which calls
+:func:`newton` once per step attempt through :class:`.engine_numba.NumbaNewton`. The Corey laws
+are :func:`photoporo.constitutive.corey` itself, compiled.
 
-Everything compiled lives in this one module on purpose: numba's cache is invalidated by a
-change of the file that holds the cached function only, so a caller cached in another module
-would keep running the old code of an edited callee.
+numba's cache is invalidated by a change of the file that holds the cached function only, so
+the compiled code of the callees here (and of ``constitutive.corey``, which :func:`newton`
+inlines) is refreshed when this file changes; after editing ``corey`` alone, touch this file
+(tests/model/test_engines.py would show the stale kernel as a disagreement of the engines).
 
 The Jacobian is assembled into the transposed ("Fortran-ordered") band of the numpy engine's
 layout, ``abT[j, KL + KU + i - j]`` = a[i, j], and solved as what it is, a block-tridiagonal
 matrix of 3 x 3 blocks (u_i, p_i, S_i) bordered by P_inj (:func:`btsolve`, block Thomas with
 partial pivoting inside the blocks): O(N) and a third of the work of a banded LU. The numpy
 engine solves the same matrix with LAPACK's banded LU (partial pivoting across the band);
-the two agree to round-off (tests/model/test_engines.py).
+the two agree to within the conditioning of the matrix (tests/model/test_engines.py).
 """
 
 from __future__ import annotations
@@ -26,57 +28,30 @@ import math
 import numpy as np
 from numba import njit
 
-PAUSE_STEPS = 2000  # attempts between returns to Python (progress, wall-time budget)
+from ..constitutive import corey
+
 KL = KU = 4
 KV = KL + KU  # a[i, j] -> abT[j, KV + i - j]
 NB = 2 * KL + KU + 1
 
 # indices into the constants array ``c``
 (C_B, C_M, C_G, C_H, C_SU, C_CHAT, C_QHAT, C_LAMINJ, C_LAMOUT, C_SINFL, C_TOL, C_MAXIT,
- C_CW, C_CO, C_SWC, C_SRO, C_AW, C_AO, C_PHI, C_LAM, C_CONS, N_CONST) = range(22)
+ C_CW, C_CO, C_SWC, C_SRO, C_AW, C_AO, N_CONST) = range(19)
 
 EPS = float(np.finfo(np.float64).eps)
 
 
-@njit(cache=True, error_model="numpy")
-def _pow(x, a):
-    """x**a, by multiplication for the small whole exponents of the usual Corey laws."""
-    if a == 0.0:
-        return 1.0
-    if a == 1.0:
-        return x
-    if a == 2.0:
-        return x * x
-    if a == 3.0:
-        return x * x * x
-    if a == 4.0:
-        x2 = x * x
-        return x2 * x2
-    return x**a
+_corey = njit(cache=True, error_model="numpy")(corey)  # the one Corey law, compiled
 
 
 @njit(cache=True, error_model="numpy")
 def mobilities(S, c):
-    """lambda_w, lambda_o and their derivatives at one saturation (Corey, as constitutive.py)."""
-    S_wc, S_ro, a_w, a_o = c[C_SWC], c[C_SRO], c[C_AW], c[C_AO]
-    s = (S - S_wc) / (1.0 - S_wc)
-    if s >= 1.0:
-        krw, dkrw = 1.0, 0.0
-    elif s > 0.0:
-        t = _pow(s, a_w - 1.0)
-        krw, dkrw = t * s, a_w * t / (1.0 - S_wc)
-    else:
-        krw, dkrw = 0.0, 0.0
-    s = 1.0 - S / (1.0 - S_ro)
-    if s >= 1.0:
-        kro, dkro = 1.0, 0.0
-    elif s > 0.0:
-        t = _pow(s, a_o - 1.0)
-        kro, dkro = t * s, -a_o * t / (1.0 - S_ro)
-    else:
-        kro, dkro = 0.0, 0.0
+    """lambda_w, lambda_o and their derivatives at one saturation (constitutive.corey)."""
+    S_wc, S_ro = c[C_SWC], c[C_SRO]
+    krw, dkrw = _corey((S - S_wc) / (1.0 - S_wc), c[C_AW])
+    kro, dkro = _corey(1.0 - S / (1.0 - S_ro), c[C_AO])
     cw, co = c[C_CW], c[C_CO]
-    return cw * krw, co * kro, cw * dkrw, co * dkro
+    return cw * krw, co * kro, cw * dkrw / (1.0 - S_wc), -co * dkro / (1.0 - S_ro)
 
 
 @njit(cache=True, error_model="numpy")
@@ -120,16 +95,12 @@ def faces(P, p, S, c, Gf, dp, up, lt, dlt, lw, dlw, F, Fw, p_abs):
 
 
 @njit(cache=True, error_model="numpy")
-def _add(abT, i, j, v):
-    abT[j, KV + i - j] += v
-
-
-@njit(cache=True, error_model="numpy")
 def newton(dt, P_old, u_old, p_old, S_old, eps_old, phi_star, P, u, p, S, c, V, rn, Gf,
-           ab_static, mech_scale, F, Fw):
+           ab_static, mech_scale, F, Fw, eps, dz):
     """One backward-Euler step by Newton's method, from the iterate (P, u, p, S), in place.
 
-    Returns (P, iterations, residual, converged); u, p, S, F, Fw hold the result.
+    Returns (P, iterations, residual, converged); u, p, S, the face fluxes F, Fw, the
+    volumetric strain eps and the change of fluid content dz = b d eps + dp/M hold the result.
     """
     N = p.size
     n = 3 * N + 1
@@ -137,8 +108,6 @@ def newton(dt, P_old, u_old, p_old, S_old, eps_old, phi_star, P, u, p, S, c, V, 
     c_hat, Q_hat, S_infl, tol = c[C_CHAT], c[C_QHAT], c[C_SINFL], c[C_TOL]
     max_it = int(c[C_MAXIT])
     cell_option = c[C_LAMINJ] < 0.0
-    eps = np.empty(N)
-    dz = np.empty(N)
     Rp = np.empty(N)
     Rw = np.empty(N)
     wscale = np.empty(N)
@@ -220,23 +189,27 @@ def _jacobian(abT, ab_static, dt, S, dz, phi_star, c, V, rn, Gf, dp, up, lt, dlt
     """The Jacobian of the scaled residual, as CoupledNewton._jacobian, into the band abT."""
     N = S.size
     b, M, s_u = c[C_B], c[C_M], c[C_SU]
-    abT[:, :] = ab_static
+    # a[i, j] is abT[j, KV + i - j]; loops, not a slice copy (whose shape check alone costs
+    # numba seconds of compilation)
+    for j in range(abT.shape[0]):
+        for d in range(NB):
+            abT[j, d] = ab_static[j, d]
     g0 = dt * Gf[0]
-    _add(abT, 0, 0, (g0 * lt[0] + c[C_CHAT]) / inj_scale)
-    _add(abT, 0, 2, -g0 * lt[0] / inj_scale)
+    abT[0, KV] += (g0 * lt[0] + c[C_CHAT]) / inj_scale
+    abT[2, KV - 2] -= g0 * lt[0] / inj_scale
     if cell_option:
-        _add(abT, 0, 3, g0 * dlt[0] * dp[0] / inj_scale)
+        abT[3, KV - 3] += g0 * dlt[0] * dp[0] / inj_scale
     for i in range(N):
         w = 1.0 / wscale[i]
         ip, iS, iu = 2 + 3 * i, 3 + 3 * i, 1 + 3 * i
-        _add(abT, ip, ip, V[i] / M * w)
-        _add(abT, ip, iu, -b * rn[i] * s_u * w)
-        _add(abT, iS, iS, V[i] * (phi_star[i] + dz[i]) * w)
-        _add(abT, iS, ip, V[i] * S[i] / M * w)
-        _add(abT, iS, iu, -S[i] * b * rn[i] * s_u * w)
+        abT[ip, KV] += V[i] / M * w  # (ip, ip)
+        abT[iu, KV + 1] -= b * rn[i] * s_u * w  # (ip, iu)
+        abT[iS, KV] += V[i] * (phi_star[i] + dz[i]) * w  # (iS, iS)
+        abT[ip, KV + 1] += V[i] * S[i] / M * w  # (iS, ip)
+        abT[iu, KV + 2] -= S[i] * b * rn[i] * s_u * w  # (iS, iu)
         if i + 1 < N:
-            _add(abT, ip, iu + 3, b * rn[i + 1] * s_u * w)
-            _add(abT, iS, iu + 3, S[i] * b * rn[i + 1] * s_u * w)
+            abT[iu + 3, KV - 2] += b * rn[i + 1] * s_u * w  # (ip, iu + 3)
+            abT[iu + 3, KV - 1] += S[i] * b * rn[i + 1] * s_u * w  # (iS, iu + 3)
     for k in range(N + 1):
         g = dt * Gf[k]
         for phase in range(2):
@@ -248,197 +221,27 @@ def _jacobian(abT, ab_static, dt, S, dz, phi_star, c, V, rn, Gf, dp, up, lt, dlt
                 L = k - 1
                 r = (2 if phase == 0 else 3) + 3 * L
                 w = 1.0 / wscale[L]
-                _add(abT, r, 2 + 3 * L, coef * w)
+                j = 2 + 3 * L
+                abT[j, KV + r - j] += coef * w
                 if k < N:
-                    _add(abT, r, 2 + 3 * k, -coef * w)
-                if up[k] == L:
-                    _add(abT, r, 3 + 3 * L, der * w)
-                elif up[k] == k and k < N:
-                    _add(abT, r, 3 + 3 * k, der * w)
+                    j = 2 + 3 * k
+                    abT[j, KV + r - j] -= coef * w
+                j = 3 + 3 * L if up[k] == L else (3 + 3 * k if up[k] == k and k < N else -1)
+                if j >= 0:
+                    abT[j, KV + r - j] += der * w
             if k < N:  # right cell k loses dt F_k
                 r = (2 if phase == 0 else 3) + 3 * k
                 w = 1.0 / wscale[k]
-                _add(abT, r, 0 if k == 0 else 2 + 3 * (k - 1), -coef * w)
-                _add(abT, r, 2 + 3 * k, coef * w)
-                if up[k] == k:
-                    _add(abT, r, 3 + 3 * k, -der * w)
-                elif k >= 1 and up[k] == k - 1:
-                    _add(abT, r, 3 + 3 * (k - 1), -der * w)
+                j = 0 if k == 0 else 2 + 3 * (k - 1)
+                abT[j, KV + r - j] -= coef * w
+                j = 2 + 3 * k
+                abT[j, KV + r - j] += coef * w
+                j = 3 + 3 * k if up[k] == k else (3 + 3 * (k - 1) if k >= 1 and up[k] == k - 1
+                                                  else -1)
+                if j >= 0:
+                    abT[j, KV + r - j] -= der * w
 
 
-# ---- the step loop ----------------------------------------------------------------------
-# status codes of advance()
-LANDED, PAUSED, BELOW_DT_MIN, STEP_BUDGET, CRAWLING, OUT_OF_RANGE, STORAGE = range(7)
-# float state slots
-(T, P, VWP, VOP, VST, VOS, PREV_T, PREV_P, DT_PROP, P_MAX, LAST_RES, T_BT, MIN_PHI,
- MIN_PHI_T, MIN_PHI_R, MAX_STRAIN, MAX_STRAIN_T, MAX_STRAIN_R, T_WINDOW, ERR_A, ERR_B, ERR_C,
- ERR_D, N_SC) = range(24)
-# integer state slots
-STEPS, REJECTED, NEWTON_ITS, BROKE, HAS_PREV, N_SERIES, N_IC = range(7)
-# loop constants
-(L_DT_MIN, L_DT_MAX, L_GROWTH, L_DS_MAX, L_DP_MAX, L_P_FLOOR, L_S_WC, L_EVENT, L_MAX_STEPS,
- L_STRAIN_LIM, L_PV_LIM, L_T_END, L_CONSERVATIVE, L_G, L_TWO_PI_H, L_WINDOW, N_L) = range(17)
-
-
-@njit(cache=True, error_model="numpy")
-def advance(t_target, sc, ic, p, u, S, eps, pu, pp, pS, c, lc, V, rn, r, dr, Gf, ab_static,
-            mech_scale, ser_t, ser_P, ser_hoop, ser_dt):
-    """Step towards ``t_target``; returns a status code (module constants)."""
-    N = p.size
-    b, M, phi, lam = c[C_B], c[C_M], c[C_PHI], c[C_LAM]
-    G = lc[L_G]
-    two_pi_h = lc[L_TWO_PI_H]
-    window = int(lc[L_WINDOW])
-    nu = np.empty(N + 1)
-    npr = np.empty(N)
-    nS = np.empty(N)
-    neps = np.empty(N)
-    phi_star = np.empty(N)
-    F = np.empty(N + 1)
-    Fw = np.empty(N + 1)
-    attempts = 0
-    while True:
-        if attempts >= PAUSE_STEPS or ic[N_SERIES] >= ser_t.size:
-            return PAUSED
-        attempts += 1
-        t = sc[T]
-        dt_prop = min(sc[DT_PROP], lc[L_DT_MAX])
-        sc[DT_PROP] = dt_prop
-        remaining = t_target - t
-        landing = dt_prop >= remaining or remaining - dt_prop < 1e-3 * dt_prop
-        dt = remaining if landing else dt_prop
-        if dt < lc[L_DT_MIN]:
-            sc[ERR_A] = dt
-            return BELOW_DT_MIN
-        if ic[STEPS] + ic[REJECTED] >= lc[L_MAX_STEPS]:
-            return STEP_BUDGET
-        # ---- one implicit step (Simulator.step_implicit) ----
-        for i in range(N):
-            phi_star[i] = phi + b * eps[i] + p[i] / M if lc[L_CONSERVATIVE] > 0 else phi
-        Pg = sc[P]
-        if ic[HAS_PREV] == 1 and sc[PREV_T] < t:
-            w = dt / (t - sc[PREV_T])
-            Pg = sc[P] + w * (sc[P] - sc[PREV_P])
-            for i in range(N + 1):
-                nu[i] = u[i] + w * (u[i] - pu[i])
-            for i in range(N):
-                npr[i] = p[i] + w * (p[i] - pp[i])
-                nS[i] = min(max(S[i] + w * (S[i] - pS[i]), 0.0), 1.0)
-        else:
-            nu[:] = u
-            npr[:] = p
-            nS[:] = S
-        Pn, its, res, ok = newton(dt, sc[P], u, p, S, eps, phi_star, Pg, nu, npr, nS, c, V, rn,
-                                  Gf, ab_static, mech_scale, F, Fw)
-        reject_res = 0.0
-        factor = 0.0
-        ratio = 0.0
-        if not ok:
-            reject_res, factor = res, 0.25
-        else:
-            cmin = math.inf
-            imin = 0
-            for i in range(N):
-                neps[i] = (rn[i + 1] * nu[i + 1] - rn[i] * nu[i]) / V[i]
-                dzeta = b * (neps[i] - eps[i]) + (npr[i] - p[i]) / M
-                cc = phi_star[i] + dzeta
-                if cc < cmin:
-                    cmin, imin = cc, i
-            if not cmin > 0.0:
-                if lc[L_CONSERVATIVE] > 0:
-                    sc[ERR_A], sc[ERR_B], sc[ERR_C] = cmin, r[imin], t + dt
-                    return STORAGE
-                reject_res, factor = cmin, 0.5
-            else:
-                dS = 0.0
-                for i in range(N):
-                    dS = max(dS, abs(nS[i] - S[i]))
-                P_floor = max(1e-3 * sc[P_MAX], lc[L_P_FLOOR])
-                dP = 0.0
-                if ic[STEPS] > 0:
-                    dP = abs(Pn - sc[P]) / max(abs(Pn), abs(sc[P]), P_floor)
-                ratio = max(dS / lc[L_DS_MAX], dP / lc[L_DP_MAX], 0.0)
-                if ratio > 2.0:
-                    reject_res, factor = ratio, max(0.1, 0.8 / ratio)
-                elif ic[BROKE] == 0 and nS[N - 1] > lc[L_S_WC]:
-                    if dt > lc[L_EVENT]:
-                        reject_res, factor = ratio, 0.5
-                    else:
-                        s0, s1 = S[N - 1], nS[N - 1]
-                        frac = (lc[L_S_WC] - s0) / (s1 - s0) if s1 > s0 else 1.0
-                        sc[T_BT] = t + frac * dt
-                        ic[BROKE] = 1
-        if factor > 0.0:
-            ic[REJECTED] += 1
-            sc[LAST_RES] = reject_res
-            sc[DT_PROP] = dt * factor
-            continue
-        # ---- accept ----
-        stored = 0.0
-        for i in range(N):
-            dzeta = b * (neps[i] - eps[i]) + (npr[i] - p[i]) / M
-            stored += V[i] * (phi_star[i] * (nS[i] - S[i]) + nS[i] * dzeta)
-        ic[STEPS] += 1
-        ic[NEWTON_ITS] += its
-        sc[VST] += two_pi_h * stored
-        sc[VWP] += dt * two_pi_h * Fw[N]
-        sc[VOP] += dt * two_pi_h * (F[N] - Fw[N])
-        sc[VOS] += dt * two_pi_h * (Fw[0] - F[0])
-        sc[PREV_T], sc[PREV_P] = t, sc[P]
-        ic[HAS_PREV] = 1
-        pu[:] = u
-        pp[:] = p
-        pS[:] = S
-        u[:] = nu
-        p[:] = npr
-        S[:] = nS
-        eps[:] = neps
-        sc[P] = Pn
-        sc[T] = t_target if landing else t + dt
-        t = sc[T]
-        sc[P_MAX] = max(sc[P_MAX], abs(Pn))
-        # validity (Simulator._check_validity)
-        phi_min = math.inf
-        i_phi = 0
-        a_max = -1.0
-        j_a = 0
-        for i in range(N):
-            pe = phi + b * eps[i] + p[i] / M
-            if pe < phi_min:
-                phi_min, i_phi = pe, i
-            err = (u[i + 1] - u[i]) / dr[i]
-            ett = 0.5 * (u[i + 1] + u[i]) / r[i]
-            a = max(max(abs(err), abs(ett)), abs(eps[i]))
-            if a > a_max:
-                a_max, j_a = a, i
-        if phi_min < sc[MIN_PHI]:
-            sc[MIN_PHI], sc[MIN_PHI_T], sc[MIN_PHI_R] = phi_min, t, r[i_phi]
-        if a_max > sc[MAX_STRAIN]:
-            sc[MAX_STRAIN], sc[MAX_STRAIN_T], sc[MAX_STRAIN_R] = a_max, t, r[j_a]
-        if a_max > lc[L_STRAIN_LIM] or phi_min < lc[L_PV_LIM]:
-            sc[ERR_A], sc[ERR_B], sc[ERR_C], sc[ERR_D] = a_max, r[j_a], phi_min, r[i_phi]
-            return OUT_OF_RANGE
-        if ic[STEPS] % window == 0:
-            floor = (lc[L_T_END] - t) / lc[L_MAX_STEPS]
-            if t - sc[T_WINDOW] < window * floor:
-                sc[ERR_A], sc[ERR_B] = (t - sc[T_WINDOW]) / window, floor
-                return CRAWLING
-            sc[T_WINDOW] = t
-        k = ic[N_SERIES]
-        eps0 = eps[0] + b * (Pn - p[0]) / (lam + 2.0 * G)
-        ser_t[k], ser_P[k], ser_dt[k] = t, Pn, dt
-        ser_hoop[k] = 2.0 * (lam + G) * eps0 + (1.0 - b) * Pn
-        ic[N_SERIES] = k + 1
-        growth = lc[L_GROWTH] if ratio <= 0 else min(lc[L_GROWTH], 0.9 / ratio)
-        next_dt = dt * growth
-        if landing and ratio <= 1.0:
-            next_dt = max(next_dt, dt_prop)
-        sc[DT_PROP] = next_dt
-        if landing:
-            return LANDED
-
-
-# ---- block-tridiagonal LU (3 x 3 blocks of one cell's u, p, S) -------------------------------
 @njit(cache=True, error_model="numpy")
 def _band(abT, i, j):
     d = KV + i - j
