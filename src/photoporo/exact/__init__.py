@@ -5,12 +5,18 @@
 - :mod:`.buckley_leverett`: radial Buckley-Leverett displacement (Welge construction).
 - :mod:`.finite_strain`: finite-strain Lame annulus and steady injection (solve_bvp), uniaxial
   fluid-driven compression (quadrature).
+- :mod:`.michell`: the clamped plane-strain annulus with inner traction p0 + p_n cos(n theta)
+  (Lame plus one Michell mode), the reference of the two-dimensional mechanics.
+- :mod:`.radial_stability`: the growth rate of an angular mode of a sharp radial displacement
+  front in a bounded annulus (Paterson 1981 in the unbounded limit), the reference of fingering.
 
 Derivations are in docs/verification_exact.md. Used by tests, examples, the photoelastic
 calibration and the synthetic experiment generator; the model itself never imports them.
 """
 
 from .finite_strain import drained_annulus, fluid_driven_compression, steady_injection
+from .michell import lame_annulus, michell_annulus, michell_mode
+from .radial_stability import amplitude_ratio, front_radius, front_speed, growth_rate
 from .steady import (
     CylinderSolution,
     pressurised_cylinder,
@@ -20,6 +26,13 @@ from .steady import (
 )
 
 __all__ = [
+    "amplitude_ratio",
+    "front_radius",
+    "front_speed",
+    "growth_rate",
+    "lame_annulus",
+    "michell_annulus",
+    "michell_mode",
     "drained_annulus",
     "fluid_driven_compression",
     "steady_injection",
