@@ -9,6 +9,8 @@
   (Lame plus one Michell mode), the reference of the two-dimensional mechanics.
 - :mod:`.radial_stability`: the growth rate of an angular mode of a sharp radial displacement
   front in a bounded annulus (Paterson 1981 in the unbounded limit), the reference of fingering.
+- :mod:`.phase_field_1d`: homogeneous uniaxial tension of a phase-field bar (Wu's PF-CZM with
+  linear softening, AT1, AT2), the reference of the damage law's peak stress.
 
 Derivations are in docs/verification_exact.md. Used by tests, examples, the photoelastic
 calibration and the synthetic experiment generator; the model itself never imports them.
@@ -16,6 +18,7 @@ calibration and the synthetic experiment generator; the model itself never impor
 
 from .finite_strain import drained_annulus, fluid_driven_compression, steady_injection
 from .michell import lame_annulus, michell_annulus, michell_mode
+from .phase_field_1d import homogeneous_response, peak_stress
 from .radial_stability import amplitude_ratio, front_radius, front_speed, growth_rate
 from .steady import (
     CylinderSolution,
@@ -30,6 +33,8 @@ __all__ = [
     "front_radius",
     "front_speed",
     "growth_rate",
+    "homogeneous_response",
+    "peak_stress",
     "lame_annulus",
     "michell_annulus",
     "michell_mode",
