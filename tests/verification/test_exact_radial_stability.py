@@ -96,7 +96,20 @@ def test_n1_is_stable_unbounded_and_neutral_for_an_immobile_outer_fluid():
     assert growth_rate(1, R=PRM.R, r0=PRM.r0, **kw) < walled
 
 
-def _finite_difference(n, cells, *, r_f, R, r0, lam_in, lam_out):
+def test_port_condition_matters_near_the_port_only():
+    """A uniform port pressure (T_in = coth) destabilises more than a uniform flux (tanh):
+    with a front at 1.5 r0 the n = 2 rates differ by more than 10 %, at 10 r0 by < 1e-3
+    (coth - tanh = 1 / (sinh x cosh x) ~ 4 (r0 / r_f)^{2n} = 4e-4 there)."""
+    def rate(r_f, inner):
+        return growth_rate(2, r_front=r_f, R=PRM.R, r0=PRM.r0, lambda_in=LAM_IN,
+                           lambda_out=LAM_OUT, inner=inner, **GEOM)
+    near = (rate(1.5 * PRM.r0, "pressure"), rate(1.5 * PRM.r0, "flux"))
+    far = (rate(10 * PRM.r0, "pressure"), rate(10 * PRM.r0, "flux"))
+    assert near[0] > near[1] and (near[0] - near[1]) > 0.1 * abs(near[1])
+    assert abs(far[0] - far[1]) < 1e-3 * abs(far[1])
+
+
+def _finite_difference(n, cells, *, r_f, R, r0, lam_in, lam_out, inner="flux"):
     """sigma_n [1/s] from the perturbation problem on uniform grids in each fluid.
 
     The shorter fluid region gets `cells` intervals and the longer one an integer multiple, so
@@ -116,8 +129,11 @@ def _finite_difference(n, cells, *, r_f, R, r0, lam_in, lam_out):
         A[row, col] = -2.0 / dr**2 - n**2 / r**2
         A[row, col + 1] = 1.0 / dr**2 + 1.0 / (2.0 * dr * r)
 
-    for col, w in enumerate((-3.0, 4.0, -1.0)):  # dP/dr(r0) = 0
-        A[0, col] = w / (2.0 * hi)
+    if inner == "flux" or n == 0:  # dP/dr(r0) = 0 (n = 0: the total rate is fixed)
+        for col, w in enumerate((-3.0, 4.0, -1.0)):
+            A[0, col] = w / (2.0 * hi)
+    else:  # uniform port pressure: P(r0) = 0 for n >= 1
+        A[0, 0] = 1.0 / hi
     for i in range(1, N):
         laplace(i, i, ri[i], hi)
     d_in = np.zeros(N + M + 2)
@@ -140,8 +156,9 @@ CASES = [  # (n, r_f [m], lam_in / lam_out): front near the port, mid-cell, near
     (2, 0.03, PRM.mobility_ratio), (0, 0.02, 5.0)]  # eta_o / eta_w: the paper's fluids
 
 
+@pytest.mark.parametrize("inner", ["flux", "pressure"])
 @pytest.mark.parametrize(("n", "r_f", "ratio"), CASES)
-def test_finite_difference_perturbation_problem_converges_at_order_two(n, r_f, ratio):
+def test_finite_difference_perturbation_problem_converges_at_order_two(n, r_f, ratio, inner):
     """Three grids (40, 80, 160 intervals in the shorter fluid region): the second-order
     stencils and one-sided derivatives give an observed order in [1.85, 2.15] (measured 1.89
     to 2.00), and the Richardson extrapolation of the two finest grids agrees with the closed
@@ -149,9 +166,10 @@ def test_finite_difference_perturbation_problem_converges_at_order_two(n, r_f, r
     extrapolation removes the h^2 term, so what is left is O(h^3) plus any error in the
     closed form, which an O(1) mistake in a wall factor or a jump would exceed). n = 0 has
     P' = 0 exactly and so no discretisation error: it is checked to 1e-10."""
-    kw = {"r_f": r_f, "R": PRM.R, "r0": PRM.r0, "lam_in": ratio * LAM_OUT, "lam_out": LAM_OUT}
+    kw = {"r_f": r_f, "R": PRM.R, "r0": PRM.r0, "lam_in": ratio * LAM_OUT, "lam_out": LAM_OUT,
+          "inner": inner}
     exact = growth_rate(n, r_front=r_f, R=PRM.R, r0=PRM.r0, lambda_in=kw["lam_in"],
-                        lambda_out=LAM_OUT, **GEOM)
+                        lambda_out=LAM_OUT, inner=inner, **GEOM)
     sigma = np.array([_finite_difference(n, c, **kw) for c in (40, 80, 160)])
     errors = np.abs(sigma - exact) / abs(exact)
     if n == 0:
@@ -202,6 +220,7 @@ def test_front_radius_and_amplitude_ratio():
     ({"Q": 0.0}, "Q = 0.0 m"),
     ({"phi": 1.5}, "phi = 1.5 is not valid"),
     ({"lambda_out": float("nan")}, "lambda_out = nan"),
+    ({"inner": "wall"}, "inner = 'wall' is not valid"),
 ])
 def test_bad_input_names_the_parameter(kwargs, match):
     args = {"n": 2, "r_front": 0.02, "R": PRM.R, "r0": PRM.r0, "lambda_in": LAM_IN,

@@ -4,8 +4,12 @@ The reference for the two-dimensional model's fingering (issue 18, item 2.3). A 
 mobility lambda_in [m^2/(Pa s)] injected at the rate Q [m^3/s] through the port r0 of a cell of
 height h [m] and porosity phi displaces a fluid of mobility lambda_out toward the outer wall R,
 where p = 0. Both fluids are incompressible, the skeleton rigid, there is no capillarity, and
-the front r_f is sharp. The injection flux is uniform over the port (the port is a line source of
-uniform strength), so the pressure perturbation has no radial gradient there.
+the front r_f is sharp. Two port conditions are offered: ``inner="flux"`` (the default), a
+uniform injection flux over the port (a line source of uniform strength), so the pressure
+perturbation has no radial gradient there; and ``inner="pressure"``, a uniform port pressure
+that adjusts to keep the total rate Q (the port of a model with one injection pressure
+P_inj for the whole port, such as photoporo.plane), so the modes n >= 1 of the pressure
+vanish at r0 while n = 0 keeps the fixed total flux.
 
 Paterson (J. Fluid Mech. 113, 1981, 513-529) gives the unbounded result (r0 -> 0, R -> inf):
 
@@ -52,24 +56,44 @@ def _geometry(*, r_front: float, R: float, r0: float) -> None:
         raise ValueError(msg)
 
 
-def _shape_factors(n: int, *, r_front: float, R: float, r0: float) -> tuple[float, float]:
-    """T_in = tanh(n ln(r_f / r0)) and T_out = coth(n ln(R / r_f)), both 1 when unbounded."""
-    t_in = 1.0 if r0 == 0.0 else math.tanh(n * math.log(r_front / r0))
+INNER = ("flux", "pressure")
+
+
+def _inner(inner: str) -> str:
+    if inner not in INNER:
+        msg = f"inner = {inner!r} is not valid; choose 'flux' or 'pressure'"
+        raise ValueError(msg)
+    return inner
+
+
+def _shape_factors(n: int, *, r_front: float, R: float, r0: float,
+                   inner: str) -> tuple[float, float]:
+    """T_in = tanh (flux) or coth (pressure) of n ln(r_f / r0), T_out = coth(n ln(R / r_f)),
+    both 1 when unbounded."""
+    if r0 == 0.0:
+        t_in = 1.0
+    elif inner == "flux":
+        t_in = math.tanh(n * math.log(r_front / r0))
+    else:
+        t_in = 1.0 / math.tanh(n * math.log(r_front / r0))
     t_out = 1.0 if math.isinf(R) else 1.0 / math.tanh(n * math.log(R / r_front))
     return t_in, t_out
 
 
 def growth_rate(n: int, *, r_front: float, R: float, r0: float, Q: float, h: float,
-                phi: float, lambda_in: float, lambda_out: float) -> float:
+                phi: float, lambda_in: float, lambda_out: float,
+                inner: str = "flux") -> float:
     """Growth rate sigma_n [1/s] of the front perturbation r_f + eps(t) cos(n theta).
 
     With the Darcy flux q / r, q = Q / (2 pi h), the base pressure has the gradient
     -q / (lambda r) in each fluid. The perturbation p' = P(r) cos(n theta) e^{sigma t} is
-    harmonic, P = a r^n + b r^{-n}, with dP/dr = 0 at r0 (uniform injection flux) and P = 0 at
-    R, so at the front dP/dr = (n/r_f) T_in P inside and -(n/r_f) T_out P outside,
+    harmonic, P = a r^n + b r^{-n}, with dP/dr = 0 at r0 (uniform injection flux) or P = 0 at
+    r0 (uniform port pressure, n >= 1) and P = 0 at R, so at the front dP/dr = (n/r_f) T_in P
+    inside and -(n/r_f) T_out P outside,
 
     .. math::
-        T_{in} = \\tanh\\!\\left(n \\ln\\frac{r_f}{r_0}\\right),\\qquad
+        T_{in} = \\tanh\\!\\left(n \\ln\\frac{r_f}{r_0}\\right)\\ \\text{(flux)},\\quad
+        T_{in} = \\coth\\!\\left(n \\ln\\frac{r_f}{r_0}\\right)\\ \\text{(pressure)},\\quad
         T_{out} = \\coth\\!\\left(n \\ln\\frac{R}{r_f}\\right).
 
     Pressure continuity at the displaced front, P_in - P_out = (q eps / r_f)
@@ -96,11 +120,14 @@ def growth_rate(n: int, *, r_front: float, R: float, r0: float, Q: float, h: flo
         phi: porosity [-], in (0, 1].
         lambda_in: mobility k / eta of the invading (inner) fluid [m^2/(Pa s)], > 0.
         lambda_out: mobility of the displaced (outer) fluid [m^2/(Pa s)], > 0.
+        inner: the port condition, ``"flux"`` (uniform injection flux) or ``"pressure"``
+            (uniform port pressure at the fixed total rate Q).
 
     Returns:
         sigma_n [1/s]: d(eps)/dt = sigma_n eps at this front radius.
     """
     n = _mode(n)
+    inner = _inner(inner)
     _geometry(r_front=r_front, R=R, r0=r0)
     for name, value, unit in (("Q", Q, "m^3/s"), ("h", h, "m"), ("phi", phi, ""),
                               ("lambda_in", lambda_in, "m^2/(Pa s)"),
@@ -111,15 +138,15 @@ def growth_rate(n: int, *, r_front: float, R: float, r0: float, Q: float, h: flo
         raise ValueError(msg)
     rate = front_speed(r_front, Q=Q, h=h, phi=phi) / r_front  # U / r_f [1/s]
     return rate * _bracket(n, r_front=r_front, R=R, r0=r0, lambda_in=lambda_in,
-                           lambda_out=lambda_out)
+                           lambda_out=lambda_out, inner=inner)
 
 
 def _bracket(n: int, *, r_front: float, R: float, r0: float, lambda_in: float,
-             lambda_out: float) -> float:
+             lambda_out: float, inner: str) -> float:
     """sigma_n r_f / U [-]: the bracket of :func:`growth_rate`."""
     if n == 0:
         return -1.0
-    t_in, t_out = _shape_factors(n, r_front=r_front, R=R, r0=r0)
+    t_in, t_out = _shape_factors(n, r_front=r_front, R=R, r0=r0, inner=inner)
     return (n * (lambda_in - lambda_out) * t_in * t_out
             / (lambda_in * t_in + lambda_out * t_out) - 1.0)
 
@@ -157,7 +184,7 @@ def front_radius(t, *, Q: float, h: float, phi: float, r_start: float):
 
 
 def amplitude_ratio(n: int, *, r_start: float, r_end: float, R: float, r0: float,
-                    lambda_in: float, lambda_out: float) -> float:
+                    lambda_in: float, lambda_out: float, inner: str = "flux") -> float:
     """Growth eps(r_end) / eps(r_start) [-] of mode n while the front moves from r_start to r_end.
 
     The growth rate changes as the front moves, so a seeded mode grows by the integral of
@@ -178,8 +205,10 @@ def amplitude_ratio(n: int, *, r_start: float, r_end: float, R: float, r0: float
         r_start, r_end: front radii [m], r0 < r_start <= r_end < R.
         R: outer radius [m] (``math.inf``: unbounded). r0: port radius [m], >= 0.
         lambda_in, lambda_out: mobilities of the inner and outer fluids [m^2/(Pa s)], > 0.
+        inner: the port condition, ``"flux"`` or ``"pressure"`` (see :func:`growth_rate`).
     """
     n = _mode(n)
+    inner = _inner(inner)
     _geometry(r_front=r_start, R=R, r0=r0)
     _geometry(r_front=r_end, R=R, r0=r0)
     if r_end < r_start:
@@ -190,7 +219,7 @@ def amplitude_ratio(n: int, *, r_start: float, r_end: float, R: float, r0: float
 
     def integrand(s):  # s = ln r_f
         return _bracket(n, r_front=math.exp(s), R=R, r0=r0, lambda_in=lambda_in,
-                        lambda_out=lambda_out)
+                        lambda_out=lambda_out, inner=inner)
 
     value, _ = quad(integrand, math.log(r_start), math.log(r_end), epsabs=0.0, epsrel=1e-12,
                     limit=200)
