@@ -19,7 +19,12 @@ from scipy.integrate import solve_bvp
 
 from photoporo import Parameters, pressurised_cylinder
 from photoporo.constitutive import lame
-from photoporo.exact.michell import lame_annulus, michell_annulus, michell_mode
+from photoporo.exact.michell import (
+    lame_annulus,
+    lame_onset_pressure,
+    michell_annulus,
+    michell_mode,
+)
 
 PRM = Parameters.paper()
 R0, R = PRM.r0, PRM.R  # [m]
@@ -181,3 +186,20 @@ def test_bad_mode_and_radii_are_refused():
         michell_mode(R0, 0.0, 1, r0=R0, R=R, p_n=P2, lam=LAM, G=G)
     with pytest.raises(ValueError, match="must lie in"):
         michell_annulus(2.0 * R, 0.0, r0=R0, R=R, p0=P0, p2=P2, lam=LAM, G=G)
+
+
+def test_damage_onset_pressure_is_where_the_lame_hoop_stress_reaches_sigma_c():
+    """At p_c the hoop stress of the existing Lame reference at r0 equals sigma_c (1e-12),
+    it is the largest principal stress there and the largest hoop stress of the annulus;
+    a wall at R^2 / r0^2 <= (lambda + G) / G never puts the hole in tension (inf)."""
+    sigma_c = 2.0e3
+    p_c = lame_onset_pressure(sigma_c, r0=R0, R=R, lam=LAM, G=G)
+    r = np.linspace(R0, R, 101)
+    ref = pressurised_cylinder(r, P=p_c, r0=R0, R=R, K=PRM.K, nu=PRM.nu)
+    assert ref.sigma_tt_eff[0] == pytest.approx(sigma_c, rel=1e-12)
+    assert ref.sigma_rr_eff[0] < 0.0 < ref.sigma_tt_eff[0]
+    assert np.argmax(ref.sigma_tt_eff) == 0
+    thin = R0 * np.sqrt((LAM + G) / G) * 0.99
+    assert lame_onset_pressure(sigma_c, r0=R0, R=thin, lam=LAM, G=G) == float("inf")
+    with pytest.raises(ValueError, match="sigma_c = 0.0 Pa"):
+        lame_onset_pressure(0.0, r0=R0, R=R, lam=LAM, G=G)

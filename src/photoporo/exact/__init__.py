@@ -17,7 +17,7 @@ calibration and the synthetic experiment generator; the model itself never impor
 """
 
 from .finite_strain import drained_annulus, fluid_driven_compression, steady_injection
-from .michell import lame_annulus, michell_annulus, michell_mode
+from .michell import lame_annulus, lame_onset_pressure, michell_annulus, michell_mode
 from .phase_field_1d import homogeneous_response, peak_stress
 from .radial_stability import amplitude_ratio, front_radius, front_speed, growth_rate
 from .steady import (
@@ -36,6 +36,7 @@ __all__ = [
     "homogeneous_response",
     "peak_stress",
     "lame_annulus",
+    "lame_onset_pressure",
     "michell_annulus",
     "michell_mode",
     "drained_annulus",

@@ -198,3 +198,32 @@ def michell_annulus(r, theta, *, r0: float, R: float, p0: float, p2: float, lam:
     axi = lame_annulus(np.broadcast_to(np.asarray(r, dtype=float), mode["u_r"].shape),
                        r0=r0, R=R, p0=p0, lam=lam, G=G)
     return {key: axi[key] + mode[key] for key in mode}
+
+
+def lame_onset_pressure(sigma_c: float, *, r0: float, R: float, lam: float, G: float) -> float:
+    """Inner pressure [Pa] at which the Lame hoop stress at the hole reaches ``sigma_c``.
+
+    The hoop stress of :func:`lame_annulus` is largest at r0, where it is the largest principal
+    stress (sigma_rr(r0) = -p0 < 0), and is proportional to p0:
+
+    .. math::
+        \\frac{\\sigma_{\\theta\\theta}(r_0)}{p_0}
+        = \\frac{2 G R^2/r_0^2 - 2(\\lambda + G)}{2 G R^2/r_0^2 + 2(\\lambda + G)},
+        \\qquad p_c = \\sigma_c \\frac{p_0}{\\sigma_{\\theta\\theta}(r_0)}.
+
+    A damage law with strength sigma_c driven by the largest principal stress therefore starts
+    to damage the clamped annulus at p_c (issue 18, item 2.4). If the clamped wall is so close
+    (G R^2 / r0^2 <= lambda + G) that the hoop stress is never tensile, p_c is ``math.inf``.
+
+    Args:
+        sigma_c: tensile strength [Pa], > 0.
+        r0, R: inner and outer radii [m]. lam: Lame's first constant [Pa]. G: shear modulus [Pa].
+    """
+    _check(r0=r0, R=R, lam=lam, G=G)
+    if not (np.isfinite(sigma_c) and sigma_c > 0.0):
+        msg = f"sigma_c = {sigma_c!r} Pa is not valid; the strength must be finite and > 0"
+        raise ValueError(msg)
+    a, b = 2.0 * G * (R / r0) ** 2, 2.0 * (lam + G)
+    if a <= b:
+        return float("inf")
+    return sigma_c * (a + b) / (a - b)
