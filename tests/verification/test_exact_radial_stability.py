@@ -11,7 +11,8 @@ fingering is verified against (issue 18, item 2.3). Here it is checked against
   P'' + P'/r - n^2 P / r^2 = 0 in each fluid on a uniform grid (second order), with the
   inner no-flux condition, P(R) = 0, the pressure jump and flux continuity at the front, and
   the growth rate read from the kinematic condition; its error must fall at order 2 over
-  three grids.
+  three grids (both port conditions, with and without a front tension);
+- with a front tension, Paterson's Hele-Shaw formula with its surface-tension term.
 """
 
 import math
@@ -27,6 +28,7 @@ from photoporo.exact.radial_stability import (
     front_radius,
     front_speed,
     growth_rate,
+    most_unstable_mode,
 )
 
 PRM = Parameters.paper()
@@ -109,7 +111,7 @@ def test_port_condition_matters_near_the_port_only():
     assert abs(far[0] - far[1]) < 1e-3 * abs(far[1])
 
 
-def _finite_difference(n, cells, *, r_f, R, r0, lam_in, lam_out, inner="flux"):
+def _finite_difference(n, cells, *, r_f, R, r0, lam_in, lam_out, inner="flux", gamma=0.0):
     """sigma_n [1/s] from the perturbation problem on uniform grids in each fluid.
 
     The shorter fluid region gets `cells` intervals and the longer one an integer multiple, so
@@ -141,7 +143,7 @@ def _finite_difference(n, cells, *, r_f, R, r0, lam_in, lam_out, inner="flux"):
     d_out = np.zeros(N + M + 2)
     d_out[N + 1:N + 4] = np.array([-3.0, 4.0, -1.0]) / (2.0 * ho)
     A[N, N], A[N, N + 1] = 1.0, -1.0  # pressure jump at the front, for eps = 1 m
-    b[N] = q / r_f * (1.0 / lam_in - 1.0 / lam_out)
+    b[N] = q / r_f * (1.0 / lam_in - 1.0 / lam_out) + gamma * (n * n - 1) / r_f**2
     for col in range(N - 2, N + 4):  # flux continuity
         A[N + 1, col] = (lam_in * d_in[col] - lam_out * d_out[col]) / lam_out
     for j in range(1, M):
@@ -179,6 +181,58 @@ def test_finite_difference_perturbation_problem_converges_at_order_two(n, r_f, r
     assert np.all((orders > 1.85) & (orders < 2.15)), (errors, orders)
     richardson = (4.0 * sigma[2] - sigma[1]) / 3.0
     assert abs(richardson - exact) < 1e-4 * abs(exact)
+
+
+GAMMA = 1.0e4  # an effective front tension [N/m]: the fastest mode at r_f = 1 cm is n = 10
+
+
+@pytest.mark.parametrize("inner", ["flux", "pressure"])
+@pytest.mark.parametrize("n", [0, 1, 3, 12])
+def test_front_tension_against_the_finite_difference_problem(n, inner):
+    """With a front tension the jump gains gamma (n^2 - 1) eps / r_f^2: the finite-difference
+    problem with that jump converges to the closed form at order 2 (within 0.15) and its
+    Richardson extrapolation to 1e-4; n = 0 and n = 1 are unchanged by the tension (a uniform
+    shift is fixed by the rate, a translation does not bend the front)."""
+    r_f = 0.01
+    kw = {"r_f": r_f, "R": PRM.R, "r0": PRM.r0, "lam_in": LAM_IN, "lam_out": LAM_OUT,
+          "inner": inner, "gamma": GAMMA}
+    exact = growth_rate(n, r_front=r_f, R=PRM.R, r0=PRM.r0, lambda_in=LAM_IN,
+                        lambda_out=LAM_OUT, inner=inner, gamma=GAMMA, **GEOM)
+    bare = growth_rate(n, r_front=r_f, R=PRM.R, r0=PRM.r0, lambda_in=LAM_IN,
+                       lambda_out=LAM_OUT, inner=inner, **GEOM)
+    if n <= 1:
+        assert exact == bare
+        return
+    assert exact < bare
+    sigma = np.array([_finite_difference(n, c, **kw) for c in (40, 80, 160)])
+    errors = np.abs(sigma - exact) / abs(exact)
+    orders = np.log2(errors[:-1] / errors[1:])
+    assert np.all(np.abs(orders - 2.0) < 0.15), (errors, orders)
+    assert abs((4.0 * sigma[2] - sigma[1]) / 3.0 - exact) < 1e-4 * abs(exact)
+
+
+def test_front_tension_is_patersons_hele_shaw_term_and_selects_a_mode():
+    """Unbounded Hele-Shaw cell (lambda = b^2 / (12 eta), phi = 1, h = b): Paterson's (1981)
+    rate with tension, (U/r)[n A - 1] - b^2 T n (n^2 - 1) / (12 (eta_in + eta_out) r^3),
+    to 1e-13; its fastest mode is the integer next to the maximum of that cubic."""
+    b, eta_in, eta_out, T, r_f, Q = 1e-3, 1e-3, 0.1, 0.03, 0.02, 1e-5
+    lam_in, lam_out = b * b / (12 * eta_in), b * b / (12 * eta_out)
+    U = Q / (2 * math.pi * r_f * b)
+    A = (eta_out - eta_in) / (eta_out + eta_in)
+
+    def paterson(n):
+        return U / r_f * (n * A - 1) - b * b * T * n * (n * n - 1) / (
+            12 * (eta_in + eta_out) * r_f**3)
+
+    kw = {"r_front": r_f, "R": math.inf, "r0": 0.0, "Q": Q, "h": b, "phi": 1.0,
+          "lambda_in": lam_in, "lambda_out": lam_out, "gamma": T}
+    for n in (2, 5, 30):
+        assert growth_rate(n, **kw) == pytest.approx(paterson(n), rel=1e-13, abs=1e-13)
+    n_best, rate = most_unstable_mode(**kw)
+    cubic = [paterson(n) for n in range(200)]
+    assert n_best == int(np.argmax(cubic))
+    assert rate == pytest.approx(max(cubic), rel=1e-13)
+    assert 3 < n_best < 100
 
 
 def test_front_radius_and_amplitude_ratio():
@@ -221,6 +275,7 @@ def test_front_radius_and_amplitude_ratio():
     ({"phi": 1.5}, "phi = 1.5 is not valid"),
     ({"lambda_out": float("nan")}, "lambda_out = nan"),
     ({"inner": "wall"}, "inner = 'wall' is not valid"),
+    ({"gamma": -1.0}, "gamma = -1.0 N/m"),
 ])
 def test_bad_input_names_the_parameter(kwargs, match):
     args = {"n": 2, "r_front": 0.02, "R": PRM.R, "r0": PRM.r0, "lambda_in": LAM_IN,

@@ -3,13 +3,14 @@
 The reference for the two-dimensional model's fingering (issue 18, item 2.3). A fluid of
 mobility lambda_in [m^2/(Pa s)] injected at the rate Q [m^3/s] through the port r0 of a cell of
 height h [m] and porosity phi displaces a fluid of mobility lambda_out toward the outer wall R,
-where p = 0. Both fluids are incompressible, the skeleton rigid, there is no capillarity, and
-the front r_f is sharp. Two port conditions are offered: ``inner="flux"`` (the default), a
-uniform injection flux over the port (a line source of uniform strength), so the pressure
-perturbation has no radial gradient there; and ``inner="pressure"``, a uniform port pressure
-that adjusts to keep the total rate Q (the port of a model with one injection pressure
-P_inj for the whole port, such as photoporo.plane), so the modes n >= 1 of the pressure
-vanish at r0 while n = 0 keeps the fixed total flux.
+where p = 0. Both fluids are incompressible, the skeleton rigid, and the front r_f is sharp;
+by default there is no capillarity, and an effective front tension gamma [N/m] (a pressure
+jump gamma times the front's curvature) can be added. Two port conditions are offered:
+``inner="flux"`` (the default), a uniform injection flux over the port (a line source of
+uniform strength), so the pressure perturbation has no radial gradient there; and
+``inner="pressure"``, a uniform port pressure that adjusts to keep the total rate Q (the port
+of a model with one injection pressure P_inj for the whole port, such as photoporo.plane), so
+the modes n >= 1 of the pressure vanish at r0 while n = 0 keeps the fixed total flux.
 
 Paterson (J. Fluid Mech. 113, 1981, 513-529) gives the unbounded result (r0 -> 0, R -> inf):
 
@@ -18,8 +19,9 @@ Paterson (J. Fluid Mech. 113, 1981, 513-529) gives the unbounded result (r0 -> 0
     {\\lambda_{in} + \\lambda_{out}} - 1\\right],\\qquad U = \\frac{Q}{2\\pi r_f h \\phi}.
 
 :func:`growth_rate` is its finite-annulus version (derived in its docstring), which reduces to
-it in that limit. Every mode grows faster the larger n is: without a regularising length the
-problem is ill-posed (the issue's remark on immiscible fingering).
+it in that limit. Without tension every mode grows faster the larger n is: the problem is
+ill-posed (the issue's remark on immiscible fingering); a tension gamma > 0 damps the modes
+like n^3 and selects a fastest one (:func:`most_unstable_mode`).
 """
 
 from __future__ import annotations
@@ -82,7 +84,7 @@ def _shape_factors(n: int, *, r_front: float, R: float, r0: float,
 
 def growth_rate(n: int, *, r_front: float, R: float, r0: float, Q: float, h: float,
                 phi: float, lambda_in: float, lambda_out: float,
-                inner: str = "flux") -> float:
+                inner: str = "flux", gamma: float = 0.0) -> float:
     """Growth rate sigma_n [1/s] of the front perturbation r_f + eps(t) cos(n theta).
 
     With the Darcy flux q / r, q = Q / (2 pi h), the base pressure has the gradient
@@ -110,6 +112,17 @@ def growth_rate(n: int, *, r_front: float, R: float, r0: float, Q: float, h: flo
     is -U / r_f in every geometry (the front area grows at a fixed rate, so a uniform shift of
     the front decays like 1 / r_f).
 
+    With a front tension, p_in - p_out = gamma kappa and the curvature perturbation
+    (n^2 - 1) eps / r_f^2 adds to the pressure jump, so
+
+    .. math::
+        \\sigma_n \\mathrel{+}= -\\frac{n (n^2 - 1)\\,\\gamma}{\\phi\\, r_f^3}\\,
+        \\frac{\\lambda_{in}\\lambda_{out} T_{in} T_{out}}
+        {\\lambda_{in} T_{in} + \\lambda_{out} T_{out}},
+
+    which in a Hele-Shaw cell (lambda = b^2 / (12 eta), phi = 1, unbounded) is Paterson's
+    tension term -b^2 gamma n (n^2 - 1) / (12 (eta_in + eta_out) r_f^3).
+
     Args:
         n: angular mode, an integer >= 0.
         r_front: front radius r_f [m], r0 < r_f < R.
@@ -122,6 +135,7 @@ def growth_rate(n: int, *, r_front: float, R: float, r0: float, Q: float, h: flo
         lambda_out: mobility of the displaced (outer) fluid [m^2/(Pa s)], > 0.
         inner: the port condition, ``"flux"`` (uniform injection flux) or ``"pressure"``
             (uniform port pressure at the fixed total rate Q).
+        gamma: effective tension of the front [N/m], >= 0 (0: no capillarity).
 
     Returns:
         sigma_n [1/s]: d(eps)/dt = sigma_n eps at this front radius.
@@ -136,9 +150,50 @@ def growth_rate(n: int, *, r_front: float, R: float, r0: float, Q: float, h: flo
     if phi > 1.0:
         msg = f"phi = {phi!r} is not valid; the porosity must lie in (0, 1]"
         raise ValueError(msg)
+    if not (math.isfinite(gamma) and gamma >= 0.0):
+        msg = f"gamma = {gamma!r} N/m is not valid; the front tension must be finite and >= 0"
+        raise ValueError(msg)
     rate = front_speed(r_front, Q=Q, h=h, phi=phi) / r_front  # U / r_f [1/s]
-    return rate * _bracket(n, r_front=r_front, R=R, r0=r0, lambda_in=lambda_in,
-                           lambda_out=lambda_out, inner=inner)
+    sigma = rate * _bracket(n, r_front=r_front, R=R, r0=r0, lambda_in=lambda_in,
+                            lambda_out=lambda_out, inner=inner)
+    if gamma > 0.0 and n >= 2:
+        t_in, t_out = _shape_factors(n, r_front=r_front, R=R, r0=r0, inner=inner)
+        series = lambda_in * lambda_out * t_in * t_out / (lambda_in * t_in + lambda_out * t_out)
+        sigma -= n * (n * n - 1) * gamma / (phi * r_front**3) * series
+    return sigma
+
+
+def most_unstable_mode(*, r_front: float, R: float, r0: float, Q: float, h: float,
+                       phi: float, lambda_in: float, lambda_out: float, gamma: float,
+                       inner: str = "flux", n_max: int = 100_000) -> tuple[int, float]:
+    """The mode n >= 0 with the largest :func:`growth_rate` and that rate [1/s].
+
+    Needs a front tension gamma > 0 [N/m] (without one the rate grows without bound in n).
+    Scans n upward and stops once the rate has fallen for 3 consecutive modes: unbounded, the
+    rate a n - b n (n^2 - 1) - c is concave in n, so its first fall marks the maximum; the walls
+    only change T_in and T_out toward 1 as n grows.
+    Other arguments and units as :func:`growth_rate`; n_max bounds the scan [-].
+    """
+    if not (math.isfinite(gamma) and gamma > 0.0):
+        msg = f"gamma = {gamma!r} N/m is not valid; a fastest mode needs a tension > 0"
+        raise ValueError(msg)
+    args = {"r_front": r_front, "R": R, "r0": r0, "Q": Q, "h": h, "phi": phi,
+            "lambda_in": lambda_in, "lambda_out": lambda_out, "inner": inner, "gamma": gamma}
+    rates = [growth_rate(0, **args)]
+    best = 0
+    falling = 0
+    for n in range(1, n_max + 1):
+        rates.append(growth_rate(n, **args))
+        if rates[n] > rates[best]:
+            best, falling = n, 0
+        else:
+            falling += 1
+            if falling >= 3 and n >= 3:
+                break
+    else:
+        msg = f"n_max = {n_max!r} is too small; the growth rate still rises at n = {n_max}"
+        raise ValueError(msg)
+    return best, rates[best]
 
 
 def _bracket(n: int, *, r_front: float, R: float, r0: float, lambda_in: float,
@@ -188,7 +243,8 @@ def amplitude_ratio(n: int, *, r_start: float, r_end: float, R: float, r0: float
     """Growth eps(r_end) / eps(r_start) [-] of mode n while the front moves from r_start to r_end.
 
     The growth rate changes as the front moves, so a seeded mode grows by the integral of
-    sigma_n over the base-state motion. With dr_f/dt = U the rate Q, h and phi drop out:
+    sigma_n over the base-state motion. With dr_f/dt = U and no front tension the rate Q, h
+    and phi drop out:
 
     .. math::
         \\ln\\frac{\\varepsilon(r_{end})}{\\varepsilon(r_{start})}
