@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.integrate import quad
 from scipy.optimize import minimize_scalar
 
 from photoporo.exact.phase_field_1d import (
@@ -19,6 +20,7 @@ from photoporo.exact.phase_field_1d import (
     onset_strain,
     peak_stress,
     pfczm_a1,
+    pfczm_band,
     ultimate_strain,
 )
 
@@ -172,6 +174,62 @@ def test_pfczm_snap_back_bound_and_ultimate_strain():
     assert end["stress"] < 1e-5 * SIGMA_C
 
 
+def _g_pfczm(d, ell):
+    a1 = 4.0 * L_CH / (math.pi * ell)
+    return (1 - d) ** 2 / ((1 - d) ** 2 + a1 * d * (1 - 0.5 * d))
+
+
+@pytest.mark.parametrize("s", [0.2, 0.7])
+def test_pfczm_band_solves_the_damage_equation_at_order_two(s):
+    """The closed-form band satisfies c (alpha'(d) - 2 ell^2 d'') + g'(d) sigma^2 / (2 E g^2)
+    = 0 inside |x| < pi ell / 2: its residual, with d'' and g' by central differences (steps
+    h and 1e-5), falls at observed order 2 (within 0.1) over three halvings of h, relative to
+    the size c alpha' of the terms; a wrong profile would leave an O(1) residual."""
+    ell, sigma = 0.01, s * SIGMA_C
+    c = G_F / (math.pi * ell)
+    x = np.linspace(-0.45, 0.45, 19) * math.pi * ell
+    res = []
+    for h in ell * np.array([0.02, 0.01, 0.005]):
+        d = pfczm_band(x, sigma=sigma, E=E, G_f=G_F, ell=ell, sigma_c=SIGMA_C)["d"]
+        dp = pfczm_band(x + h, sigma=sigma, E=E, G_f=G_F, ell=ell, sigma_c=SIGMA_C)["d"]
+        dm = pfczm_band(x - h, sigma=sigma, E=E, G_f=G_F, ell=ell, sigma_c=SIGMA_C)["d"]
+        d2 = (dp - 2 * d + dm) / h**2
+        gp = (_g_pfczm(d + 1e-5, ell) - _g_pfczm(d - 1e-5, ell)) / 2e-5
+        r = c * (2 - 2 * d - 2 * ell**2 * d2) + gp * sigma**2 / (2 * E * _g_pfczm(d, ell) ** 2)
+        res.append(np.max(np.abs(r)) / (2 * c))
+    orders = np.log2(np.array(res[:-1]) / np.array(res[1:]))
+    assert np.all(np.abs(orders - 2.0) < 0.1), (res, orders)
+
+
+@pytest.mark.parametrize("ell", [0.002, 0.01, 0.05])
+def test_pfczm_band_opening_is_the_linear_traction_separation_law(ell):
+    """The opening int sigma/E (1/g - 1) dx over the band, by adaptive quadrature (tolerance
+    1e-12), equals (2 G_f / sigma_c)(1 - sigma / sigma_c) to 1e-9 (measured 4e-16) at every
+    ell (the law does
+    not depend on the regularisation), and at sigma -> 0 the band dissipates
+    int c (alpha + ell^2 d'^2) dx = G_f (to 1e-6, the last 1e-6 of stress left)."""
+    for s in (0.1, 0.5, 0.9):
+        sigma = s * SIGMA_C
+
+        def strain_excess(x, sigma=sigma):
+            d = pfczm_band(x, sigma=sigma, E=E, G_f=G_F, ell=ell, sigma_c=SIGMA_C)["d"]
+            return sigma / E * (1.0 / _g_pfczm(d, ell) - 1.0)
+
+        half = 0.5 * math.pi * ell
+        w = 2.0 * quad(strain_excess, 0.0, half, epsabs=0.0, epsrel=1e-12, limit=200)[0]
+        assert w == pytest.approx(2.0 * G_F / SIGMA_C * (1.0 - s), rel=1e-9)
+    c, sigma, h = G_F / (math.pi * ell), 1e-6 * SIGMA_C, 1e-7 * ell
+
+    def dissipation(x):
+        d = pfczm_band(x, sigma=sigma, E=E, G_f=G_F, ell=ell, sigma_c=SIGMA_C)["d"]
+        dd = (pfczm_band(x + h, sigma=sigma, E=E, G_f=G_F, ell=ell, sigma_c=SIGMA_C)["d"]
+              - pfczm_band(x - h, sigma=sigma, E=E, G_f=G_F, ell=ell, sigma_c=SIGMA_C)["d"])
+        return c * (2 * d - d * d + ell**2 * (dd / (2 * h)) ** 2)
+
+    total = 2.0 * quad(dissipation, h, 0.5 * math.pi * ell - h, limit=200)[0]
+    assert total == pytest.approx(G_F, rel=1e-6)
+
+
 @pytest.mark.parametrize(("kwargs", "match"), [
     ({"model": "at3"}, "model = 'at3' is not valid"),
     ({"E": 0.0}, "E = 0.0 Pa"),
@@ -185,3 +243,8 @@ def test_bad_input_names_the_parameter(kwargs, match):
             "sigma_c": SIGMA_C} | kwargs
     with pytest.raises(ValueError, match=match):
         homogeneous_response(args.pop("d"), **args)
+
+
+def test_band_refuses_a_stress_above_the_strength():
+    with pytest.raises(ValueError, match="sigma = 20000.0 Pa is not valid"):
+        pfczm_band(0.0, sigma=2.0 * SIGMA_C, E=E, G_f=G_F, ell=0.01, sigma_c=SIGMA_C)

@@ -30,7 +30,9 @@ strain as a closed function of d (:func:`homogeneous_response`). The peak stress
 
 the first whatever ell is (Wu's design: the strength is an input), the others set by ell.
 The homogeneous state past the peak is unstable in a long bar (the damage localises); it is the
-response of one material point, the check of a cell-wise damage update and of the peak.
+response of one material point, the check of a cell-wise damage update and of the peak. The
+localised PF-CZM band of a long bar is :func:`pfczm_band` (closed form: width pi ell, the
+linear traction-separation law whatever ell), the check of the damage gradient term.
 """
 
 from __future__ import annotations
@@ -184,3 +186,49 @@ def ultimate_strain(*, E: float, G_f: float, ell: float, sigma_c: float) -> floa
     """
     _check("pf-czm", E, G_f, ell, sigma_c)
     return 2.0 * G_f / (math.pi * ell * sigma_c)
+
+
+def pfczm_band(x, *, sigma: float, E: float, G_f: float, ell: float,
+               sigma_c: float) -> dict[str, np.ndarray | float]:
+    """The localised PF-CZM crack band of a long bar at the softening stress sigma [Pa].
+
+    In a bar the stress is uniform; with eps = sigma / (E g(d)) the damage equation
+    c (alpha'(d) - 2 ell^2 d'') = (sigma^2 / 2E) (1/g)'(d), c = G_f / (pi ell), has the first
+    integral ell^2 d'^2 = alpha(d) - (sigma^2 / 2Ec)(1/g(d) - 1) (d = d' = 0 far away), which
+    for Wu's linear softening is ell^2 d'^2 = d (2 - d) [1 - s^2 / (1 - d)^2], s = sigma /
+    sigma_c, and integrates in closed form:
+
+    .. math::
+        (1 - d(x))^2 = s^2 + (1 - s^2)\\sin^2\\frac{x}{\\ell}\\quad (|x| \\le \\pi\\ell/2),
+        \\qquad d = 0 \\text{ outside},
+
+        w = \\int \\frac{\\sigma}{E}\\left(\\frac{1}{g(d)} - 1\\right) dx
+        = \\frac{2 G_f}{\\sigma_c}\\left(1 - \\frac{\\sigma}{\\sigma_c}\\right).
+
+    The band keeps the width pi ell from onset to failure (no shrinking, so irreversibility
+    does not alter it), its peak damage is 1 - s, and the stress-opening law is the linear
+    traction-separation law, the same for every ell (Wu 2017): the cohesive reference that
+    the regularised model must reproduce. The bar's end displacement over a length L is
+    sigma L / E + w.
+
+    Args:
+        x: distance from the band's centre [m] (any shape).
+        sigma: bar stress [Pa], 0 < sigma <= sigma_c.
+        E: Young's modulus [Pa]. G_f: fracture energy [J/m^2]. ell: regularisation length [m].
+        sigma_c: tensile strength [Pa].
+
+    Returns:
+        ``d`` [-] at x, ``opening`` w [m], ``half_width`` pi ell / 2 [m] and ``peak`` 1 - s [-].
+    """
+    _check("pf-czm", E, G_f, ell, sigma_c)
+    if not (math.isfinite(sigma) and 0.0 < sigma <= sigma_c):
+        msg = (f"sigma = {sigma!r} Pa is not valid; the softening stress must lie in "
+               f"(0, sigma_c] = (0, {sigma_c!r}] Pa")
+        raise ValueError(msg)
+    s = sigma / sigma_c
+    x = np.asarray(x, dtype=float)
+    inside = np.abs(x) <= 0.5 * math.pi * ell
+    u = np.sqrt(s * s + (1.0 - s * s) * np.sin(np.minimum(np.abs(x), 0.5 * math.pi * ell)
+                                                / ell) ** 2)
+    return {"d": np.where(inside, 1.0 - u, 0.0), "opening": 2.0 * G_f / sigma_c * (1.0 - s),
+            "half_width": 0.5 * math.pi * ell, "peak": 1.0 - s}
