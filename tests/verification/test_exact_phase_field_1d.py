@@ -205,8 +205,7 @@ def test_pfczm_band_solves_the_damage_equation_at_order_two(s):
 def test_pfczm_band_opening_is_the_linear_traction_separation_law(ell):
     """The opening int sigma/E (1/g - 1) dx over the band, by adaptive quadrature (tolerance
     1e-12), equals (2 G_f / sigma_c)(1 - sigma / sigma_c) to 1e-9 (measured 4e-16) at every
-    ell (the law does
-    not depend on the regularisation), and at sigma -> 0 the band dissipates
+    ell (the law does not depend on the regularisation), and at sigma -> 0 the band dissipates
     int c (alpha + ell^2 d'^2) dx = G_f (to 1e-6, the last 1e-6 of stress left)."""
     for s in (0.1, 0.5, 0.9):
         sigma = s * SIGMA_C
