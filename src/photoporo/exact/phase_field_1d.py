@@ -1,4 +1,4 @@
-"""Homogeneous uniaxial tension of a phase-field bar: Wu's PF-CZM, AT1 and AT2 in closed form.
+"""A phase-field bar in tension, in closed form: Wu's PF-CZM, AT1 and AT2 (homogeneous, banded).
 
 The reference of the two-dimensional model's damage law (issue 18, item 2.4). A bar of Young's
 modulus E [Pa] under a uniform strain eps [-] with a uniform damage d [-] (no gradient) stores
@@ -10,13 +10,9 @@ modulus E [Pa] under a uniform strain eps [-] with a uniform damage d [-] (no gr
 per unit volume [J/m^3], with the fracture energy G_f [J/m^2] and the regularisation length
 ell [m]. The models:
 
-=========  =====================================================  ============  ==========
-model      g(d)                                                   alpha(d)      c_alpha
-=========  =====================================================  ============  ==========
-pf-czm     (1-d)^2 / ((1-d)^2 + a_1 d (1 - d/2))                  2d - d^2      pi
-at1        (1-d)^2                                                d             8/3
-at2        (1-d)^2                                                d^2           2
-=========  =====================================================  ============  ==========
+- ``pf-czm``: g = (1-d)^2 / ((1-d)^2 + a_1 d (1 - d/2)), alpha = 2d - d^2, c_alpha = pi;
+- ``at1``: g = (1-d)^2, alpha = d, c_alpha = 8/3;
+- ``at2``: g = (1-d)^2, alpha = d^2, c_alpha = 2;
 
 with a_1 = 4 E G_f / (pi ell sigma_c^2) = 4 l_ch / (pi ell) (Wu, J. Mech. Phys. Solids 103,
 2017, 72-99: linear softening, a_2 = -1/2, a_3 = 0; l_ch = E G_f / sigma_c^2 is Irwin's
