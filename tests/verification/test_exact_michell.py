@@ -70,6 +70,36 @@ def test_boundary_conditions_to_round_off(n, nu):
     assert np.max(np.abs(outer["u_theta"])) < 1e-12 * scale
 
 
+def test_shear_traction_mode_boundary_conditions_and_equilibrium():
+    """A tangential traction tau sin(3 theta) on the hole: sigma_rt(r0) = -tau sin 3 theta and
+    sigma_rr(r0) = 0 to 1e-12 of tau, the wall clamped to 1e-12, and equilibrium by central
+    differences at order 2 (within 0.1)."""
+    tau = 2.0e3
+    theta = np.linspace(0.0, 2.0 * np.pi, 25)
+
+    def f(r, t):
+        return michell_mode(r, t, 3, r0=R0, R=R, p_n=0.0, tau_n=tau, lam=LAM, G=G)
+
+    inner, outer = f(np.full_like(theta, R0), theta), f(np.full_like(theta, R), theta)
+    np.testing.assert_allclose(inner["sigma_rt"], -tau * np.sin(3 * theta), atol=1e-12 * tau)
+    np.testing.assert_allclose(inner["sigma_rr"], 0.0, atol=1e-12 * tau)
+    scale = np.max(np.abs(inner["u_theta"]))
+    assert np.max(np.abs(outer["u_r"])) + np.max(np.abs(outer["u_theta"])) < 1e-12 * scale
+    r = R0 + (R - R0) * np.array([0.2, 0.5, 0.8])[:, None]
+    t = np.linspace(0.1, 2.0, 5)[None, :]
+    res = []
+    for h in (R - R0) * np.array([0.01, 0.005, 0.0025]):
+        c, rp, rm = f(r, t), f(r + h, t), f(r - h, t)
+        tp, tm = f(r, t + h / r), f(r, t - h / r)
+        eq_r = ((rp["sigma_rr"] - rm["sigma_rr"]) / (2 * h)
+                + (tp["sigma_rt"] - tm["sigma_rt"]) / (2 * h) + (c["sigma_rr"] - c["sigma_tt"]) / r)
+        eq_t = ((rp["sigma_rt"] - rm["sigma_rt"]) / (2 * h)
+                + (tp["sigma_tt"] - tm["sigma_tt"]) / (2 * h) + 2 * c["sigma_rt"] / r)
+        res.append(max(np.max(np.abs(eq_r)), np.max(np.abs(eq_t))))
+    orders = np.log2(np.array(res[:-1]) / np.array(res[1:]))
+    assert np.all(np.abs(orders - 2.0) < 0.1), orders
+
+
 def _residuals(n, h):
     """Max residuals of equilibrium, compatibility and Hooke's law by central differences.
 

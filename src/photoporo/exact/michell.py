@@ -92,7 +92,7 @@ def _mode_rows(r, n: int, ks, alphas, betas, lam: float, G: float, r0: float, R:
 
 
 def michell_mode(r, theta, n: int, *, r0: float, R: float, p_n: float, lam: float,
-                 G: float) -> dict[str, np.ndarray]:
+                 G: float, tau_n: float = 0.0) -> dict[str, np.ndarray]:
     """The Fourier mode n >= 2 of the clamped annulus with inner traction -p_n cos n theta.
 
     .. math::
@@ -109,7 +109,8 @@ def michell_mode(r, theta, n: int, *, r0: float, R: float, p_n: float, lam: floa
     :math:`\\gamma_{r\\theta} = \\partial_\\theta u_r / r + \\partial_r u_\\theta - u_\\theta / r`,
     Hooke's law :math:`\\sigma = \\lambda\\,\\mathrm{tr}\\,\\varepsilon\\,I + 2G\\varepsilon`,
     and the four amplitudes :math:`c_k` solved from :math:`u_r(R) = u_\\theta(R) = 0`,
-    :math:`\\sigma_{rr}(r_0) = -p_n \\cos n\\theta`, :math:`\\sigma_{r\\theta}(r_0) = 0`.
+    :math:`\\sigma_{rr}(r_0) = -p_n \\cos n\\theta`,
+    :math:`\\sigma_{r\\theta}(r_0) = -\\tau_n \\sin n\\theta` (0 by default).
 
     Args:
         r: radii [m] in [r0, R] (broadcast against ``theta``).
@@ -119,6 +120,8 @@ def michell_mode(r, theta, n: int, *, r0: float, R: float, p_n: float, lam: floa
         r0: inner radius [m], > 0.
         R: outer radius [m], > r0.
         p_n: amplitude of the inner pressure mode [Pa] (positive: compression at theta = 0).
+        tau_n: amplitude of a tangential traction tau_n sin n theta applied to the inner wall
+            in the +theta direction [Pa] (default 0).
         lam: Lame's first constant [Pa], > -2G/3.
         G: shear modulus [Pa], > 0.
 
@@ -135,7 +138,7 @@ def michell_mode(r, theta, n: int, *, r0: float, R: float, p_n: float, lam: floa
     ur_R, ut_R, _, _, _ = _mode_rows(R, n, *terms, lam, G, r0, R)
     _, _, srr_0, _, srt_0 = _mode_rows(r0, n, *terms, lam, G, r0, R)
     A = np.array([ur_R / R, ut_R / R, srr_0 / G, srt_0 / G])  # rows of order one
-    c = np.linalg.solve(A, np.array([0.0, 0.0, -p_n / G, 0.0]))
+    c = np.linalg.solve(A, np.array([0.0, 0.0, -p_n / G, -tau_n / G]))
     ur, ut, srr, stt, srt = (row @ c for row in _mode_rows(r, n, *terms, lam, G, r0, R))
     cos, sin = np.cos(n * theta), np.sin(n * theta)
     return {"u_r": ur * cos, "u_theta": ut * sin, "sigma_rr": srr * cos, "sigma_tt": stt * cos,
