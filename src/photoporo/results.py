@@ -140,6 +140,7 @@ def to_dataset(rec: RunRecord) -> xr.Dataset:
         "coupling_iterations": rec.coupling_iterations,
         "newton_iterations": rec.newton_iterations,
         "wall_time_s": rec.wall_time,
+        "kernel_load_s": rec.kernel_load_s,
         "min_phi_eff": rec.min_phi_eff,
         "min_phi_eff_time_s": rec.min_phi_eff_where[0],
         "min_phi_eff_r_m": rec.min_phi_eff_where[1],
@@ -219,6 +220,7 @@ def summary(ds: xr.Dataset) -> dict[str, Any]:
               "min_phi_eff_time_s", "min_phi_eff_r_m", "max_abs_strain", "max_abs_strain_time_s",
               "max_abs_strain_r_m", "q_tilde", "T_pe_s", "photoporo_version"):
         out[k] = ds.attrs[k]
+    out["kernel_load_s"] = ds.attrs.get("kernel_load_s", 0.0)  # not in runs before 2026-12
     K = parameters_of(ds).K
     out["max_hoop_effective_stress_over_K"] = out["max_hoop_effective_stress_Pa"] / K
     out["validity_warnings"] = validity_warnings(ds)

@@ -154,7 +154,9 @@ def format_summary(s: dict, out: Path | None = None, *, figures: bool = True,
         f"(sigma'_t,max / K = {ratio:.4g}){hoop_paper}",
         f"q~ = eta_o Q/(2 pi k0 M R) {s['q_tilde']:.4g}",
         f"water balance error      {s['water_balance_relative_error']:.2e}",
-        f"cells {s['cells']}, steps {s['steps']}, wall time {s['wall_time_s']:.2f} s",
+        f"cells {s['cells']}, steps {s['steps']}, wall time {s['wall_time_s']:.2f} s"
+        + (f" (+{s['kernel_load_s']:.2f} s loading the compiled kernel)"
+           if s.get("kernel_load_s", 0.0) >= 0.01 else ""),
     ]
     if paper:
         lines.append("the paper's numbers differ from this model's: see docs/reproduction.md "

@@ -80,7 +80,8 @@ class RunRecord:
     min_phi_eff_where: tuple = (math.nan, math.nan)  # (t [s], r [m])
     max_abs_strain: float = 0.0
     max_abs_strain_where: tuple = (math.nan, math.nan)
-    wall_time: float = 0.0
+    wall_time: float = 0.0  # of the run [s]
+    kernel_load_s: float = 0.0  # compiling or loading the compiled kernel, before the run [s]
 
     def record_output(self, st: State) -> None:
         """The fields at an output time."""
@@ -120,6 +121,8 @@ class Stepper:
     (the split's upwind guess). The other methods have defaults that do nothing.
     """
 
+    kernel_load_s = 0.0  # [s] spent compiling or loading compiled kernels before the run
+
     def step(self, st: State, dt: float, sign: np.ndarray):  # pragma: no cover - interface
         raise NotImplementedError
 
@@ -149,7 +152,7 @@ def run(sim, stepper: Stepper, progress=None) -> RunRecord:
     """
     num, prm, grid = sim.num, sim.params, sim.grid
     wall0 = _time.perf_counter()
-    rec = RunRecord(params=prm, numerics=num, grid=grid)
+    rec = RunRecord(params=prm, numerics=num, grid=grid, kernel_load_s=stepper.kernel_load_s)
     sim.prev = None
     st = initial_state(prm, grid.cells)
     out_times = num.times()

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import os
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +22,7 @@ from . import kernel_numba as kn
 from .coupled import CoupledNewton, CoupledResult
 
 _NOTE_DONE = False
+_LOADED: set = set()  # (cells,) of the kernels loaded in this process
 
 
 def compile_note() -> None:
@@ -65,6 +67,25 @@ class NumbaNewton:
         self.Gf = np.ascontiguousarray(ref.Gf)
         self.ab_static = np.ascontiguousarray(ref.ab_static.T)  # rows: columns of the matrix
         self.mech_scale = np.ascontiguousarray(ref.mech_scale[ref.iu])
+        self.load_time = self._load(ref.prm)
+
+    def _load(self, prm) -> float:
+        """Compile the kernel, or load it from numba's cache, before the run [s of wall time].
+
+        numba compiles or loads a cached function at its first call in a process; the first
+        call also initialises numba's code generator (~0.3-0.5 s, whatever the kernel). Doing it
+        here, with one step from rest on this grid (the argument types of the run), keeps that
+        one-off cost out of the run's wall time; it is reported apart (``kernel_load_s``).
+        """
+        if "newton" in _LOADED:
+            return 0.0
+        t0 = time.perf_counter()
+        N = self.N
+        z = np.zeros(N)
+        self.solve(dt=1e-6, P_old=0.0, u_old=np.zeros(N + 1), p_old=z, S_old=np.full(N, prm.S_wi),
+                   eps_old=z, phi_star=np.full(N, prm.phi))
+        _LOADED.add("newton")
+        return time.perf_counter() - t0
 
     def solve(self, *, dt: float, P_old: float, u_old: np.ndarray, p_old: np.ndarray,
               S_old: np.ndarray, eps_old: np.ndarray, phi_star: np.ndarray,

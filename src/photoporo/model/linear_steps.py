@@ -30,8 +30,7 @@ class LinearStep(Stepper):
         self.sim = sim
         self.params, self.num, self.grid = sim.params, sim.num, sim.grid
         prm = self.params
-        self._phi = np.full(self.grid.cells, prm.phi)
-        self._phi.flags.writeable = False
+        self._phi = np.full(self.grid.cells, prm.phi)  # writable: one kernel signature
         self._b, self._inv_M, self._lam, self._G = prm.b, 1.0 / prm.M, prm.lam, prm.G
         self._inv_dr, self._half_inv_r = 1.0 / self.grid.dr, 0.5 / self.grid.r
 
@@ -91,6 +90,7 @@ class ImplicitStep(LinearStep):
     def __init__(self, sim, newton) -> None:
         super().__init__(sim)
         self.newton = newton
+        self.kernel_load_s = getattr(newton, "load_time", 0.0)
 
     def step(self, st: State, dt: float, sign: np.ndarray):
         sim = self.sim
