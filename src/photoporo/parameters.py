@@ -222,6 +222,9 @@ class Numerics:
         "(neo-Hookean skeleton, conservative transport; docs/finite_strain.md)")
     permeability: str = _field_doc(
         "constant", "", "'constant' (k0) or 'kozeny-carman' k(n) (finite-strain only)")
+    skeleton: str = _field_doc(
+        "ehlers-eipper", "", "skeleton law of the finite-strain model: 'ehlers-eipper' "
+        "(neo-Hookean with a compaction point) or 'neo-hookean' (docs/finite_strain.md)")
     water_storage: str = _field_doc(
         "paper", "", "water storage term: 'paper' (eq. 19 as printed) or 'conservative'")
     strain_warning: float = _field_doc(0.1, "1", "strain magnitude above which to warn")

@@ -2,7 +2,7 @@
 
 Called by :func:`photoporo.results.to_dataset` for ``mechanics = "finite-strain"`` runs. It
 replaces the small-strain measures by their finite-strain counterparts (stretches minus one,
-Cauchy effective stresses of the neo-Hookean skeleton, the Lagrangian fluid content phi_L) and
+Cauchy effective stresses of the skeleton law, the Lagrangian fluid content phi_L) and
 adds the current radius ``r_current`` of every node and the cell variables ``J``, ``n``, ``k``.
 The water balance gains the water that fills the enlarged injection cavity,
 pi h (r_port^2 - r0^2).
@@ -16,6 +16,7 @@ import numpy as np
 import xarray as xr
 
 from .constitutive import delta_sigma_eff
+from .model.finite_strain import skeleton_compaction
 from .model.finite_strain_step import port_radial_stretch
 from .model.hyperelastic import cauchy_effective
 from .model.porosity import permeability_factor
@@ -41,10 +42,12 @@ def add_finite_strain_fields(ds: xr.Dataset, rec) -> xr.Dataset:
     phiL = prm.phi + prm.b * (J - 1.0) + p / prm.M
     n = phiL / J
     kf, _ = permeability_factor(n, prm.phi, num.permeability)
-    s_rr, s_tt = cauchy_effective(lr, lt, prm.lam, prm.G)
+    J_c = skeleton_compaction(getattr(num, "skeleton", "neo-hookean"), prm)
+    s_rr, s_tt = cauchy_effective(lr, lt, prm.lam, prm.G, J_c)
     lt0 = r[:, 0] / X[0]
     port = np.array([cauchy_effective(port_radial_stretch(a, Pi, prm.lam, prm.G, prm.b,
-                                                          guess=g), a, prm.lam, prm.G)[1]
+                                                          guess=g, J_c=J_c), a, prm.lam,
+                                      prm.G, J_c)[1]
                      for a, Pi, g in zip(lt0, P, lr[:, 0], strict=True)])
     two_pi_h = 2.0 * math.pi * prm.h
     V0 = np.asarray(grid.volume)

@@ -15,6 +15,7 @@ import numpy as np
 #: the model options of Numerics (docs/finite_strain.md)
 MECHANICS = ("linear", "finite-strain")
 PERMEABILITY_LAWS = ("constant", "kozeny-carman")
+SKELETONS = ("ehlers-eipper", "neo-hookean")
 
 
 def check_finite(name: str, value: Any) -> float:
@@ -117,6 +118,9 @@ def check_mechanics(num) -> None:
     if num.permeability not in PERMEABILITY_LAWS:
         msg = (f"permeability = {num.permeability!r} is not valid; "
                f"choose one of {', '.join(PERMEABILITY_LAWS)}.")
+        raise ValueError(msg)
+    if num.skeleton not in SKELETONS:
+        msg = f"skeleton = {num.skeleton!r} is not valid; choose one of {', '.join(SKELETONS)}."
         raise ValueError(msg)
     if num.mechanics == "linear" and num.permeability != "constant":
         msg = (f"permeability = {num.permeability!r} needs mechanics = 'finite-strain'; "

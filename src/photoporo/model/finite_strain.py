@@ -12,7 +12,8 @@ radii r = X + u. Per cell i (all quantities per 2 pi h):
   (F_i+1 - F_i) = 0, with Darcy fluxes through the material faces in the current
   configuration F = r_f k(n_f) lambda_r / (r_c,right - r_c,left) (p_left - p_right), upwind
   Corey mobilities (as the linear model) and the harmonic mean of the cells' k(n);
-- the force balance d(X P_rR)/dX = P_tT of the neo-Hookean skeleton (:mod:`.hyperelastic`)
+- the force balance d(X P_rR)/dX = P_tT of the skeleton (:mod:`.hyperelastic`: Ehlers-Eipper
+  with its compaction point J_c = 1 - phi0/b, or neo-Hookean; ``Numerics.skeleton``)
   rewritten as d/dX [P_rR + 2G u/X] + N/X = 0 with N = P_rR - P_tT - 2G (lambda_r - lambda_t)
   = O(strain^2): between cell centres, A_j - A_{j-1} + N_{j-1} ln(X_j/X_c,j-1) +
   N_j ln(X_c,j/X_j) = 0 with A = P_rR + 2G (lambda_t - 1). Its linearisation is exactly the
@@ -38,7 +39,7 @@ from ..constitutive import relperm_oil, relperm_water
 from ..grid import RadialGrid
 from ..parameters import Numerics, Parameters
 from .hyperelastic import piola_total
-from .porosity import lagrangian_porosity, permeability_factor
+from .porosity import compaction_point, lagrangian_porosity, permeability_factor
 from .transport import RelativePermeability
 
 KL = KU = 5
@@ -60,6 +61,17 @@ class FiniteStrainResult:
     converged: bool
 
 
+def skeleton_compaction(skeleton: str, params: Parameters) -> float | None:
+    """The J_c [-] of the Ehlers-Eipper law (:mod:`.hyperelastic`), None for neo-Hookean.
+
+    J_c is the drained compaction point of the porosity law, 1 - phi0/b
+    (:func:`.porosity.compaction_point` at p = 0).
+    """
+    if skeleton == "neo-hookean":
+        return None
+    return float(compaction_point(params.phi, params.b))
+
+
 class FiniteStrainNewton:
     """Newton's method on one backward-Euler step (or the steady state) of the model."""
 
@@ -69,6 +81,7 @@ class FiniteStrainNewton:
         self.grid, self.prm, self.num, self.kr = grid, params, numerics, relperm
         self.cavity = 1.0 if cavity else 0.0  # the water filling the enlarged port (tests: 0)
         self.law = permeability
+        self.J_c = skeleton_compaction(numerics.skeleton, params)
         permeability_factor(np.array([params.phi]), params.phi, permeability)  # validates
         N = self.N = grid.cells
         self.n = 3 * N + 1
@@ -130,9 +143,12 @@ class FiniteStrainNewton:
         return r, lr, lt, lr * lt
 
     def admissible(self, u, p) -> bool:
-        """True if every cell has lambda_r, lambda_t > 0 and a current porosity in (0, 1)."""
+        """True if every cell has lambda_r, lambda_t > 0, J > J_c (the Ehlers-Eipper law's
+        compaction point) and a current porosity in (0, 1)."""
         _, lr, lt, J = self.stretches(u)
         if not (np.all(lr > 0.0) and np.all(lt > 0.0)):
+            return False
+        if self.J_c is not None and not np.all(J > self.J_c):
             return False
         phiL = lagrangian_porosity(J, p, self.prm.phi, self.prm.b, self.prm.M)
         return bool(np.all(phiL > 0.0) and np.all(phiL < J))
@@ -186,7 +202,7 @@ class FiniteStrainNewton:
         R_w = store * self.V0 * (phiL * S - phiL_old * S_old) + dt * (Fw[:, 1:] - Fw[:, :-1])
         # force balance
         G = prm.G
-        PrR, PtT = piola_total(lr, lt, p, prm.lam, G, prm.b)
+        PrR, PtT = piola_total(lr, lt, p, prm.lam, G, prm.b, self.J_c)
         A = PrR + 2.0 * G * (lt - 1.0)
         Nn = PrR - PtT - 2.0 * G * (lr - lt)
         R_m = np.empty((x.shape[0], N))

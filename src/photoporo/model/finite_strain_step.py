@@ -6,8 +6,10 @@ linear model's, with ``eps`` = J - 1 (the cell's exact relative volume change), 
 accounting of the time loop (phi_L^n (S - S^n) + S (phi_L - phi_L^n) = phi_L S - phi_L^n S^n)
 is the conservative finite-strain balance.
 
-A converged step is refused (and retried smaller) if any cell reaches J <= 1 - phi0 or a
-current porosity outside (0, 1).
+A converged step is refused (and retried smaller) if any cell reaches a current porosity
+outside (0, 1): n = 0 at J = 1 - (phi0 + p/M)/b, the same porosity law whose drained value
+J_c = 1 - phi0/b is the compaction point of the Ehlers-Eipper skeleton (which therefore never
+reaches it at p >= 0; the neo-Hookean skeleton can).
 """
 
 from __future__ import annotations
@@ -19,18 +21,33 @@ import numpy as np
 from .errors import ModelValidityError
 from .finite_strain import FiniteStrainNewton
 from .hyperelastic import cauchy_effective, piola_total, piola_total_derivatives
-from .porosity import lagrangian_porosity
+from .porosity import compaction_point, lagrangian_porosity
 
 
 def numpy_engine(numerics):
-    """The settings with the Python time loop (the finite-strain step is not compiled).
+    """The settings with the Python time loop (the finite-strain step has its own kernels).
 
-    A compiled engine of the linear model, where the settings have one (``engine``), must not
-    run a finite-strain case; this returns the settings unchanged otherwise.
+    The time loop's compiled engine is the linear model's and must not run a finite-strain
+    case; this returns the settings with ``engine = "numpy"``, remembering the requested engine
+    (``_finite_strain_engine``) for :class:`FiniteStrainStepper`, whose step is compiled when
+    it was ``"numba"``.
     """
-    if getattr(numerics, "engine", "numpy") != "numpy":
-        return numerics.replace(engine="numpy")
-    return numerics
+    requested = getattr(numerics, "engine", "numpy")
+    out = numerics.replace(engine="numpy") if requested != "numpy" else numerics
+    object.__setattr__(out, "_finite_strain_engine", requested)
+    return out
+
+
+def newton_class(engine: str):
+    """The Newton solver of ``engine``: the compiled one for "numba" (numpy if numba is
+    missing), the numpy reference otherwise."""
+    if engine == "numba":
+        try:
+            from .finite_strain_compiled import CompiledFiniteStrainNewton
+        except ImportError:  # pragma: no cover - numba is a dependency
+            return FiniteStrainNewton
+        return CompiledFiniteStrainNewton
+    return FiniteStrainNewton
 
 
 VALIDITY_DT_FACTOR = 1.0e4  # a step this many dt_min long still reaching the limit is physics
@@ -43,8 +60,9 @@ class FiniteStrainStepper:
         self.sim = sim
         num = sim.num
         lam_inj = sim.lam_inj_water if num.injection_mobility == "water" else None
-        self.newton = FiniteStrainNewton(sim.grid, sim.params, num, sim.kr, lam_inj,
-                                         permeability=num.permeability)
+        engine = getattr(num, "_finite_strain_engine", num.engine)
+        self.newton = newton_class(engine)(sim.grid, sim.params, num, sim.kr, lam_inj,
+                                           permeability=num.permeability)
 
     def step(self, st, dt: float, sign):
         from .time_loop import _Rejected
@@ -56,18 +74,19 @@ class FiniteStrainStepper:
         if not res.converged:
             raise _Rejected("finite-strain Newton did not converge", res.residual, 0.25)
         J = res.J
-        phiL = lagrangian_porosity(J, res.p, prm.phi, prm.b, prm.M)
-        n = phiL / J
-        if np.any(J <= 1.0 - prm.phi) or np.any(n <= 0.0) or np.any(n >= 1.0):
-            i = int(np.argmin(np.minimum(J - (1.0 - prm.phi), np.minimum(n, 1.0 - n))))
+        n = lagrangian_porosity(J, res.p, prm.phi, prm.b, prm.M) / J
+        if np.any(n <= 0.0) or np.any(n >= 1.0):
+            i = int(np.argmin(np.minimum(n, 1.0 - n)))
             if dt <= VALIDITY_DT_FACTOR * sim.num.dt_min:
-                what = (f"J = {J[i]:.6g} <= 1 - phi0 = {1.0 - prm.phi:g} (the solid volume limit)"
-                        if J[i] <= 1.0 - prm.phi else f"porosity n = {n[i]:.4g} outside (0, 1)")
+                J_n0 = float(compaction_point(prm.phi, prm.b, res.p[i], prm.M))
+                what = (f"porosity n = {n[i]:.4g} <= 0 at J = {J[i]:.6g} (the pores close at "
+                        f"J = 1 - (phi0 + p/M)/b = {J_n0:.4g})" if n[i] <= 0.0
+                        else f"porosity n = {n[i]:.4g} >= 1")
                 msg = (f"the skeleton reached {what} at R0 = {sim.grid.r[i]:.4g} m, "
-                       f"t = {st.t:.4g} s even with a step of {dt:.3g} s: the neo-Hookean "
-                       "skeleton is compacted to its grains")
+                       f"t = {st.t:.4g} s even with a step of {dt:.3g} s: the "
+                       f"{sim.num.skeleton} skeleton is compacted to its grains")
                 raise ModelValidityError(msg)
-            raise _Rejected("J <= 1 - phi0 or porosity outside (0, 1)", float(J[i]), 0.5)
+            raise _Rejected("porosity outside (0, 1)", float(n[i]), 0.5)
         phi_star = prm.phi + prm.b * st.eps + st.p / prm.M  # phi_L at the start of the step
         new = sim._new_state(st, dt, phi_star, res.P_inj, res.u, res.p, res.S, J - 1.0,
                              res.face_flux, res.water_flux)
@@ -78,24 +97,27 @@ class FiniteStrainStepper:
         prm = self.sim.params
         r0 = prm.r0
         lt = 1.0 + st.u[0] / r0
+        J_c = self.newton.J_c
         lr = port_radial_stretch(lt, st.P, prm.lam, prm.G, prm.b,
-                                 guess=1.0 + (st.u[1] - st.u[0]) / (self.newton.dX[0]))
-        return float(cauchy_effective(lr, lt, prm.lam, prm.G)[1])
+                                 guess=1.0 + (st.u[1] - st.u[0]) / (self.newton.dX[0]), J_c=J_c)
+        return float(cauchy_effective(lr, lt, prm.lam, prm.G, J_c)[1])
 
 
 def port_radial_stretch(lt: float, P_inj: float, lam: float, G: float, b: float,
-                        guess: float = 1.0) -> float:
+                        guess: float = 1.0, J_c: float | None = None) -> float:
     """lambda_r at the port from the traction condition P_rR = -lambda_t P_inj [-].
 
-    Newton's method on the scalar, monotone equation (dP_rR/dlambda_r > 0).
+    Newton's method on the scalar, monotone equation (dP_rR/dlambda_r > 0); ``J_c``: the
+    Ehlers-Eipper skeleton's compaction point (None: neo-Hookean).
     """
-    lr = guess if guess > 0.0 else 1.0
+    lo = 0.0 if J_c is None else J_c / lt  # lambda_r above this: J > J_c
+    lr = guess if guess > lo else max(1.0, 2.0 * lo)
     for _ in range(60):
-        PrR, _ = piola_total(lr, lt, P_inj, lam, G, b)
+        PrR, _ = piola_total(lr, lt, P_inj, lam, G, b, J_c)
         f = PrR + lt * P_inj
-        d = piola_total_derivatives(lr, lt, P_inj, lam, G, b)[0]
+        d = piola_total_derivatives(lr, lt, P_inj, lam, G, b, J_c)[0]
         step = -f / d
-        while lr + step <= 0.0:
+        while lr + step <= lo:
             step *= 0.5
         lr += step
         if abs(step) <= 1e-14 * lr:

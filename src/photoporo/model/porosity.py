@@ -25,6 +25,22 @@ def lagrangian_porosity(J, p, phi0: float, b: float, M: float):
     return phi0 + b * (J - 1.0) + p / M
 
 
+def compaction_point(phi0: float, b: float, p=0.0, M: float = np.inf):
+    """J [-] at which phi_L = phi0 + b (J - 1) + p/M reaches 0: 1 - (phi0 + p/M)/b, at least 0.
+
+    With b = 1 and 1/M = 0 it is the solid-volume limit 1 - phi0; with Table 1's b = 0.88 and
+    p = 0 it is 0.545. A pore pressure p > 0 moves it down (the fluid holds the pores open).
+    For b <= phi0 + p/M the porosity never vanishes at J > 0, and this returns 0.
+
+    Args:
+        phi0: reference porosity [-]. b: Biot coefficient [-]. p: pore pressure [Pa].
+        M: Biot modulus [Pa].
+    """
+    phi = phi0 + np.asarray(p, dtype=float) / M
+    with np.errstate(divide="ignore"):
+        return np.maximum(1.0 - phi / b, 0.0) if b > 0.0 else np.zeros_like(phi)
+
+
 def current_porosity(J, p, phi0: float, b: float, M: float):
     """n = phi_L / J [-] (fluid volume per current volume)."""
     return lagrangian_porosity(J, p, phi0, b, M) / J
