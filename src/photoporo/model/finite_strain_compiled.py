@@ -20,6 +20,7 @@ class CompiledFiniteStrainNewton(FiniteStrainNewton):
 
     def __init__(self, *args, **kwargs) -> None:
         super().__init__(*args, **kwargs)
+        self._c = self.constants()
         self._geometry = tuple(np.ascontiguousarray(a, dtype=float) for a in (
             self.X, self.dX, self.sX, self.V0, self.log_left, self.log_right))
 
@@ -42,11 +43,21 @@ class CompiledFiniteStrainNewton(FiniteStrainNewton):
         c[fk.F_JC] = 0.0 if self.J_c is None else self.J_c
         return c
 
+    def hoop_at_port(self, u0: float, u1: float, P_inj: float) -> float:
+        """Cauchy hoop effective stress at the deformed port [Pa] (compiled scalar Newton)."""
+        lt = 1.0 + u0 / self.X[0]
+        h = fk.port_hoop(lt, float(P_inj), 1.0 + (u1 - u0) / self.dX[0], self._c)
+        if not np.isfinite(h):
+            msg = "the port's radial stretch did not converge"
+            raise ArithmeticError(msg)
+        return float(h)
+
     def solve(self, *, dt, P_old, u_old, p_old, S_old, guess=None, steady=False,
               fixed_S=False) -> FiniteStrainResult:
         """One backward-Euler step (``steady``: storage dropped, dt = 1), compiled."""
         prm, N = self.prm, self.N
-        c = self.constants()  # cavity may be switched off after construction (tests)
+        c = self._c
+        c[fk.F_CAV] = self.cavity  # may be switched off after construction (tests)
         X, dX, sX, V0, ll, lr_ = self._geometry
         u_old = np.asarray(u_old, dtype=float)
         _, _, _, J_old = self.stretches(u_old)

@@ -411,3 +411,31 @@ def newton(x, P_old, r0_old, phiL_old, S_old, dt, steady, fixed_S, c, X, dX, sX,
             return it, res, False
         x[:] = x_new
         it += 1
+
+
+@njit(cache=True, error_model="numpy")
+def port_hoop(lt, P_inj, guess, c):
+    """Cauchy hoop effective stress [Pa] at the deformed port, as FiniteStrainStepper.hoop_at_port.
+
+    lambda_r from the traction condition P_rR(lambda_r, lambda_t, P_inj) = -lambda_t P_inj
+    (Newton on the monotone scalar equation, kept above J_c / lambda_t); NaN if it fails.
+    """
+    lo = c[F_JC] / lt
+    lr = guess if guess > lo else max(1.0, 2.0 * lo)
+    for _ in range(60):
+        PrR, _, d, _, _, _, _, _ = skeleton(lr, lt, P_inj, c)
+        step = -(PrR + lt * P_inj) / d
+        while lr + step <= lo:
+            step *= 0.5
+        lr += step
+        if abs(step) <= 1e-14 * lr:
+            break
+    if not np.isfinite(lr):
+        return np.nan
+    G, lam = c[F_G], c[F_LAM]
+    J = lr * lt
+    if c[F_SKEL] == 0.0:
+        tau = lam * math.log(J)
+    else:
+        tau = lam * (1.0 - c[F_JC]) * J * (J - 1.0) / (J - c[F_JC])
+    return (G * (lt * lt - 1.0) + tau) / J

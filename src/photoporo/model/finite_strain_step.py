@@ -95,6 +95,8 @@ class FiniteStrainStepper:
     def hoop_at_port(self, st) -> float:
         """Cauchy hoop effective stress at the deformed port [Pa] (node value)."""
         prm = self.sim.params
+        if hasattr(self.newton, "hoop_at_port"):  # the compiled solver's scalar Newton
+            return self.newton.hoop_at_port(st.u[0], st.u[1], st.P)
         r0 = prm.r0
         lt = 1.0 + st.u[0] / r0
         J_c = self.newton.J_c
