@@ -5,7 +5,8 @@
 - oil: the oil lost by the pack equals the oil produced at R, to 1e-10;
 - solid: with incompressible constituents (b = 1, 1/M -> 0) sum V0 J (1 - n) is the
   reference solid volume to round-off (1e-12);
-- J > 1 - phi0 and 0 < n < 1 in every cell at every output.
+- J > J_c = 1 - phi0/b (the Ehlers-Eipper compaction point) and 0 < n < 1 in every cell at
+  every output.
 """
 
 import math
@@ -13,7 +14,7 @@ import math
 import numpy as np
 import pytest
 
-from photoporo import ModelValidityError, Numerics, Parameters, simulate
+from photoporo import ConvergenceError, ModelValidityError, Numerics, Parameters, simulate
 
 NUM = Numerics(cells=50, t_end=3.0, output_interval=0.1, mechanics="finite-strain",
                permeability="kozeny-carman")
@@ -42,8 +43,8 @@ def test_oil_balance(run):
 
 
 def test_porosity_and_volume_ratio_stay_physical(run):
-    phi = Parameters.paper().phi
-    assert float(run.J.min()) > 1.0 - phi
+    prm = Parameters.paper()
+    assert float(run.J.min()) > 1.0 - prm.phi / prm.b
     assert 0.0 < float(run.n.min()) and float(run.n.max()) < 1.0
     for name in ("r_current", "J", "n", "k"):
         assert run[name].attrs["units"]
@@ -58,7 +59,24 @@ def test_solid_volume_is_conserved_with_incompressible_constituents():
     assert solid[0] == pytest.approx((1.0 - prm.phi) * V0.sum(), rel=1e-14)
 
 
-def test_compaction_to_the_grains_is_refused_with_one_line():
-    """Constant k on the paper case compacts the wall cell to J = 1 - phi0 (docs)."""
-    with pytest.raises(ModelValidityError, match="the solid volume limit"):
-        simulate(Parameters.paper(), NUM.replace(permeability="constant", cells=100))
+def test_neo_hookean_compaction_to_the_grains_stops_the_run_with_one_line():
+    """Constant k, neo-Hookean: nothing in the law resists closing the pores at the wall. At
+    200 cells the wall cell reaches n -> 0 near t = 3.1 s (J = 1 - (phi0 + p/M)/b, below
+    J_c = 0.545 as p > 0) and the run gives up; at 100 cells it reaches 6 s with n = 0.04
+    (docs/finite_strain.md: the stop depends on the grid)."""
+    with pytest.raises((ModelValidityError, ConvergenceError)) as info:
+        simulate(Parameters.paper(), NUM.replace(permeability="constant", cells=200,
+                                                 t_end=6.0, skeleton="neo-hookean"))
+    assert "\n" not in str(info.value)
+    assert 2.5 < float(str(info.value).split("t = ")[1].split(" s")[0]) < 4.0
+
+
+def test_the_ehlers_eipper_skeleton_runs_the_paper_case_with_constant_permeability():
+    """Its compaction point J_c = 1 - phi0/b keeps 0 < n < 1: the run reaches t_end."""
+    ds = simulate(Parameters.paper(), NUM.replace(permeability="constant", t_end=6.0,
+                                                  output_interval=0.5))
+    prm = Parameters.paper()
+    assert float(ds.t[-1]) == 6.0
+    assert float(ds.J.min()) > 1.0 - prm.phi / prm.b
+    assert 0.0 < float(ds.n.min()) and float(ds.n.max()) < 1.0
+    assert np.max(np.abs(ds.water_balance_error.values)) < 1e-10

@@ -34,7 +34,7 @@ def _ref(prm, law):
 def _discrete(prm, N, law):
     g = RadialGrid(prm.r0, prm.R, N)
     kr = RelativePermeability(prm)
-    nw = FiniteStrainNewton(g, prm, Numerics(max_newton_iterations=100), kr,
+    nw = FiniteStrainNewton(g, prm, Numerics(max_newton_iterations=100, skeleton="neo-hookean"), kr,
                             float(kr.mobility_total(1.0)), permeability=law)
     res = nw.solve(dt=1.0, P_old=0.0, u_old=np.zeros(N + 1), p_old=np.zeros(N),
                    S_old=np.ones(N), steady=True, fixed_S=True)

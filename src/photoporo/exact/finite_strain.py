@@ -247,3 +247,82 @@ def fluid_driven_compression(*, q: float, L0: float, lam: float, G: float, phi0:
     s_w = (G * (Jw**2 - 1.0) + lam * math.log(Jw)) / Jw
     L = quad(lambda J: k(J) * ds(J) / (eta * q), Jw, 1.0, epsabs=0.0, epsrel=1e-13)[0]
     return CompressionSolution(J_wall=Jw, delta_p=-s_w, thickness=L)
+
+
+def skeleton_energy(lr, lt, lam: float, G: float, J_c: float | None = None):
+    """Stored energy W(lambda_r, lambda_t) [Pa] per reference volume, plane strain.
+
+    W = G/2 (lr^2 + lt^2 - 2 - 2 ln J) + U(J), with U of the neo-Hookean law
+    (Lambda/2 (ln J)^2, ``J_c`` None) or of Ehlers & Eipper (1999)
+    (Lambda (1 - J_c)^2 [(J - 1)/(1 - J_c) - ln((J - J_c)/(1 - J_c))]). Written here from
+    the energy alone (complex arguments allowed), independently of the stresses of
+    :mod:`photoporo.model.hyperelastic`.
+    """
+    J = lr * lt
+    W = 0.5 * G * (lr * lr + lt * lt - 2.0 - 2.0 * np.log(J))
+    if J_c is None:
+        return W + 0.5 * lam * np.log(J) ** 2
+    a = 1.0 - J_c
+    return W + lam * a * a * ((J - 1.0) / a - np.log((J - J_c) / a))
+
+
+_CS = 1e-30  # complex step: first derivatives exact to round-off
+_FD = 2e-3  # central step of the second derivatives, Richardson-extrapolated
+
+
+def _second(f):
+    """df/dd at d = 0: Richardson extrapolation of central differences with steps 2e-3 and
+    1e-3 (truncation ~ d^4 f^(5) ~ 1e-12, round-off ~ eps / d ~ 1e-13, relative)."""
+    D1 = (f(_FD) - f(-_FD)) / (2 * _FD)
+    D2 = (f(0.5 * _FD) - f(-0.5 * _FD)) / _FD
+    return (4.0 * D2 - D1) / 3.0
+
+
+def _energy_gradient(lr, lt, lam, G, J_c):
+    """(dW/dlr, dW/dlt) by complex-step differentiation of :func:`skeleton_energy`."""
+    lr, lt = np.asarray(lr, dtype=float), np.asarray(lt, dtype=float)
+    Wr = np.imag(skeleton_energy(lr + 1j * _CS, lt, lam, G, J_c)) / _CS
+    Wt = np.imag(skeleton_energy(lr, lt + 1j * _CS, lam, G, J_c)) / _CS
+    return Wr, Wt
+
+
+def drained_annulus_from_energy(*, P: float, r0: float, R: float, lam: float, G: float,
+                                J_c: float | None = None, tol: float = 1e-9,
+                                nodes: int = 400) -> FiniteStrainProfile:
+    """Drained pressurised annulus (u(R) = 0) from the Euler-Lagrange equation of W.
+
+    .. math::
+        \\frac{d}{dX}\\Big(X \\frac{\\partial W}{\\partial \\lambda_r}\\Big)
+        = \\frac{\\partial W}{\\partial \\lambda_\\theta},\\qquad
+        \\frac{\\partial W}{\\partial \\lambda_r}(X_0) = -\\lambda_\\theta(X_0) P,
+
+    i.e. u'' = [(W_t - W_r)/X - W_rt (lambda_r - lambda_t)/X] / W_rr, with the first
+    derivatives of :func:`skeleton_energy` by complex step and the second by Richardson-
+    extrapolated central differences of those (~1e-12 relative), solved by ``solve_bvp`` in the
+    dimensionless variables of :func:`drained_annulus` (``tol`` relative). ``J_c``: the
+    Ehlers-Eipper compaction point, None for neo-Hookean.
+    """
+    H = lam + 2.0 * G
+    l_, g_, P_, x0 = lam / H, G / H, P / H, r0 / R
+
+    def fun(X, y):
+        lr, lt = 1.0 + y[1], 1.0 + y[0] / X
+        Wr, Wt = _energy_gradient(lr, lt, l_, g_, J_c)
+        Wrr = _second(lambda d: _energy_gradient(lr + d, lt, l_, g_, J_c)[0])
+        Wrt = _second(lambda d: _energy_gradient(lr, lt + d, l_, g_, J_c)[0])
+        d2 = ((Wt - Wr) / X - Wrt * (lr - lt) / X) / Wrr
+        return np.vstack([y[1], d2, np.zeros_like(X)])
+
+    def make(s):
+        def bc(ya, yb):
+            lt = 1.0 + ya[0] / x0
+            Wr, _ = _energy_gradient(np.array([1.0 + ya[1]]), np.array([lt]), l_, g_, J_c)
+            return np.array([Wr[0] + lt * s * P_, yb[0], ya[2]])
+        return fun, bc
+
+    X = np.linspace(x0, 1.0, nodes)
+    A = -P_ / (2.0 * (l_ + g_) + 2.0 * g_ / x0**2)
+    y0 = np.vstack([A * X - A / X, A + A / X**2, np.zeros_like(X)])
+    sol = _solve(make, X, y0, tol)
+    return FiniteStrainProfile(sol.x * R, sol.y[0] * R, sol.y[1], sol.y[2] * H,
+                               _Scaled(sol, R, H), lam, G)

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import kernel_numba as kn
 from . import finite_strain_kernel as fk
+from . import kernel_numba as kn
 from .finite_strain import FiniteStrainNewton, FiniteStrainResult
 from .porosity import lagrangian_porosity
 

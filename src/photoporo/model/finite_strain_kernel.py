@@ -76,7 +76,6 @@ def assemble(x, P_old, r0_old, phiL_old, S_old, up, inj_in, out_in, dt, store, i
     ``inj_scale`` <= 0: the residual only (the row scale is then computed and used).
     """
     N = S_old.size
-    n = 3 * N + 1
     b, M, G, H, s_u = c[F_B], c[F_M], c[F_G], c[F_H], c[F_SU]
     phi0 = c[F_PHI]
     r = np.empty(N + 1)
