@@ -12,7 +12,6 @@ import numpy as np
 from . import finite_strain_kernel as fk
 from . import kernel_numba as kn
 from .finite_strain import FiniteStrainNewton, FiniteStrainResult
-from .porosity import lagrangian_porosity
 
 
 class CompiledFiniteStrainNewton(FiniteStrainNewton):
@@ -55,22 +54,20 @@ class CompiledFiniteStrainNewton(FiniteStrainNewton):
     def solve(self, *, dt, P_old, u_old, p_old, S_old, guess=None, steady=False,
               fixed_S=False) -> FiniteStrainResult:
         """One backward-Euler step (``steady``: storage dropped, dt = 1), compiled."""
-        prm, N = self.prm, self.N
+        N = self.N
         c = self._c
         c[fk.F_CAV] = self.cavity  # may be switched off after construction (tests)
         X, dX, sX, V0, ll, lr_ = self._geometry
-        u_old = np.asarray(u_old, dtype=float)
-        _, _, _, J_old = self.stretches(u_old)
-        phiL_old = np.ascontiguousarray(lagrangian_porosity(J_old, p_old, prm.phi, prm.b, prm.M))
-        S_old = np.ascontiguousarray(S_old, dtype=float)
-        x = self.pack(*(guess if guess is not None else (P_old, u_old, p_old, S_old)))
-        if not fk.admissible(x, c, X, dX, sX):
-            x = self.pack(P_old, u_old, p_old, S_old)
+        u, p, S = np.empty(N + 1), np.empty(N), np.empty(N)
         F, Fw, J = np.empty(N + 1), np.empty(N + 1), np.empty(N)
-        it, res, ok = fk.newton(x, float(P_old), float(X[0] + u_old[0]), phiL_old, S_old,
-                                float(dt), bool(steady), bool(fixed_S), c, X, dX, sX, V0, ll,
-                                lr_, F, Fw, J)
-        P, u, p, S = (a[0] for a in self.unpack(x))
-        if not ok:
-            F[:], Fw[:] = 0.0, 0.0
+        f = np.ascontiguousarray
+        u_old, p_old, S_old = f(u_old, dtype=float), f(p_old, dtype=float), f(S_old, dtype=float)
+        if guess is None:
+            gP, gu, gp, gS = P_old, u_old, p_old, S_old
+        else:
+            gP, gu, gp, gS = guess[0], f(guess[1], dtype=float), f(guess[2], dtype=float), f(
+                guess[3], dtype=float)
+        P, it, res, ok = fk.solve_step(float(P_old), u_old, p_old, S_old, float(gP), gu, gp, gS,
+                                       guess is not None, float(dt), bool(steady), bool(fixed_S),
+                                       c, X, dX, sX, V0, ll, lr_, u, p, S, F, Fw, J)
         return FiniteStrainResult(P, u, p, S, J, F, Fw, int(it), float(res), bool(ok))

@@ -10,8 +10,8 @@ one Newton iteration in both (as the reference's ``kw``).
 
 The Jacobian has 5 sub- and 5 super-diagonals (a mechanics row couples u_{i-1..i+1} and
 p_{i-1..i}; a fluid row, through the current face distances and the harmonic permeability,
-u_{i-1..i+2}): it is solved by a banded LU with partial pivoting (:func:`band_solve`, the
-algorithm of LAPACK's gbsv on a row-wise band, O(n kl (kl + ku))). The linear kernel's
+u_{i-1..i+2}): it is solved by a banded LU with threshold partial pivoting
+(:func:`band_solve`, O(n kl ku) without interchanges). The linear kernel's
 block-tridiagonal ``btsolve`` cannot be reused: it takes 3 x 3 blocks of one cell, and the
 finite-strain fluid rows reach two cells ahead.
 
@@ -40,6 +40,7 @@ WIDTH = 2 * KL + KU + 1  # row-wise band with room for the fill-in of row interc
 (F_B, F_M, F_PHI, F_G, F_LAM, F_H, F_SU, F_CHAT, F_QHAT, F_LAMINJ, F_LAMOUT, F_CAV, F_SINFL,
  F_TOL, F_MAXIT, F_PERM, F_KC, F_SKEL, F_JC, N_FCONST) = range(_kn.N_CONST, _kn.N_CONST + 20)
 EPS = float(np.finfo(np.float64).eps)
+PIVOT_THRESHOLD = 0.1  # keep the diagonal pivot unless 10x smaller than the column's largest
 
 
 @njit(cache=True, error_model="numpy")
@@ -267,39 +268,57 @@ def assemble(x, P_old, r0_old, phiL_old, S_old, up, inj_in, out_in, dt, store, i
 def band_solve(ab, rhs):
     """Solve A x = rhs in place (rhs); A row-wise banded, a[i, j] = ab[i, j - i + KL].
 
-    Gaussian elimination with partial pivoting (row interchanges, the upper band grows to
-    KL + KU). Returns 0, or 1 if a pivot is zero.
+    Gaussian elimination with threshold partial pivoting: the diagonal is kept as the pivot
+    unless a candidate below it is more than 1/PIVOT_THRESHOLD times larger (the sparse-LU
+    rule of MA48 / UMFPACK, growth bounded by (1 + 1/u) per step like partial pivoting's 2).
+    The rows swapped in carry their columns to at most KL + KU above the diagonal; each row's
+    last column (``ext``) is tracked so that without interchanges the updates span only KU
+    columns. Returns 0, or 1 if a pivot is zero.
     """
     n = rhs.size
+    ext = np.empty(n, np.int64)
+    for i in range(n):
+        ext[i] = min(i + KU, n - 1)
     for k in range(n):
         last = min(k + KL, n - 1)
-        piv, best = k, abs(ab[k, KL])
+        d = abs(ab[k, KL])
+        piv, best = k, d
         for i in range(k + 1, last + 1):
             v = abs(ab[i, k - i + KL])
             if v > best:
                 piv, best = i, v
         if best == 0.0:
             return 1
-        right = min(k + KL + KU, n - 1)
+        if piv != k and d >= PIVOT_THRESHOLD * best:
+            piv = k
         if piv != k:
-            for j in range(k, right + 1):
-                t = ab[k, j - k + KL]
-                ab[k, j - k + KL] = ab[piv, j - piv + KL]
-                ab[piv, j - piv + KL] = t
+            o = piv - k
+            for q in range(KL, WIDTH):  # column j = k + q - KL of rows k and piv
+                t = ab[k, q]
+                ab[k, q] = ab[piv, q - o]
+                ab[piv, q - o] = t
+            e = ext[k]
+            ext[k] = ext[piv]
+            ext[piv] = e
             t = rhs[k]
             rhs[k] = rhs[piv]
             rhs[piv] = t
-        d = ab[k, KL]
+        inv = 1.0 / ab[k, KL]
+        m = ext[k] - k
+        rk = rhs[k]
         for i in range(k + 1, last + 1):
-            f = ab[i, k - i + KL] / d
+            o = i - k
+            f = ab[i, KL - o] * inv
             if f != 0.0:
-                for j in range(k + 1, right + 1):
-                    ab[i, j - i + KL] -= f * ab[k, j - k + KL]
-                rhs[i] -= f * rhs[k]
+                for q in range(1, m + 1):
+                    ab[i, KL - o + q] -= f * ab[k, KL + q]
+                rhs[i] -= f * rk
+                if ext[k] > ext[i]:
+                    ext[i] = ext[k]
     for k in range(n - 1, -1, -1):
         s = rhs[k]
-        for j in range(k + 1, min(k + KL + KU, n - 1) + 1):
-            s -= ab[k, j - k + KL] * rhs[j]
+        for q in range(1, ext[k] - k + 1):
+            s -= ab[k, KL + q] * rhs[k + q]
         rhs[k] = s / ab[k, KL]
     return 0
 
@@ -438,3 +457,41 @@ def port_hoop(lt, P_inj, guess, c):
     else:
         tau = lam * (1.0 - c[F_JC]) * J * (J - 1.0) / (J - c[F_JC])
     return (G * (lt * lt - 1.0) + tau) / J
+
+
+@njit(cache=True, error_model="numpy")
+def solve_step(P_old, u_old, p_old, S_old, gP, gu, gp, gS, has_guess, dt, steady, fixed_S,
+               c, X, dX, sX, V0, log_left, log_right, u, p, S, F, Fw, J):
+    """One step from the old state and a guess: packing, the old fluid content, :func:`newton`,
+    unpacking into u, p, S (as CompiledFiniteStrainNewton.solve, in one call).
+
+    Returns (P_inj, iterations, residual, converged).
+    """
+    N = S_old.size
+    s_u, b, M, phi0 = c[F_SU], c[F_B], c[F_M], c[F_PHI]
+    phiL_old = np.empty(N)
+    for i in range(N):
+        lr = (dX[i] + u_old[i + 1] - u_old[i]) / dX[i]
+        lt = (sX[i] + u_old[i + 1] + u_old[i]) / sX[i]
+        phiL_old[i] = phi0 + b * (lr * lt - 1.0) + p_old[i] / M
+    x = np.empty(3 * N + 1)
+    for attempt in range(2):
+        use_guess = has_guess and attempt == 0
+        x[0] = gP if use_guess else P_old
+        for i in range(N):
+            x[1 + 3 * i] = (gu[i] if use_guess else u_old[i]) / s_u
+            x[2 + 3 * i] = gp[i] if use_guess else p_old[i]
+            x[3 + 3 * i] = gS[i] if use_guess else S_old[i]
+        if not use_guess or admissible(x, c, X, dX, sX):
+            break
+    it, res, ok = newton(x, P_old, X[0] + u_old[0], phiL_old, S_old, dt, steady, fixed_S, c,
+                         X, dX, sX, V0, log_left, log_right, F, Fw, J)
+    for i in range(N):
+        u[i] = x[1 + 3 * i] * s_u
+        p[i] = x[2 + 3 * i]
+        S[i] = x[3 + 3 * i]
+    u[N] = 0.0
+    if not ok:
+        F[:] = 0.0
+        Fw[:] = 0.0
+    return x[0], it, res, ok
