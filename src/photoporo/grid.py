@@ -4,6 +4,14 @@ Cells i = 0..N-1 span the nodes r_node[i]..r_node[i+1]; pressure and saturation 
 centres (midpoints), the radial displacement at the nodes. Every area and volume carries the
 factor r of cylindrical coordinates: a face at radius r has area 2 pi r h, a cell has volume
 2 pi h (r_+^2 - r_-^2)/2. The arrays below are those quantities divided by 2 pi h.
+
+The nodes are uniform (``grading = 1``) or graded geometrically toward both ends (the port and
+the wall, where the finite-strain model's boundary layers are): cell k has the width
+w_k ~ g^(s_k), s_k = min(k + 1/2, N - k - 1/2)/(N/2), so the middle cells are ``grading``
+times wider than the end cells for every N, and the grids of one ``grading`` are a family
+x(xi) of one smooth-per-half mapping of a uniform xi (refinement keeps its shape). Every
+operator below uses the nodes only (volumes, centres, widths, the cell's exact volume change),
+so it is exact for any spacing.
 """
 
 from __future__ import annotations
@@ -13,14 +21,20 @@ from functools import cached_property
 
 import numpy as np
 
+MAX_GRADING = 1.0e3
+
 
 @dataclass(frozen=True)
 class RadialGrid:
-    """A uniform radial grid with ``cells`` cells between ``r0`` and ``R`` [m]."""
+    """A radial grid with ``cells`` cells between ``r0`` and ``R`` [m].
+
+    ``grading`` [-] >= 1: the width of the middle cells over the end cells (1: uniform).
+    """
 
     r0: float
     R: float
     cells: int
+    grading: float = 1.0
 
     def __post_init__(self) -> None:
         if not (0.0 < self.r0 < self.R):
@@ -29,11 +43,25 @@ class RadialGrid:
         if self.cells < 2:
             msg = f"cells = {self.cells} is out of range; valid range is >= 2."
             raise ValueError(msg)
+        if not (1.0 <= self.grading <= MAX_GRADING):
+            msg = (f"grading = {self.grading!r} is out of range; valid range is "
+                   f"[1, {MAX_GRADING:g}] (the middle over the end cell width).")
+            raise ValueError(msg)
 
     @cached_property
     def r_node(self) -> np.ndarray:
         """Node (face) radii [m], shape (N+1,)."""
-        return _frozen(np.linspace(self.r0, self.R, self.cells + 1))
+        N = self.cells
+        if self.grading == 1.0:
+            return _frozen(np.linspace(self.r0, self.R, N + 1))
+        k = np.arange(N)
+        s = np.minimum(k + 0.5, N - k - 0.5) / (0.5 * N)
+        w = self.grading ** s
+        w = 0.5 * (w + w[::-1])  # exactly symmetric
+        x = np.concatenate([[0.0], np.cumsum(w)])
+        rn = self.r0 + (self.R - self.r0) * x / x[-1]
+        rn[-1] = self.R
+        return _frozen(rn)
 
     @cached_property
     def r(self) -> np.ndarray:

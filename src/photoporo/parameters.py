@@ -222,6 +222,10 @@ class Numerics:
         "(neo-Hookean skeleton, conservative transport; docs/finite_strain.md)")
     permeability: str = _field_doc(
         "constant", "", "'constant' (k0) or 'kozeny-carman' k(n) (finite-strain only)")
+    grid_grading: float | None = _field_doc(
+        None, "1", "middle over end cell width of the radial grid, graded toward the port and "
+        "the wall (1: uniform; None: 1 for mechanics='linear', FS_GRID_GRADING for "
+        "'finite-strain')")
     skeleton: str = _field_doc(
         "ehlers-eipper", "", "skeleton law of the finite-strain model: 'ehlers-eipper' "
         "(neo-Hookean with a compaction point) or 'neo-hookean' (docs/finite_strain.md)")

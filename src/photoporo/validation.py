@@ -122,6 +122,14 @@ def check_mechanics(num) -> None:
     if num.skeleton not in SKELETONS:
         msg = f"skeleton = {num.skeleton!r} is not valid; choose one of {', '.join(SKELETONS)}."
         raise ValueError(msg)
+    if num.grid_grading is not None and not 1.0 <= num.grid_grading <= 1000.0:
+        msg = (f"grid_grading = {num.grid_grading!r} is out of range; valid range is "
+               "[1, 1000] (the middle over the end cell width) or None.")
+        raise ValueError(msg)
+    if num.mechanics == "linear" and num.grid_grading not in (None, 1.0):
+        msg = (f"grid_grading = {num.grid_grading!r} needs mechanics = 'finite-strain'; the "
+               "linear model runs on the uniform grid its published numbers were computed on.")
+        raise ValueError(msg)
     if num.mechanics == "linear" and num.permeability != "constant":
         msg = (f"permeability = {num.permeability!r} needs mechanics = 'finite-strain'; "
                "the linear model takes permeability = 'constant'.")

@@ -18,6 +18,7 @@ import math
 
 import numpy as np
 
+from ..grid import RadialGrid
 from .errors import ModelValidityError
 from .finite_strain import FiniteStrainNewton
 from .hyperelastic import cauchy_effective, piola_total, piola_total_derivatives
@@ -50,6 +51,7 @@ def newton_class(engine: str):
     return FiniteStrainNewton
 
 
+FS_GRID_GRADING = 1.0  # the default grid_grading of the finite-strain model (docs/finite_strain.md)
 VALIDITY_DT_FACTOR = 1.0e4  # a step this many dt_min long still reaching the limit is physics
 
 
@@ -59,6 +61,9 @@ class FiniteStrainStepper:
     def __init__(self, sim) -> None:
         self.sim = sim
         num = sim.num
+        grading = FS_GRID_GRADING if num.grid_grading is None else num.grid_grading
+        if grading != sim.grid.grading:  # the loop's grid: graded toward the port and wall
+            sim.grid = RadialGrid(sim.grid.r0, sim.grid.R, sim.grid.cells, grading=grading)
         lam_inj = sim.lam_inj_water if num.injection_mobility == "water" else None
         engine = getattr(num, "_finite_strain_engine", num.engine)
         self.newton = newton_class(engine)(sim.grid, sim.params, num, sim.kr, lam_inj,
