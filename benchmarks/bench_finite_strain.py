@@ -1,11 +1,23 @@
-"""Benchmark: the finite-strain option against the linear model's engines, CPU time.
+"""Benchmark: the finite-strain model against the linear model, CPU time.
 
-The paper case to t = 6 s (Kozeny-Carman k: with constant k the finite-strain run stops at
-the compaction limit near 2.3 s, docs/finite_strain.md) and the slow low-viscosity case
-(eta_o = 29.13 Pa s, Q = 20 mL/min) to 20 s, at each grid. CPU time (time.process_time), so the
-numbers mean something on a loaded machine. dS_max = 0.05 throughout; the ratio column is
-against the linear model's numpy engine (the finite-strain step is numpy). Run:
-    python benchmarks/bench_finite_strain.py [--cells 100 200 400]
+Table 1, the paper case to t = 6 s (and, with ``--cases slow``, the low-viscosity case,
+eta_o = 29.13 Pa s, Q = 20 mL/min, to 20 s), at each grid, for:
+
+- the linear model's compiled engine (the reference time of the targets);
+- finite strain with the numpy reference step (coloured finite-difference Jacobian, LAPACK
+  banded LU: what main ran before the compiled kernels), neo-Hookean skeleton, Kozeny-Carman;
+- finite strain compiled (``model/finite_strain_kernel.py``), both skeletons, Kozeny-Carman
+  and constant permeability.
+
+Table 2 (``--sweep``): the Fig. 9b model sweep (``photoporo.phase.model_sweep.model_cases``:
+3 oils x 8 rates, ``--sweep-cells`` cells), run serially, linear against finite strain.
+
+CPU time (time.process_time), so the numbers mean something on a loaded machine; each model
+is warmed up first (compilation and cache loading excluded). Targets (issue 17, section 4):
+paper case at 200 cells, finite strain + Kozeny-Carman, at most 2x the linear compiled solve;
+the sweep under finite strain at most 2x the linear sweep. Run:
+
+    python benchmarks/bench_finite_strain.py [--cells 100 200 400] [--sweep]
 """
 
 from __future__ import annotations
@@ -21,44 +33,90 @@ CASES = {
     "paper": (Parameters.paper(), 6.0),
     "slow": (Parameters.paper(Q=20.0 * ML_PER_MIN, eta_o=29.13), 20.0),
 }
+FS = dict(mechanics="finite-strain")
 MODELS = {
-    "linear": dict(mechanics="linear", engine="numpy"),
     "linear, numba": dict(mechanics="linear", engine="numba"),
-    "finite-strain, KC": dict(mechanics="finite-strain", permeability="kozeny-carman"),
-    "finite-strain, k0": dict(mechanics="finite-strain", permeability="constant"),
+    "FS numpy ref., NH, KC": dict(FS, engine="numpy", skeleton="neo-hookean",
+                                  permeability="kozeny-carman"),
+    "FS compiled, NH, KC": dict(FS, skeleton="neo-hookean", permeability="kozeny-carman"),
+    "FS compiled, EE, KC": dict(FS, skeleton="ehlers-eipper", permeability="kozeny-carman"),
+    "FS compiled, EE, k0": dict(FS, skeleton="ehlers-eipper", permeability="constant"),
+    "FS compiled, NH, k0": dict(FS, skeleton="neo-hookean", permeability="constant"),
 }
+
+
+def _cpu(fn):
+    t0 = time.process_time()
+    try:
+        out = fn()
+    except Exception as exc:  # a run that stops: report where
+        return time.process_time() - t0, exc
+    return time.process_time() - t0, out
+
+
+def table_cases(cells, cases, models) -> None:
+    print("| case | model | cells | CPU [s] | steps | Newton it. | us/step/cell | t_bt [s] |"
+          " CPU / linear |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for kw in MODELS.values():  # warm-up: compile or load every kernel once
+        simulate(Parameters.paper(), Numerics(cells=20, t_end=0.1, **kw))
+    for case in cases:
+        prm, t_end = CASES[case]
+        for N in cells:
+            base = None
+            for name in models:
+                num = Numerics(cells=N, t_end=t_end, **MODELS[name])
+                cpu, ds = _cpu(lambda prm=prm, num=num: simulate(prm, num))
+                if isinstance(ds, Exception):
+                    print(f"| {case} | {name} | {N} | {cpu:.2f} | stopped: {str(ds)[:70]} |"
+                          " | | | |", flush=True)
+                    continue
+                base = cpu if base is None else base
+                steps = ds.attrs["steps"]
+                print(f"| {case} | {name} | {N} | {cpu:.3f} | {steps} | "
+                      f"{ds.attrs['newton_iterations']} | {1e6 * cpu / steps / N:.2f} | "
+                      f"{ds.attrs['breakthrough_time_s']:.4f} | {cpu / base:.2f} |", flush=True)
+
+
+def table_sweep(cells: int) -> None:
+    from photoporo.phase.model_sweep import model_cases
+
+    cases = model_cases()
+    print(f"\n| Fig. 9b sweep ({len(cases)} cases, {cells} cells, serial) | CPU [s] | ok |"
+          " steps | CPU / linear |")
+    print("|---|---|---|---|---|")
+    base = None
+    for name in ("linear, numba", "FS compiled, EE, KC", "FS compiled, EE, k0"):
+        kw = MODELS[name]
+        t0, ok, steps = time.process_time(), 0, 0
+        for ch in cases:
+            prm = Parameters.paper(eta_o=ch["eta_o"], Q=ch["Q"])
+            num = Numerics(cells=cells, t_end=ch["t_end"], output_interval=ch["output_interval"],
+                           **kw)
+            try:
+                ds = simulate(prm, num)
+            except Exception:  # counted as not ok
+                continue
+            ok += 1
+            steps += ds.attrs["steps"]
+        cpu = time.process_time() - t0
+        base = cpu if base is None else base
+        print(f"| {name} | {cpu:.2f} | {ok} | {steps} | {cpu / base:.2f} |", flush=True)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cells", type=int, nargs="+", default=[100, 200, 400])
-    ap.add_argument("--cases", nargs="+", default=list(CASES), choices=list(CASES))
+    ap.add_argument("--cases", nargs="+", default=["paper"], choices=list(CASES))
+    ap.add_argument("--models", nargs="+", default=list(MODELS), choices=list(MODELS))
+    ap.add_argument("--sweep", action="store_true", help="also time the Fig. 9b sweep")
+    ap.add_argument("--sweep-cells", type=int, default=60)
     args = ap.parse_args()
-    print("| case | model | cells | CPU [s] | steps | Newton it. | us/step/cell | t_bt [s] |"
-          " CPU / linear |")
-    print("|---|---|---|---|---|---|---|---|---|")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ModelValidityWarning)
-        simulate(Parameters.paper(), Numerics(cells=20, t_end=0.1))  # warm-up
-        for case in args.cases:
-            prm, t_end = CASES[case]
-            for N in args.cells:
-                base = None
-                for name, kw in MODELS.items():
-                    t0 = time.process_time()
-                    try:
-                        ds = simulate(prm, Numerics(cells=N, t_end=t_end, dS_max=0.05, **kw))
-                    except Exception as exc:  # the compaction limit: report where it stopped
-                        print(f"| {case} | {name} | {N} | {time.process_time() - t0:.2f} | "
-                              f"stopped: {str(exc)[:60]}... | | | | |", flush=True)
-                        continue
-                    cpu = time.process_time() - t0
-                    base = cpu if base is None else base
-                    steps = ds.attrs["steps"]
-                    print(f"| {case} | {name} | {N} | {cpu:.2f} | {steps} | "
-                          f"{ds.attrs['newton_iterations']} | {1e6 * cpu / steps / N:.1f} | "
-                          f"{ds.attrs['breakthrough_time_s']:.4f} | {cpu / base:.2f} |",
-                          flush=True)
+        table_cases(args.cells, args.cases, args.models)
+        if args.sweep:
+            table_sweep(args.sweep_cells)
 
 
 if __name__ == "__main__":
