@@ -1,4 +1,4 @@
-"""Small-load limit: the finite-strain model tends to the linear one as Q -> 0.
+"""Small-load limit: the finite-strain model tends to the linear one as Q -> 0 (both skeletons).
 
 Both models on the same grid and the same fixed time steps, two-phase injection with the
 paper's parameters and Q scaled down. The finite-strain model's linearisation is the linear
@@ -10,6 +10,7 @@ injected water (here, an undrained oil-filled pack at early times, a large share
 """
 
 import numpy as np
+import pytest
 
 from photoporo import Numerics, Parameters
 from photoporo.model.time_loop import Simulator
@@ -20,8 +21,9 @@ NUM = dict(cells=40, t_end=1.0, output_interval=0.1, dt_initial=0.02, dt_max=0.0
            dS_max=1.0, dP_rel_max=1e9, water_storage="conservative")
 
 
-def _run(Q, mechanics, cavity=True):
-    sim = Simulator(Parameters.paper(Q=Q), Numerics(**NUM, mechanics=mechanics))
+def _run(Q, mechanics, cavity=True, skeleton="ehlers-eipper"):
+    sim = Simulator(Parameters.paper(Q=Q), Numerics(**NUM, mechanics=mechanics,
+                                                    skeleton=skeleton))
     if sim.fs is not None:
         sim.fs.newton.cavity = 1.0 if cavity else 0.0
     return to_dataset(sim.run())
@@ -31,11 +33,13 @@ def _rel(a, b):
     return float(np.max(np.abs(a - b)) / np.max(np.abs(b)))
 
 
-def test_difference_scales_like_the_load():
+@pytest.mark.parametrize("skeleton", ["ehlers-eipper", "neo-hookean"])
+def test_difference_scales_like_the_load(skeleton):
     loads = np.array([1.0, 0.1, 0.01]) * ML_PER_MIN
     d = []
     for Q in loads:
-        lin, fs = _run(Q, "linear"), _run(Q, "finite-strain", cavity=False)
+        lin = _run(Q, "linear")
+        fs = _run(Q, "finite-strain", cavity=False, skeleton=skeleton)
         assert fs.attrs["steps"] == lin.attrs["steps"] == 50
         d.append(max(_rel(fs.P_inj.values, lin.P_inj.values),
                      _rel(fs.u_r.values, lin.u_r.values)))
