@@ -3,8 +3,9 @@
 Run:  python examples/reproduce_finite_strain.py [cases] [convergence] [sweep]
 (cases ~1 min, convergence ~10 min, sweep ~5 min on one core; CPU times are printed)
 
-- cases: the paper case, the fast stiff case and the slow low-viscosity case of issue 10 under
-  the linear model and the finite-strain option (constant and Kozeny-Carman k): breakthrough,
+- cases: the paper case, the fast stiff case and the slow low-viscosity (thin-oil) case of
+  issue 10 under the linear model and the finite-strain option (Ehlers-Eipper and neo-Hookean
+  skeletons, constant and Kozeny-Carman k): breakthrough,
   P_inj(t), hoop stress at the port, the pack's extremes.
 - convergence: breakthrough of the slow case in cells, for the linear model's two water-storage
   forms and the finite-strain option.
@@ -23,7 +24,14 @@ import warnings
 import numpy as np
 import pandas as pd
 
-from photoporo import ModelValidityError, ModelValidityWarning, Numerics, Parameters, simulate
+from photoporo import (
+    ConvergenceError,
+    ModelValidityError,
+    ModelValidityWarning,
+    Numerics,
+    Parameters,
+    simulate,
+)
 from photoporo.parameters import ML_PER_MIN
 
 warnings.simplefilter("ignore", ModelValidityWarning)
@@ -34,11 +42,15 @@ CASES = {
         Parameters.paper(Q=220 * ML_PER_MIN, eta_o=97.1, K=300e3, nu=0.3), 3.0),
     "slow (20 mL/min, 29.13 Pa s)": (Parameters.paper(Q=20 * ML_PER_MIN, eta_o=29.13), 20.0),
 }
+FS = dict(mechanics="finite-strain")
 MODELS = {
     "linear (paper form)": dict(mechanics="linear"),
-    "finite strain, k0": dict(mechanics="finite-strain"),
-    "finite strain, Kozeny-Carman": dict(mechanics="finite-strain",
-                                         permeability="kozeny-carman"),
+    "finite strain, Ehlers-Eipper, k0": dict(FS, skeleton="ehlers-eipper"),
+    "finite strain, Ehlers-Eipper, Kozeny-Carman": dict(FS, skeleton="ehlers-eipper",
+                                                        permeability="kozeny-carman"),
+    "finite strain, neo-Hookean, k0": dict(FS, skeleton="neo-hookean"),
+    "finite strain, neo-Hookean, Kozeny-Carman": dict(FS, skeleton="neo-hookean",
+                                                      permeability="kozeny-carman"),
 }
 
 
@@ -46,7 +58,7 @@ def run(prm, **kw):
     t0 = time.process_time()
     try:
         ds = simulate(prm, Numerics(**kw))
-    except ModelValidityError as exc:
+    except (ModelValidityError, ConvergenceError) as exc:
         return None, str(exc), time.process_time() - t0
     return ds, "", time.process_time() - t0
 
@@ -107,7 +119,7 @@ def convergence(cells=(100, 200, 400, 800)):
             ds, err, cpu = run(prm, cells=N, t_end=t_end, dS_max=0.025, output_interval=0.5,
                                **kw)
             if ds is None:  # stopped: rerun to 6 s for the front, report the stop time
-                t_stop = float(err.split("t = ")[1].split(" s")[0])
+                t_stop = float(err.split("t = ")[1].split(" s")[0].rstrip(","))
                 stops.append(t_stop)
                 bts.append(float("nan"))
                 ds6, _, cpu6 = run(prm, cells=N, t_end=6.0, dS_max=0.025, output_interval=0.5,
@@ -139,9 +151,7 @@ def sweep():
     print("### Fig. 9b sweep under both models (60 cells, dS_max = 0.05)\n")
     print("| model | A [95 % CI] | B [95 % CI] | b_Q | b_eta | collapse p-value | cases used |")
     print("|---|---|---|---|---|---|---|")
-    for name, kw in (("linear (paper form)", {}),
-                     ("finite strain, Kozeny-Carman", MODELS["finite strain, Kozeny-Carman"]),
-                     ("finite strain, k0", MODELS["finite strain, k0"])):
+    for name, kw in MODELS.items():
         rows = []
         for c in model_cases():
             prm = Parameters.paper(eta_o=c["eta_o"], Q=c["Q"])

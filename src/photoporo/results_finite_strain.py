@@ -88,6 +88,8 @@ def add_finite_strain_fields(ds: xr.Dataset, rec) -> xr.Dataset:
     ds["water_balance_error"] = _var(("t",), balance, "1", "relative water volume balance error")
     ds.attrs["water_balance_relative_error"] = float(np.max(np.abs(balance)))
     ds.attrs["mechanics"] = "finite-strain"
+    ds.attrs["grid_grading"] = float(getattr(grid, "grading", 1.0))
+    ds.attrs["skeleton"] = getattr(num, "skeleton", "neo-hookean")
     ds.attrs["min_phi_L"] = float(phiL.min())
     ds.attrs["min_J"] = float(J.min())
     ds.attrs["min_n"] = float(n.min())

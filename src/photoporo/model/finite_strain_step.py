@@ -51,7 +51,19 @@ def newton_class(engine: str):
     return FiniteStrainNewton
 
 
-FS_GRID_GRADING = 1.0  # the default grid_grading of the finite-strain model (docs/finite_strain.md)
+FS_GRID_GRADING = 30.0  # grid_grading where it pays: Kozeny-Carman (docs/finite_strain.md)
+
+
+def default_grading(numerics) -> float:
+    """The finite-strain model's grid grading when ``grid_grading`` is None [-].
+
+    FS_GRID_GRADING with Kozeny-Carman permeability, where the drained wall's low-permeability
+    layer is thin and grading halves the grid error of the breakthrough, the peak P_inj and
+    the wall state at equal cells; 1 (uniform) with constant permeability, where it does not
+    pay (measured: docs/finite_strain.md, "Grid convergence").
+    """
+    return FS_GRID_GRADING if numerics.permeability == "kozeny-carman" else 1.0
+
 VALIDITY_DT_FACTOR = 1.0e4  # a step this many dt_min long still reaching the limit is physics
 
 
@@ -61,7 +73,7 @@ class FiniteStrainStepper:
     def __init__(self, sim) -> None:
         self.sim = sim
         num = sim.num
-        grading = FS_GRID_GRADING if num.grid_grading is None else num.grid_grading
+        grading = default_grading(num) if num.grid_grading is None else num.grid_grading
         if grading != sim.grid.grading:  # the loop's grid: graded toward the port and wall
             sim.grid = RadialGrid(sim.grid.r0, sim.grid.R, sim.grid.cells, grading=grading)
         lam_inj = sim.lam_inj_water if num.injection_mobility == "water" else None
