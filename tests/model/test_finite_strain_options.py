@@ -14,6 +14,11 @@ from photoporo.cli import main
     ({"permeability": "kozeny-carman"}, "needs mechanics = 'finite-strain'"),
     ({"mechanics": "finite-strain", "coupling": "sequential"},
      "coupling = 'sequential' is not available with mechanics = 'finite-strain'"),
+    ({"mechanics": "finite-strain", "skeleton": "mooney"},
+     "skeleton = 'mooney' is not valid; choose one of ehlers-eipper, neo-hookean"),
+    ({"mechanics": "finite-strain", "grid_grading": 0.5},
+     r"grid_grading = 0.5 is out of range; valid range is \[1, 1000\]"),
+    ({"grid_grading": 5.0}, "grid_grading = 5.0 needs mechanics = 'finite-strain'"),
 ])
 def test_bad_settings_are_one_line_value_errors(changes, fragment):
     with pytest.raises(ValueError, match=fragment) as exc:
