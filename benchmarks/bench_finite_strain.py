@@ -17,7 +17,7 @@ is warmed up first (compilation and cache loading excluded). Targets (issue 17, 
 paper case at 200 cells, finite strain + Kozeny-Carman, at most 2x the linear compiled solve;
 the sweep under finite strain at most 2x the linear sweep. Run:
 
-    python benchmarks/bench_finite_strain.py [--cells 100 200 400] [--sweep]
+    python benchmarks/bench_finite_strain.py [--cells 100 200 400] [--dS-max 0.03] [--sweep]
 """
 
 from __future__ import annotations
@@ -54,7 +54,7 @@ def _cpu(fn):
     return time.process_time() - t0, out
 
 
-def table_cases(cells, cases, models) -> None:
+def table_cases(cells, cases, models, dS_max) -> None:
     print("| case | model | cells | CPU [s] | steps | Newton it. | us/step/cell | t_bt [s] |"
           " CPU / linear |")
     print("|---|---|---|---|---|---|---|---|---|")
@@ -65,7 +65,7 @@ def table_cases(cells, cases, models) -> None:
         for N in cells:
             base = None
             for name in models:
-                num = Numerics(cells=N, t_end=t_end, **MODELS[name])
+                num = Numerics(cells=N, t_end=t_end, dS_max=dS_max, **MODELS[name])
                 cpu, ds = _cpu(lambda prm=prm, num=num: simulate(prm, num))
                 if isinstance(ds, Exception):
                     print(f"| {case} | {name} | {N} | {cpu:.2f} | stopped: {str(ds)[:70]} |"
@@ -109,12 +109,14 @@ def main() -> None:
     ap.add_argument("--cells", type=int, nargs="+", default=[100, 200, 400])
     ap.add_argument("--cases", nargs="+", default=["paper"], choices=list(CASES))
     ap.add_argument("--models", nargs="+", default=list(MODELS), choices=list(MODELS))
+    ap.add_argument("--dS-max", type=float, default=Numerics().dS_max,
+                    help="step control (0.05 to compare with the tables before issue 17)")
     ap.add_argument("--sweep", action="store_true", help="also time the Fig. 9b sweep")
     ap.add_argument("--sweep-cells", type=int, default=60)
     args = ap.parse_args()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ModelValidityWarning)
-        table_cases(args.cells, args.cases, args.models)
+        table_cases(args.cells, args.cases, args.models, args.dS_max)
         if args.sweep:
             table_sweep(args.sweep_cells)
 

@@ -1,6 +1,6 @@
 """Regenerate docs/reproduction.md's finite-strain section: both models side by side.
 
-Run:  python examples/reproduce_finite_strain.py [cases] [convergence] [sweep]
+Run:  python examples/reproduce_finite_strain.py [cases] [convergence] [sweep] [wall]
 (cases ~1 min, convergence ~10 min, sweep ~5 min on one core; CPU times are printed)
 
 - cases: the paper case, the fast stiff case and the slow low-viscosity (thin-oil) case of
@@ -9,6 +9,9 @@ Run:  python examples/reproduce_finite_strain.py [cases] [convergence] [sweep]
   P_inj(t), hoop stress at the port, the pack's extremes.
 - convergence: breakthrough of the slow case in cells, for the linear model's two water-storage
   forms and the finite-strain option.
+- wall: grid convergence of the paper case's wall state, breakthrough, peak hoop stress and
+  P_inj (both skeletons with Kozeny-Carman, Ehlers-Eipper with constant k; uniform and
+  graded grids): docs/finite_strain.md.
 - sweep: the Fig. 9b sweep (3 oils x 8 rates, 60 cells) under both models, fitted with
   photoporo.phase.analyse_hoop_stress (A, B of sigma~'_t,max = A q~^B and the collapse test).
 
@@ -178,7 +181,42 @@ def sweep():
     print()
 
 
+def wall(cells=(100, 200, 400, 800)):
+    """docs/finite_strain.md's grid-convergence table: paper case, both skeletons, both grids."""
+    prm, t_end = CASES["paper (Table 1, 100 mL/min, 291.3 Pa s)"]
+    print("| skeleton, k | grid | quantity | " + " | ".join(str(N) for N in cells) +
+          " cells | order |")
+    print("|---|---|---|" + "---|" * (len(cells) + 1))
+    for skel, perm in (("neo-hookean", "kozeny-carman"), ("ehlers-eipper", "kozeny-carman"),
+                       ("ehlers-eipper", "constant")):
+        for grading in (1.0, 30.0):
+            rows = []
+            for N in cells:
+                ds, err, _ = run(prm, cells=N, t_end=t_end, output_interval=0.5, skeleton=skel,
+                                 mechanics="finite-strain", permeability=perm,
+                                 grid_grading=grading)
+                if ds is None:
+                    rows.append([np.nan] * 5)
+                    continue
+                i3 = int(np.argmin(np.abs(ds.t.values - 3.0)))
+                rows.append([ds.attrs["breakthrough_time_s"], float(ds.J_wall[i3]),
+                             float(ds.J[i3, -1]), float(ds.sigma_tt_eff_port_series.max()) / 1e3,
+                             float(ds.P_inj.max()) / 1e3])
+            a = np.array(rows)
+            names = ("t_bt [s]", "J_wall", "J_last", "peak hoop [kPa]", "peak P_inj [kPa]")
+            for k, name in enumerate(names):
+                d = np.abs(np.diff(a[:, k]))
+                order = np.log2(d[-2] / d[-1]) if len(d) >= 2 and d[-1] > 0 else np.nan
+                fmt = "{:.5f}" if k < 3 else "{:.2f}"
+                vals = " | ".join(fmt.format(v) for v in a[:, k])
+                label = f"{'NH' if skel == 'neo-hookean' else 'EE'}, "
+                label += "KC" if perm == "kozeny-carman" else "k0"
+                grid = "uniform" if grading == 1.0 else f"graded {grading:g}"
+                print(f"| {label} | {grid} | {name} | {vals} | {order:.2f} |", flush=True)
+    print()
+
+
 if __name__ == "__main__":
-    todo = sys.argv[1:] or ["cases", "convergence", "sweep"]
+    todo = sys.argv[1:] or ["cases", "convergence", "sweep", "wall"]
     for job in todo:
-        {"cases": cases, "convergence": convergence, "sweep": sweep}[job]()
+        {"cases": cases, "convergence": convergence, "sweep": sweep, "wall": wall}[job]()
