@@ -50,8 +50,7 @@ class Simulator:
         self.P_floor = 0.1 * params.Q * math.log(params.R / params.r0) / (
             2.0 * math.pi * params.h * self.lam_inj_water)
         if numerics.mechanics == "finite-strain":  # docs/finite_strain.md
-            from .finite_strain_step import FiniteStrainStepper, numpy_engine
-            self.num = numpy_engine(numerics)
+            from .finite_strain_step import FiniteStrainStepper
             self.stepper = FiniteStrainStepper(self)
         elif numerics.coupling == "sequential":
             self.fm = FlowMechanics(self.grid, params)
