@@ -118,7 +118,8 @@ class Stepper:
 
     ``step(st, dt, sign)`` returns ``(new_state, new_sign, coupling_iterations,
     newton_iterations, splitting_error)``; ``sign`` holds the last flux directions at the faces
-    (the split's upwind guess). The other methods have defaults that do nothing.
+    (the split's upwind guess; a stepper that needs none returns ``new_sign = None``). The
+    other methods have defaults that do nothing.
     """
 
     kernel_load_s = 0.0  # [s] spent compiling or loading compiled kernels before the run
@@ -186,7 +187,7 @@ def run(sim, stepper: Stepper, progress=None) -> RunRecord:
         try:
             new, new_sign, k_it, n_newton, split = stepper.step(st, dt, sign)
             # step-size control
-            dS = float(np.max(np.abs(new.S - st.S)))
+            dS = float(np.abs(new.S - st.S).max())
             P_floor = max(1e-3 * P_max_seen, sim.P_floor)
             # the first step may jump from rest (with c_sys = 0 the port pressure jumps at
             # t = 0+ whatever the step): only later steps control P_inj's change
@@ -211,7 +212,8 @@ def run(sim, stepper: Stepper, progress=None) -> RunRecord:
         rec.steps += 1
         rec.coupling_iterations += k_it
         rec.newton_iterations += n_newton
-        sign = np.where(new_sign == 0, sign, new_sign)
+        if new_sign is not None:
+            sign = np.where(new_sign == 0, sign, new_sign)
         sim.prev = st
         st = new
         if landing:

@@ -91,7 +91,7 @@ class FiniteStrainStepper(Stepper):
         phi_star = prm.phi + prm.b * st.eps + st.p / prm.M  # phi_L at the start of the step
         new = sim.new_state(st, dt, phi_star, res.P_inj, res.u, res.p, res.S, J - 1.0,
                              res.face_flux, res.water_flux)
-        return new, np.sign(res.face_flux), 1, res.iterations, 0.0
+        return new, None, 1, res.iterations, 0.0
 
     def hoop_at_port(self, st) -> float:
         """Cauchy hoop effective stress at the deformed port [Pa] (node value)."""

@@ -103,7 +103,7 @@ class ImplicitStep(LinearStep):
         self.check_storage(phi_star, res.dzeta, st.t + dt)
         new = sim.new_state(st, dt, phi_star, res.P_inj, res.u, res.p, res.S, res.eps,
                             res.face_flux, res.water_flux, dzeta=res.dzeta)
-        return new, np.sign(res.face_flux), 1, res.iterations, 0.0
+        return new, None, 1, res.iterations, 0.0  # no upwind guess: Newton finds it
 
 
 class SplitStep(LinearStep):

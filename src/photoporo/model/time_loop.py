@@ -19,8 +19,6 @@ from __future__ import annotations
 import math
 import warnings
 
-import numpy as np
-
 from ..grid import RadialGrid
 from ..parameters import Numerics, Parameters
 from . import controller
@@ -88,7 +86,7 @@ class Simulator:
             return None
         w = dt / (st.t - prev.t)
         return (st.P + w * (st.P - prev.P), st.u + w * (st.u - prev.u),
-                st.p + w * (st.p - prev.p), np.clip(st.S + w * (st.S - prev.S), 0.0, 1.0))
+                st.p + w * (st.p - prev.p), (st.S + w * (st.S - prev.S)).clip(0.0, 1.0))
 
     def run(self, progress=None) -> RunRecord:
         """Run the case to t_end; ``progress(t)`` is called as the run advances."""
