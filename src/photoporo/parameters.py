@@ -40,16 +40,25 @@ from typing import Any
 
 import numpy as np
 
-from .units import convert_fields, to_si, unknown_name_message
-from .validation import MAX_OUTPUT_BYTES as MAX_OUTPUT_BYTES  # re-exported
-from .validation import MAX_OUTPUT_TIMES as MAX_OUTPUT_TIMES
+from .units import (
+    ValueTextError,
+    check_value_text,
+    convert_fields,
+    to_si,
+    unknown_name_message,
+)
 from .validation import check_mechanics as _check_mechanics
-from .validation import check_positive as check_positive
+from .validation import check_positive as check_positive  # experiment/ imports it from here
 from .validation import check_range as _check_range
 from .validation import check_run_size as _check_run_size
 from .validation import output_times as _output_times
 
 ML_PER_MIN = 1e-6 / 60.0  # [m^3/s] in one mL/min
+
+#: the unit each dimensional parameter is usually quoted in, where it is not its SI unit
+#: (case-file templates show it beside the SI value; the plausibility check names it)
+USUAL_UNITS: dict[str, str] = {"Q": "mL/min", "K": "kPa", "M": "kPa", "r0": "mm", "R": "mm",
+                               "h": "mm", "V_sys": "mL"}
 
 # Choices where the paper is ambiguous (see docs/reproduction.md).
 INJECTION_MOBILITIES = ("water", "cell")
@@ -364,6 +373,10 @@ def from_mapping(cls: type, values: dict[str, Any], *, where: str = ""):
     return cls(**values)
 
 
+_TRUE = ("1", "true", "yes", "on")
+_FALSE = ("0", "false", "no", "off")
+
+
 def parse_value(cls: type, name: str, text: str) -> Any:
     """Convert the text of ``NAME=VALUE`` to the type of field ``name`` of ``cls``.
 
@@ -378,20 +391,26 @@ def parse_value(cls: type, name: str, text: str) -> Any:
     unit = f.metadata.get("unit", "")
     try:
         if isinstance(default, bool):
-            return text.strip().lower() in ("1", "true", "yes")
+            word = text.strip().lower()
+            if word not in _TRUE + _FALSE:
+                raise ValueError(f"; valid are {', '.join(_TRUE + _FALSE)}.")
+            return word in _TRUE
         if isinstance(default, int):
+            check_value_text(name, text)
             return int(text)
         if name == "output_times":
             return tuple(to_si(name, x, unit) for x in text.split(",") if x.strip())
         if isinstance(default, float) or default is None:
-            return to_si(name, text.strip().strip("'\""), unit)
+            return to_si(name, text.strip(" \t\r\n").strip("'\""), unit)
         return text.strip().strip("'\"")
     except ValueError as exc:
-        if isinstance(default, float | None) and "wrong dimension" in str(exc):
+        if isinstance(exc, ValueTextError) or (isinstance(default, float | None)
+                                               and "wrong dimension" in str(exc)):
             raise
         kind = ("comma-separated list of times" if name == "output_times"
                 else "number" if default is None else type(default).__name__)
-        msg = f"{name} = {text!r} is not a valid {kind}."
+        shown = text if len(text) <= 40 else text[:37] + "..."
+        msg = f"{name} = {shown!r} is not a valid {kind}."
         if isinstance(default, float | None):
             msg = msg[:-1] + " or a quantity with a unit" + str(exc)[str(exc).find(";"):]
         raise ValueError(msg) from None
@@ -408,16 +427,3 @@ def _document_fields(cls: type) -> None:
 
 _document_fields(Parameters)
 _document_fields(Numerics)
-
-
-_MOVED = {"load_toml", "read_toml_file", "toml_template"}
-
-
-def __getattr__(name: str) -> Any:
-    """The case-file functions moved to :mod:`photoporo.casefile`; still importable from here."""
-    if name in _MOVED:
-        from . import casefile
-
-        return getattr(casefile, name)
-    msg = f"module {__name__!r} has no attribute {name!r}"
-    raise AttributeError(msg)

@@ -15,16 +15,21 @@ import warnings
 from pathlib import Path
 
 from ..figures import add_figure_format_option
+from .options import (
+    add_set_option,
+    case_from_args,
+    output_folder,
+    positive_int,
+    run_file_argument,
+)
 
 
 def add_commands(sub) -> None:
     """Add ``simulate``, ``params`` and ``plot`` to the subparsers of ``photoporo``."""
     p = sub.add_parser("simulate", help="run the two-phase poroelastic injection model")
     p.add_argument("--config", help="TOML case file ([parameters] and [numerics] tables)")
-    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
-                   help="set a parameter or numerical setting, repeatable: a bare number is SI, "
-                   "or give a unit: --set Q=\"100 mL/min\" --set K=\"200 kPa\"")
-    p.add_argument("--cells", type=int, help="number of cells")
+    add_set_option(p)
+    p.add_argument("--cells", type=positive_int, help="number of cells")
     p.add_argument("--t-end", type=float, help="end time [s]")
     p.add_argument("--max-wall-s", type=float, help="give up after this wall time [s]")
     p.add_argument("--out", required=True, help="output folder")
@@ -39,46 +44,11 @@ def add_commands(sub) -> None:
     p.set_defaults(func=cmd_params, without_dask=True)
 
     p = sub.add_parser("plot", help="redraw the figures of a run.nc")
-    p.add_argument("run", help="path of a run.nc file")
+    p.add_argument("run", help="a run.nc file, or the results folder holding it")
     p.add_argument("--out", help="output folder (default: the run's folder)")
     add_figure_format_option(p)
     p.add_argument("--pressure-trace", help="measured trace CSV to draw on Fig. 4a (dots)")
     p.set_defaults(func=cmd_plot, without_dask=True)
-
-
-def case_from_args(args: argparse.Namespace):
-    """Parameters and Numerics from --config, then --set, then --cells / --t-end."""
-    from ..parameters import Numerics, Parameters, load_toml, parse_value
-
-    params, numerics = (load_toml(args.config) if args.config else
-                        (Parameters.paper(), Numerics()))
-    p_changes, n_changes = {}, {}
-    p_names = set(Parameters.__dataclass_fields__)
-    n_names = set(Numerics.__dataclass_fields__)
-    for item in args.set:
-        if "=" not in item:
-            msg = f"--set {item!r} is not of the form NAME=VALUE."
-            raise ValueError(msg)
-        name, text = (s.strip() for s in item.split("=", 1))
-        if name in p_names:
-            p_changes[name] = parse_value(Parameters, name, text)
-        elif name in n_names:
-            n_changes[name] = parse_value(Numerics, name, text)
-        else:
-            from ..units import with_hint
-
-            msg = (f"unknown name {name} in --set; valid names are "
-                   f"{', '.join(sorted(p_names))} (parameters) and "
-                   f"{', '.join(sorted(n_names))} (numerics).")
-            raise ValueError(with_hint(msg, [name], [*Parameters.__dataclass_fields__,
-                                                     *Numerics.__dataclass_fields__]))
-    if args.cells is not None:
-        n_changes["cells"] = args.cells
-    if args.t_end is not None:
-        n_changes["t_end"] = args.t_end
-    if getattr(args, "max_wall_s", None) is not None:
-        n_changes["max_wall_s"] = args.max_wall_s
-    return params.replace(**p_changes), numerics.replace(**n_changes)
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
@@ -88,7 +58,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     the start, every file staged aside and swapped in whole at the end.
     """
     from ..model import ModelValidityWarning, simulate
-    from ..precheck import PlausibilityWarning, plausibility
+    from ..precheck import PlausibilityWarning
     from ..progress import progress_bar
     from ..results import summary, write_run, write_summary
     from ..results_folder import transaction
@@ -96,9 +66,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
     params, numerics = case_from_args(args)
     trace = read_trace_option(args.pressure_trace)
-    for w in plausibility(params):  # before the run: a likely unit mistake
-        print(f"photoporo: warning: {w}", file=sys.stderr)
-    out = Path(args.out)
+    out = output_folder(args.out)
     with transaction(out, "--out") as txn:
         with progress_bar(total=numerics.t_end, desc="simulate", quiet=args.quiet,
                           unit="s", bar_format="{l_bar}{bar}| {n:.3f}/{total:.3f} s "
@@ -108,18 +76,21 @@ def cmd_simulate(args: argparse.Namespace) -> int:
                 bar.update(t - bar.n)
 
             with warnings.catch_warnings():
-                warnings.simplefilter("ignore", ModelValidityWarning)
-                warnings.simplefilter("ignore", PlausibilityWarning)  # printed above
+                warnings.simplefilter("ignore", ModelValidityWarning)  # in the summary
+                # the model checks plausibility once, before its first step: print its
+                # warnings at once (the run may be long), not after the run
+                warnings.simplefilter("always", PlausibilityWarning)
+                warnings.showwarning = _print_at_once(warnings.showwarning)
                 ds = simulate(params, numerics, progress=progress)
+        s = summary(ds)  # once: written, then printed
         write_run(ds, txn.stage / "run.nc")
-        write_summary(ds, txn.stage / "summary.json")
+        write_summary(ds, txn.stage / "summary.json", s)
         if not args.no_figures:
             from ..plotting import write_run_figures
 
             write_run_figures(ds, txn.stage, fmt=args.figure_format)
         if trace is not None:  # the overlay belongs to the run: written inside its folder
             report_trace(ds, trace, txn.stage, quiet=True, figure=not args.no_figures)
-    s = summary(ds)
     for w in s["validity_warnings"]:
         print(f"photoporo: warning: {w}", file=sys.stderr)
     if not args.quiet:
@@ -131,6 +102,19 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
         print(format_comparison(compare_run_to_trace(ds, trace)))
     return 0
+
+
+def _print_at_once(show):
+    """A ``warnings.showwarning`` that prints a PlausibilityWarning as one line at once."""
+    from ..precheck import PlausibilityWarning
+
+    def showwarning(message, category, filename, lineno, file=None, line=None):
+        if issubclass(category, PlausibilityWarning):
+            print(f"photoporo: warning: {message}", file=sys.stderr, flush=True)
+        else:
+            show(message, category, filename, lineno, file, line)
+
+    return showwarning
 
 
 def format_summary(s: dict, out: Path | None = None, *, figures: bool = True,
@@ -170,7 +154,8 @@ def format_summary(s: dict, out: Path | None = None, *, figures: bool = True,
 
 def cmd_params(args: argparse.Namespace) -> int:
     """``photoporo params``: a TOML case file of every parameter with its unit."""
-    from ..parameters import Parameters, toml_template
+    from ..casefile import toml_template
+    from ..parameters import Parameters
 
     print(toml_template(Parameters.paper()), end="")
     return 0
@@ -182,13 +167,16 @@ def cmd_plot(args: argparse.Namespace) -> int:
     Into the run's own folder (the default) as a transaction: the run's other files are linked
     into the stage beside the new figures, so the folder stays one whole run.
     """
+    from ..files import staged_outputs
     from ..plotting import write_run_figures
     from ..results import read_run
     from ..results_folder import MANIFEST, read_manifest, transaction, verify
     from .fit import read_trace_option, report_trace
 
     trace = read_trace_option(args.pressure_trace)
-    run = Path(args.run)
+    if args.out:
+        output_folder(args.out)
+    run = run_file_argument(args.run, "run")
     ds = read_run(run)
     folder = run.resolve().parent
     out = Path(args.out).resolve() if args.out else folder
@@ -197,9 +185,10 @@ def cmd_plot(args: argparse.Namespace) -> int:
             msg = (f"--out = {args.out!r} is the folder of another run; give a new folder, or "
                    "none to redraw into the run's own folder.")
             raise ValueError(msg)
-        paths = write_run_figures(ds, out, fmt=args.figure_format)
-        if trace is not None:
-            report_trace(ds, trace, out)
+        with staged_outputs(out) as stage:  # every figure, or none
+            paths = [out / p.name for p in write_run_figures(ds, stage, fmt=args.figure_format)]
+            if trace is not None:
+                report_trace(ds, trace, stage, shown_dir=out)
     else:
         verify(folder)  # the whole run, before its files are carried into the new folder
         manifest = read_manifest(folder)
