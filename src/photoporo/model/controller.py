@@ -114,26 +114,52 @@ class StepRejected(Exception):
 
 
 class Stepper:
-    """One model's step, driven by :func:`run`. Subclasses implement :meth:`step`.
+    """One model's step, driven by :func:`run`. Subclasses implement :meth:`step` and
+    :meth:`hoop_at_port`; the other methods have defaults for the radial models' state.
 
     ``step(st, dt, sign)`` returns ``(new_state, new_sign, coupling_iterations,
     newton_iterations, splitting_error)``; ``sign`` holds the last flux directions at the faces
-    (the split's upwind guess; a stepper that needs none returns ``new_sign = None``). The
-    other methods have defaults that do nothing.
+    (the split's upwind guess; a stepper that needs none returns ``new_sign = None`` and gets
+    ``sign = None``).
     """
 
     kernel_load_s = 0.0  # [s] spent compiling or loading compiled kernels before the run
 
-    def step(self, st: State, dt: float, sign: np.ndarray):  # pragma: no cover - interface
+    def step(self, st, dt: float, sign):  # pragma: no cover - interface
         raise NotImplementedError
 
-    def hoop_at_port(self, st: State) -> float:  # pragma: no cover - interface
+    def hoop_at_port(self, st) -> float:  # pragma: no cover - interface
         raise NotImplementedError
 
-    def check_validity(self, rec: RunRecord, st: State) -> None:
+    def initial_state(self, sim):
+        """The state at t = 0 (the paper's: at rest, S_w = S_wi)."""
+        return initial_state(sim.params, sim.grid.cells)
+
+    def initial_sign(self, sim):
+        """The upwind guess of the first step (None: the stepper needs none)."""
+        return None
+
+    def new_record(self, sim):
+        """The record the run fills."""
+        return RunRecord(params=sim.params, numerics=sim.num, grid=sim.grid,
+                         kernel_load_s=self.kernel_load_s)
+
+    def outlet_saturation(self, st) -> float:
+        """The water saturation whose passing S_wc is the breakthrough: the last cell's."""
+        return float(st.S[-1])
+
+    def record_output(self, rec, st) -> None:
+        """Record the state at an output time."""
+        rec.record_output(st)
+
+    def record_series(self, rec, st, dt: float) -> None:
+        """Record the scalar series of an accepted step."""
+        rec.record_series(st, self.hoop_at_port(st), dt)
+
+    def check_validity(self, rec, st) -> None:
         """Track the model's range after an accepted step; raise to stop the run."""
 
-    def finish(self, rec: RunRecord) -> None:
+    def finish(self, rec) -> None:
         """Complete the record after the last step (e.g. validity at the port and wall nodes)."""
 
 
@@ -147,19 +173,20 @@ def initial_state(params: Parameters, cells: int) -> State:
 def run(sim, stepper: Stepper, progress=None) -> RunRecord:
     """Run ``sim``'s case to t_end with ``stepper``; ``progress(t)`` after every step.
 
-    ``sim`` is the :class:`.time_loop.Simulator` (parameters, resolved numerics, grid, the
-    pressure floor of the step control); ``sim.prev`` is kept as the state before the current
-    one (the steppers' Newton guess extrapolates from it).
+    ``sim`` holds the case: ``params``, the resolved ``num``, ``grid`` and ``P_floor`` (the
+    smallest injection pressure the relative P_inj control resolves [Pa]); ``sim.prev`` is
+    kept as the state before the current one (the steppers' Newton guess extrapolates from it).
+    States need ``t``, ``P`` (the injection pressure) and ``S`` (the water saturation).
     """
-    num, prm, grid = sim.num, sim.params, sim.grid
+    num, prm = sim.num, sim.params
     wall0 = _time.perf_counter()
-    rec = RunRecord(params=prm, numerics=num, grid=grid, kernel_load_s=stepper.kernel_load_s)
+    rec = stepper.new_record(sim)
     sim.prev = None
-    st = initial_state(prm, grid.cells)
+    st = stepper.initial_state(sim)
     out_times = num.times()
-    rec.record_output(st)
-    rec.record_series(st, stepper.hoop_at_port(st), 0.0)
-    sign = np.ones(grid.cells + 1)
+    stepper.record_output(rec, st)
+    stepper.record_series(rec, st, 0.0)
+    sign = stepper.initial_sign(sim)
     dt_prop = num.dt_initial  # proposed step [s]
     P_max_seen = 0.0
     k_out = 1
@@ -196,10 +223,11 @@ def run(sim, stepper: Stepper, progress=None) -> RunRecord:
             ratio = max(dS / num.dS_max, dP / num.dP_rel_max, split / num.coupling_tol)
             if ratio > 2.0:
                 raise StepRejected("step-size control", ratio, max(0.1, 0.8 / ratio))
-            if not broke and new.S[-1] > prm.S_wc:
+            s1 = stepper.outlet_saturation(new)
+            if not broke and s1 > prm.S_wc:
                 if dt > EVENT_TIME_TOL:
                     raise StepRejected("locating breakthrough", ratio, 0.5)
-                s0, s1 = st.S[-1], new.S[-1]
+                s0 = stepper.outlet_saturation(st)
                 frac = (prm.S_wc - s0) / (s1 - s0) if s1 > s0 else 1.0
                 rec.breakthrough_time = st.t + frac * dt
                 broke = True
@@ -225,11 +253,11 @@ def run(sim, stepper: Stepper, progress=None) -> RunRecord:
             if st.t - t_window < CRAWL_WINDOW * floor:
                 raise give_up(crawling((st.t - t_window) / CRAWL_WINDOW, floor))
             t_window = st.t
-        rec.record_series(st, stepper.hoop_at_port(st), dt)
+        stepper.record_series(rec, st, dt)
         if progress is not None:
             progress(st.t)
         if landing:
-            rec.record_output(st)
+            stepper.record_output(rec, st)
             k_out += 1
         growth = num.dt_growth if ratio <= 0 else min(num.dt_growth, 0.9 / ratio)
         next_dt = dt * growth

@@ -113,6 +113,9 @@ class SplitStep(LinearStep):
         super().__init__(sim)
         self.fm, self.tr = sim.fm, sim.tr
 
+    def initial_sign(self, sim) -> np.ndarray:
+        return np.ones(self.grid.cells + 1)  # outward flow everywhere
+
     def face_mobility(self, S: np.ndarray, sign: np.ndarray) -> np.ndarray:
         """Upwind total mobility at faces 0..N; ``sign`` >= 0 means outward flow."""
         lam = self.sim.kr.mobility_total(S)
