@@ -224,8 +224,7 @@ class Numerics:
         "constant", "", "'constant' (k0) or 'kozeny-carman' k(n) (finite-strain only)")
     grid_grading: float | None = _field_doc(
         None, "1", "middle over end cell width of the radial grid, graded toward the port and "
-        "the wall (1: uniform; None: uniform, except 30 for 'finite-strain' with "
-        "'kozeny-carman', where it pays: docs/finite_strain.md)")
+        "the wall (finite strain only; None or 1: uniform; docs/finite_strain.md)")
     skeleton: str = _field_doc(
         "ehlers-eipper", "", "skeleton law of the finite-strain model: 'ehlers-eipper' "
         "(neo-Hookean with a compaction point) or 'neo-hookean' (docs/finite_strain.md)")

@@ -34,12 +34,12 @@ def test_water_balance(run):
     assert float(run.V_w_cavity[-1]) > 0.0
 
 
-def test_water_balance_on_the_default_graded_grid():
-    """Grading 30 (the Kozeny-Carman default) worsens the conditioning: Newton then accepts
+def test_water_balance_on_a_graded_grid():
+    """Grading 30 worsens the conditioning: Newton then accepts
     more steps at its stagnation criterion, a residual <= 100 newton_tol of each cell's pore
     volume. Bound: steps x 100 tol x V_pore / V_injected at every output (measured 3e-10,
     against 1e-14 on the uniform grid)."""
-    ds = simulate(Parameters.paper(), NUM.replace(grid_grading=None))
+    ds = simulate(Parameters.paper(), NUM.replace(grid_grading=30.0))
     assert ds.attrs["grid_grading"] == 30.0
     prm = Parameters.paper()
     V_pore = 2 * math.pi * prm.h * prm.phi * 0.5 * (prm.R**2 - prm.r0**2)

@@ -51,18 +51,20 @@ def newton_class(engine: str):
     return FiniteStrainNewton
 
 
-FS_GRID_GRADING = 30.0  # grid_grading where it pays: Kozeny-Carman (docs/finite_strain.md)
+FS_GRID_GRADING = 1.0  # the finite-strain default: uniform (docs/finite_strain.md)
 
 
 def default_grading(numerics) -> float:
-    """The finite-strain model's grid grading when ``grid_grading`` is None [-].
+    """The finite-strain model's grid grading when ``grid_grading`` is None [-]: uniform.
 
-    FS_GRID_GRADING with Kozeny-Carman permeability, where the drained wall's low-permeability
-    layer is thin and grading halves the grid error of the breakthrough, the peak P_inj and
-    the wall state at equal cells; 1 (uniform) with constant permeability, where it does not
-    pay (measured: docs/finite_strain.md, "Grid convergence").
+    Measured (docs/finite_strain.md, "Grid convergence"): grading 30 halves the grid error of
+    the paper case's wall state and peak P_inj with Kozeny-Carman, but not its breakthrough
+    (1.3x), does not pay with constant k, and in the slow low-viscosity case makes the
+    breakthrough converge non-monotonically to within 0.2 % of the uniform grids' limit at
+    800 cells (the front crosses wider middle cells). It pays for some answers of some cases,
+    so it is an option, not the default.
     """
-    return FS_GRID_GRADING if numerics.permeability == "kozeny-carman" else 1.0
+    return FS_GRID_GRADING
 
 VALIDITY_DT_FACTOR = 1.0e4  # a step this many dt_min long still reaching the limit is physics
 
