@@ -54,7 +54,8 @@ PART_SCRIPTS = {
         "from photoporo.model.time_loop import Simulator\n"
         "rec = Simulator(Parameters.paper(), Numerics({ENGINE})).run()\n"
         "t0 = time.process_time()\n"
-        "from photoporo.results import to_dataset, write_run, write_summary\n"
+        "from photoporo.io.run_file import write_run, write_summary\n"
+        "from photoporo.results.dataset import to_dataset\n"
         "ds = to_dataset(rec); d = tempfile.mkdtemp()\n"
         "write_run(ds, os.path.join(d, 'run.nc')); write_summary(ds, os.path.join(d, 's.json'))\n"
         "print(time.process_time() - t0)\n"),

@@ -1,13 +1,17 @@
 """Regenerate docs/reproduction.md's finite-strain section: both models side by side.
 
-Run:  python examples/reproduce_finite_strain.py [cases] [convergence] [sweep]
+Run:  python examples/reproduce_finite_strain.py [cases] [convergence] [sweep] [wall]
 (cases ~1 min, convergence ~10 min, sweep ~5 min on one core; CPU times are printed)
 
-- cases: the paper case, the fast stiff case and the slow low-viscosity case of issue 10 under
-  the linear model and the finite-strain option (constant and Kozeny-Carman k): breakthrough,
+- cases: the paper case, the fast stiff case and the slow low-viscosity (thin-oil) case of
+  issue 10 under the linear model and the finite-strain option (Ehlers-Eipper and neo-Hookean
+  skeletons, constant and Kozeny-Carman k): breakthrough,
   P_inj(t), hoop stress at the port, the pack's extremes.
 - convergence: breakthrough of the slow case in cells, for the linear model's two water-storage
   forms and the finite-strain option.
+- wall: grid convergence of the paper case's wall state, breakthrough, peak hoop stress and
+  P_inj (both skeletons with Kozeny-Carman, Ehlers-Eipper with constant k; uniform and
+  graded grids): docs/finite_strain.md.
 - sweep: the Fig. 9b sweep (3 oils x 8 rates, 60 cells) under both models, fitted with
   photoporo.phase.analyse_hoop_stress (A, B of sigma~'_t,max = A q~^B and the collapse test).
 
@@ -23,7 +27,14 @@ import warnings
 import numpy as np
 import pandas as pd
 
-from photoporo import ModelValidityError, ModelValidityWarning, Numerics, Parameters, simulate
+from photoporo import (
+    ConvergenceError,
+    ModelValidityError,
+    ModelValidityWarning,
+    Numerics,
+    Parameters,
+    simulate,
+)
 from photoporo.parameters import ML_PER_MIN
 
 warnings.simplefilter("ignore", ModelValidityWarning)
@@ -34,11 +45,15 @@ CASES = {
         Parameters.paper(Q=220 * ML_PER_MIN, eta_o=97.1, K=300e3, nu=0.3), 3.0),
     "slow (20 mL/min, 29.13 Pa s)": (Parameters.paper(Q=20 * ML_PER_MIN, eta_o=29.13), 20.0),
 }
+FS = dict(mechanics="finite-strain")
 MODELS = {
     "linear (paper form)": dict(mechanics="linear"),
-    "finite strain, k0": dict(mechanics="finite-strain"),
-    "finite strain, Kozeny-Carman": dict(mechanics="finite-strain",
-                                         permeability="kozeny-carman"),
+    "finite strain, Ehlers-Eipper, k0": dict(FS, skeleton="ehlers-eipper"),
+    "finite strain, Ehlers-Eipper, Kozeny-Carman": dict(FS, skeleton="ehlers-eipper",
+                                                        permeability="kozeny-carman"),
+    "finite strain, neo-Hookean, k0": dict(FS, skeleton="neo-hookean"),
+    "finite strain, neo-Hookean, Kozeny-Carman": dict(FS, skeleton="neo-hookean",
+                                                      permeability="kozeny-carman"),
 }
 
 
@@ -46,7 +61,7 @@ def run(prm, **kw):
     t0 = time.process_time()
     try:
         ds = simulate(prm, Numerics(**kw))
-    except ModelValidityError as exc:
+    except (ModelValidityError, ConvergenceError) as exc:
         return None, str(exc), time.process_time() - t0
     return ds, "", time.process_time() - t0
 
@@ -107,7 +122,7 @@ def convergence(cells=(100, 200, 400, 800)):
             ds, err, cpu = run(prm, cells=N, t_end=t_end, dS_max=0.025, output_interval=0.5,
                                **kw)
             if ds is None:  # stopped: rerun to 6 s for the front, report the stop time
-                t_stop = float(err.split("t = ")[1].split(" s")[0])
+                t_stop = float(err.split("t = ")[1].split(" s")[0].rstrip(","))
                 stops.append(t_stop)
                 bts.append(float("nan"))
                 ds6, _, cpu6 = run(prm, cells=N, t_end=6.0, dS_max=0.025, output_interval=0.5,
@@ -139,9 +154,7 @@ def sweep():
     print("### Fig. 9b sweep under both models (60 cells, dS_max = 0.05)\n")
     print("| model | A [95 % CI] | B [95 % CI] | b_Q | b_eta | collapse p-value | cases used |")
     print("|---|---|---|---|---|---|---|")
-    for name, kw in (("linear (paper form)", {}),
-                     ("finite strain, Kozeny-Carman", MODELS["finite strain, Kozeny-Carman"]),
-                     ("finite strain, k0", MODELS["finite strain, k0"])):
+    for name, kw in MODELS.items():
         rows = []
         for c in model_cases():
             prm = Parameters.paper(eta_o=c["eta_o"], Q=c["Q"])
@@ -168,7 +181,42 @@ def sweep():
     print()
 
 
+def wall(cells=(100, 200, 400, 800)):
+    """docs/finite_strain.md's grid-convergence table: paper case, both skeletons, both grids."""
+    prm, t_end = CASES["paper (Table 1, 100 mL/min, 291.3 Pa s)"]
+    print("| skeleton, k | grid | quantity | " + " | ".join(str(N) for N in cells) +
+          " cells | order |")
+    print("|---|---|---|" + "---|" * (len(cells) + 1))
+    for skel, perm in (("neo-hookean", "kozeny-carman"), ("ehlers-eipper", "kozeny-carman"),
+                       ("ehlers-eipper", "constant")):
+        for grading in (1.0, 30.0):
+            rows = []
+            for N in cells:
+                ds, err, _ = run(prm, cells=N, t_end=t_end, output_interval=0.5, skeleton=skel,
+                                 mechanics="finite-strain", permeability=perm,
+                                 grid_grading=grading)
+                if ds is None:
+                    rows.append([np.nan] * 5)
+                    continue
+                i3 = int(np.argmin(np.abs(ds.t.values - 3.0)))
+                rows.append([ds.attrs["breakthrough_time_s"], float(ds.J_wall[i3]),
+                             float(ds.J[i3, -1]), float(ds.sigma_tt_eff_port_series.max()) / 1e3,
+                             float(ds.P_inj.max()) / 1e3])
+            a = np.array(rows)
+            names = ("t_bt [s]", "J_wall", "J_last", "peak hoop [kPa]", "peak P_inj [kPa]")
+            for k, name in enumerate(names):
+                d = np.abs(np.diff(a[:, k]))
+                order = np.log2(d[-2] / d[-1]) if len(d) >= 2 and d[-1] > 0 else np.nan
+                fmt = "{:.5f}" if k < 3 else "{:.2f}"
+                vals = " | ".join(fmt.format(v) for v in a[:, k])
+                label = f"{'NH' if skel == 'neo-hookean' else 'EE'}, "
+                label += "KC" if perm == "kozeny-carman" else "k0"
+                grid = "uniform" if grading == 1.0 else f"graded {grading:g}"
+                print(f"| {label} | {grid} | {name} | {vals} | {order:.2f} |", flush=True)
+    print()
+
+
 if __name__ == "__main__":
-    todo = sys.argv[1:] or ["cases", "convergence", "sweep"]
+    todo = sys.argv[1:] or ["cases", "convergence", "sweep", "wall"]
     for job in todo:
-        {"cases": cases, "convergence": convergence, "sweep": sweep}[job]()
+        {"cases": cases, "convergence": convergence, "sweep": sweep, "wall": wall}[job]()

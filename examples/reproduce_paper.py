@@ -15,7 +15,7 @@ import warnings
 import numpy as np
 
 from photoporo import ModelValidityError, ModelValidityWarning, Numerics, Parameters, simulate
-from photoporo.profiles import describe_saturation_shape, saturation_maxima
+from photoporo.results.saturation_shape import describe_saturation_shape, saturation_maxima
 
 warnings.simplefilter("ignore", ModelValidityWarning)
 PRM = Parameters.paper()
@@ -92,7 +92,8 @@ def claims():
           + f" kPa; peak {h['peak']:.1f} kPa at {ds.attrs['peak_P_inj_time_s']:.2f} s; "
           f"final {h['P6']:.1f} kPa")
     print(f"- P_inj within 2 % of its final value from t = {h['t_steady']:.2f} s on")
-    # the paper's non-monotonic S_w after breakthrough: one definition (photoporo.profiles)
+    # the paper's non-monotonic S_w after breakthrough: one definition
+    # (photoporo.results.saturation_shape)
     print(f"- {describe_saturation_shape(ds)}")
     # stresses behind and ahead of the front before breakthrough
     for x in (0.2, 1.2):

@@ -33,7 +33,8 @@ _EXPORTS: dict[str, str] = {
     **dict.fromkeys(("capillary_number", "classify", "collapse_test", "crossover",
                      "detect_fracture_onset", "fit_linear", "fit_power_law", "q_tilde",
                      "read_pressure_trace"), ".phase"),
-    **dict.fromkeys(("read_run", "summary", "write_run"), ".results"),
+    **dict.fromkeys(("read_run", "write_run"), ".io.run_file"),
+    "summary": ".results.dataset",
     "sweep": ".sweeps",
 }
 

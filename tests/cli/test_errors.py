@@ -170,7 +170,7 @@ def test_os_errors_are_one_line_exit_1(tmp_path, capsys, monkeypatch):
     def full(path, writer):
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr("photoporo.results.write_atomic", full)
+    monkeypatch.setattr("photoporo.io.run_file.write_atomic", full)
     _fails(["simulate", *FAST, "--out", tmp_path / "o"], 1, "No space left on device", capsys)
     assert sorted(os.listdir(tmp_path)) == []  # nothing left behind, not even the lock
 
@@ -179,7 +179,7 @@ def test_netcdf_hdf_error_is_one_line_exit_1(tmp_path, capsys, monkeypatch):
     def hdf(path, writer):
         raise RuntimeError("NetCDF: HDF error")
 
-    monkeypatch.setattr("photoporo.results.write_atomic", hdf)
+    monkeypatch.setattr("photoporo.io.run_file.write_atomic", hdf)
     _fails(["simulate", *FAST, "--out", tmp_path / "o"], 1, "NetCDF: HDF error; is the disk",
            capsys)
 

@@ -18,7 +18,7 @@ import pytest
 
 from photoporo.cli import main
 from photoporo.io.results_folder import MANIFEST, prepare_to_read, read_manifest, verify
-from photoporo.results import read_run
+from photoporo.io.run_file import read_run
 
 BASE = ["--cells", "12", "--t-end", "0.3", "--quiet"]
 

@@ -9,7 +9,7 @@ import pytest
 
 from photoporo import Numerics
 from photoporo.cli import main
-from photoporo.results import SUMMARY_KEYS
+from photoporo.results.dataset import SUMMARY_KEYS
 
 SMALL = ["--cells", "20", "--t-end", "0.4", "--set", "output_interval=0.1"]
 

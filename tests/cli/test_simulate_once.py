@@ -12,7 +12,7 @@ FAST = ["--cells", "8", "--t-end", "0.05", "--no-figures", "--quiet"]
 @pytest.fixture
 def calls(monkeypatch):
     import photoporo.checks.plausibility as precheck
-    import photoporo.results as results
+    import photoporo.results.dataset as results
 
     n = {"plausibility": 0, "summary": 0}
     plausibility, summary = precheck.plausibility, results.summary

@@ -1,5 +1,6 @@
-"""The import rules of docs/design.md, checked on the source: numerics never import plotting,
-files, the terminal or the CLI; nothing but the CLI imports the CLI.
+"""The import rules of docs/design.md, checked on the source: the package's layers are imported
+one way (each only from the layers above it in :data:`LAYERS`); numerics never import plotting,
+files, the terminal or the CLI; nothing but the CLI imports the CLI; no import cycles.
 
 The imports are read with :mod:`ast` (every ``import`` and ``from ... import``, also inside
 functions), so a lazy import inside a function counts too.
@@ -8,6 +9,7 @@ functions), so a lazy import inside a function counts too.
 from __future__ import annotations
 
 import ast
+import functools
 from pathlib import Path
 
 import pytest
@@ -15,14 +17,13 @@ import pytest
 SRC = Path(__file__).resolve().parents[2] / "src" / "photoporo"
 
 #: output and terminal: what numerical modules must never import
-OUTPUT = ("photoporo.plotting", "photoporo.io", "photoporo.files", "photoporo.progress",
-          "photoporo.cli", "matplotlib", "tqdm")
+OUTPUT = ("photoporo.plotting", "photoporo.io", "photoporo.progress", "photoporo.cli",
+          "matplotlib", "tqdm")
 
 #: the numerical modules (packages: every module inside): pure functions of arrays and tables
-NUMERICS = ("photoporo.units", "photoporo.checks", "photoporo.validation",
-            "photoporo.parameters", "photoporo.grid", "photoporo.constitutive",
-            "photoporo.precheck", "photoporo.profiles",
-            "photoporo.paper", "photoporo.model", "photoporo.exact", "photoporo.phase.laws",
+NUMERICS = ("photoporo.units", "photoporo.checks", "photoporo.parameters", "photoporo.grid",
+            "photoporo.constitutive", "photoporo.results", "photoporo.model", "photoporo.exact",
+            "photoporo.phase.laws",
             "photoporo.phase.groups", "photoporo.phase.fits", "photoporo.phase.crossover",
             "photoporo.phase.traces", "photoporo.phase.experiments",
             "photoporo.phase.model_sweep", "photoporo.fit.problem", "photoporo.fit.profile",
@@ -92,6 +93,7 @@ def test_only_the_cli_imports_the_cli(name):
     assert not bad, f"{name} imports {bad}"
 
 
+@functools.cache
 def _graph() -> dict[str, set[str]]:
     """Module -> the photoporo modules it imports (lazy imports count; a package's own
     ``__init__`` re-exports are edges too)."""
@@ -141,9 +143,66 @@ def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
     return comps
 
 
-#: the input layer, one way: each may import only those before it
-INPUT_LAYER = ("photoporo.units", "photoporo.parameters", "photoporo.io.casefile",
-               "photoporo.checks.plausibility")
+#: the package's layers, from the bottom: a module imports only modules of its own layer or of
+#: the layers before it (a module belongs to the layer of its longest matching prefix; the
+#: root ``photoporo`` holds only ``__version__`` and the lazy table of the public names)
+LAYERS = (
+    ("base", ("photoporo.units", "photoporo.checks.validation", "photoporo.parameters",
+              "photoporo.grid", "photoporo.constitutive", "photoporo.progress")),
+    ("checks", ("photoporo.checks",)),  # the plausibility check: model/ runs it
+    ("model", ("photoporo.model", "photoporo.exact")),
+    ("results", ("photoporo.results",)),  # the run's Dataset, in memory
+    ("io", ("photoporo.io",)),  # files: case files, run.nc, results folders, atomic writes
+    ("plotting", ("photoporo.plotting",)),
+    ("applications", ("photoporo.phase", "photoporo.fit", "photoporo.sweeps",
+                      "photoporo.experiment")),
+    ("cli", ("photoporo.cli", "photoporo.__main__")),
+)
+
+#: the imports against the layers, each with its reason (module prefix, imported prefix)
+LAYER_EXCEPTIONS = {
+    ("photoporo.model", "photoporo.results.dataset"):
+        "simulate() (model/__init__, the model's front door) returns the run as its Dataset",
+    ("photoporo.results.paper_values", "photoporo.phase.laws"):
+        "the paper's Fig. 9b law is defined once, in phase.laws, which imports nothing",
+}
+
+
+def _layer(name: str) -> int:
+    if name == "photoporo":
+        return 0
+    best, layer = "", None
+    for k, (_, prefixes) in enumerate(LAYERS):
+        for p in prefixes:
+            if _is(name, (p,)) and len(p) > len(best):
+                best, layer = p, k
+    assert layer is not None, f"{name} is in no layer of LAYERS: add it there"
+    return layer
+
+
+def _excepted(name: str, dep: str) -> bool:
+    return any(name == a and _is(dep, (b,)) for a, b in LAYER_EXCEPTIONS)
+
+
+@pytest.mark.parametrize("name", sorted(MODULES))
+def test_the_layers_are_imported_one_way(name):
+    graph = _graph()
+    mine = _layer(name)
+    bad = sorted(d for d in graph[name] if _layer(d) > mine and not _excepted(name, d))
+    assert not bad, (f"{name} (layer {LAYERS[mine][0]}) imports the later layers' "
+                     f"{[(d, LAYERS[_layer(d)][0]) for d in bad]}")
+
+
+def test_the_layer_rule_sees_a_violation():
+    assert _layer("photoporo.checks.validation") == 0 < _layer("photoporo.checks.plausibility")
+    assert _layer("photoporo.io.run_file") > _layer("photoporo.results.dataset")
+    assert not _excepted("photoporo.model.controller", "photoporo.results.dataset")
+
+
+#: the input layer, one way: each may import only those before it (checks.plausibility before
+#: io.casefile: model/ runs the check, and model/ never imports io/)
+INPUT_LAYER = ("photoporo.units", "photoporo.checks.validation", "photoporo.parameters",
+               "photoporo.checks.plausibility", "photoporo.io.casefile")
 
 
 def test_the_input_layer_flows_one_way():

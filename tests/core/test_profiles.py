@@ -1,9 +1,10 @@
-"""photoporo.profiles: the one definition of the non-monotonic S_w(r), on made-up profiles."""
+"""photoporo.results.saturation_shape: the one definition of the non-monotonic S_w(r), on
+made-up profiles."""
 
 import numpy as np
 import xarray as xr
 
-from photoporo.profiles import describe_saturation_shape, saturation_maxima
+from photoporo.results.saturation_shape import describe_saturation_shape, saturation_maxima
 
 
 def _run(profiles, bt=0.25):

@@ -16,7 +16,7 @@ from photoporo import (
     summary,
     write_run,
 )
-from photoporo.results import SUMMARY_KEYS
+from photoporo.results.dataset import SUMMARY_KEYS
 
 
 @pytest.fixture(scope="module")

@@ -9,7 +9,8 @@ import pytest
 import xarray as xr
 
 from photoporo import Numerics, Parameters, read_run, simulate, write_run
-from photoporo.results import netcdf_encoding, udunits
+from photoporo.io.run_file import netcdf_encoding
+from photoporo.results.dataset import udunits
 
 
 @pytest.fixture(scope="module")

@@ -15,7 +15,7 @@ from photoporo.io.results_folder import (
     transaction,
     verify,
 )
-from photoporo.results import write_run, write_summary
+from photoporo.io.run_file import write_run, write_summary
 
 
 def _commit(folder, files):

@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from photoporo import Numerics, Parameters, simulate
-from photoporo.results import BALANCE_WARNING, validity_warnings
+from photoporo.results.dataset import BALANCE_WARNING, validity_warnings
 
 CASES = {
     # name: (parameter changes, numerics changes, least backflow / injected)

@@ -234,7 +234,7 @@ def run_compare(args: argparse.Namespace) -> int:
         run_radius,
     )
     from ..experiment.plotting import plot_radial_comparison, snapshot_frames
-    from ..results import open_run_file
+    from ..io.run_file import open_run_file
 
     out = output_folder(args.out)
     res = read_analysis(args.analysis)

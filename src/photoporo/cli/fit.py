@@ -114,7 +114,7 @@ def report_trace(ds, trace, out: Path, *, quiet: bool = False, figure: bool = Tr
 
 
 def _params_of(ds):
-    from photoporo.results import parameters_of
+    from photoporo.results.dataset import parameters_of
 
     return parameters_of(ds)
 

@@ -61,9 +61,10 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     from photoporo.checks.plausibility import PlausibilityWarning
     from photoporo.io.results_folder import transaction
 
+    from ..io.run_file import write_run, write_summary
     from ..model import ModelValidityWarning, simulate
     from ..progress import progress_bar
-    from ..results import summary, write_run, write_summary
+    from ..results.dataset import summary
     from .fit import read_trace_option, report_trace
 
     params, numerics = case_from_args(args)
@@ -96,7 +97,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     for w in s["validity_warnings"]:
         print(f"photoporo: warning: {w}", file=sys.stderr)
     if not args.quiet:
-        from ..paper import paper_values
+        from ..results.paper_values import paper_values
 
         print(format_summary(s, out, figures=not args.no_figures, paper=paper_values(params)))
     if trace is not None and not args.quiet:
@@ -121,8 +122,9 @@ def _print_at_once(show):
 
 def format_summary(s: dict, out: Path | None = None, *, figures: bool = True,
                    paper: dict | None = None) -> str:
-    """The summary lines printed after a run; ``paper`` (:func:`photoporo.paper.paper_values`)
-    adds the paper's value beside each headline number for Table 1's case."""
+    """The summary lines printed after a run; ``paper``
+    (:func:`photoporo.results.paper_values.paper_values`) adds the paper's value beside each
+    headline number for Table 1's case."""
     bt = s["breakthrough_time_s"]
     ratio = s["max_hoop_effective_stress_over_K"]
     bt_paper = hoop_paper = ""
@@ -140,7 +142,9 @@ def format_summary(s: dict, out: Path | None = None, *, figures: bool = True,
         f"(sigma'_t,max / K = {ratio:.4g}){hoop_paper}",
         f"q~ = eta_o Q/(2 pi k0 M R) {s['q_tilde']:.4g}",
         f"water balance error      {s['water_balance_relative_error']:.2e}",
-        f"cells {s['cells']}, steps {s['steps']}, wall time {s['wall_time_s']:.2f} s",
+        f"cells {s['cells']}, steps {s['steps']}, wall time {s['wall_time_s']:.2f} s"
+        + (f" (+{s['kernel_load_s']:.2f} s loading the compiled kernel)"
+           if s.get("kernel_load_s", 0.0) >= 0.01 else ""),
     ]
     if paper:
         lines.append("the paper's numbers differ from this model's: see docs/reproduction.md "
@@ -172,7 +176,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
     from photoporo.io.results_folder import MANIFEST, read_manifest, transaction, verify
     from photoporo.plotting import write_run_figures
 
-    from ..results import read_run
+    from ..io.run_file import read_run
     from .fit import read_trace_option, report_trace
 
     trace = read_trace_option(args.pressure_trace)

@@ -220,7 +220,7 @@ TABLES = ("particles", "radial", "stress_radial", "invasion")
 
 
 def _writer(fmt: str):
-    from ..files import write_atomic, write_csv_atomic
+    from ..io.files import write_atomic, write_csv_atomic
 
     if fmt == "csv":
         return ".csv", write_csv_atomic
@@ -240,7 +240,7 @@ def write_analysis(result: ExperimentAnalysis, out_dir: str | Path, *, fmt: str 
                    ) -> dict[str, Path]:
     """Write the tables (``particles``, ``radial``, ``stress_radial``, ``invasion``) and
     ``analysis.json`` (the settings and the table files) into ``out_dir``, atomically."""
-    from ..files import write_json_atomic
+    from ..io.files import write_json_atomic
 
     suffix, write = _writer(fmt)
     out = Path(out_dir)

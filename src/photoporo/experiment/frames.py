@@ -249,7 +249,7 @@ def write_frames(folder: str | Path, frames, *, prefix: str = "frame", suffix: s
     """
     import imageio.v3 as iio
 
-    from ..files import atomic_path
+    from ..io.files import atomic_path
 
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)

@@ -1,7 +1,7 @@
 """Figures of the experiment analysis (matplotlib ``Figure`` objects, no pyplot: Agg-safe).
 
 Each function returns a :class:`matplotlib.figure.Figure`; save it with
-:func:`photoporo.files.save_figure_atomic`.
+:func:`photoporo.io.files.save_figure_atomic`.
 """
 
 from __future__ import annotations

@@ -21,18 +21,18 @@ def simulate(params: Parameters, numerics: Numerics | None = None, *,
         progress: optional callback called with the time [s] after every accepted step.
 
     Returns:
-        The run as an xarray Dataset (see :func:`photoporo.results.to_dataset`).
+        The run as an xarray Dataset (see :func:`photoporo.results.dataset.to_dataset`).
 
     Warns:
         PlausibilityWarning: the case is far outside any granular-pack experiment (most likely
-            a unit mistake; see :func:`photoporo.precheck.plausibility`).
+            a unit mistake; see :func:`photoporo.checks.plausibility.plausibility`).
 
     Raises:
         ConvergenceError: a step failed even at ``numerics.dt_min``.
         ModelValidityError: the Biot pore volume became <= 0 (conservative storage form).
     """
-    from ..precheck import warn_if_implausible
-    from ..results import to_dataset
+    from ..checks.plausibility import warn_if_implausible
+    from ..results.dataset import to_dataset
 
     warn_if_implausible(params)  # PlausibilityWarning: a likely unit mistake, before the run
     numerics = numerics or Numerics()

@@ -2,8 +2,8 @@
 
 :func:`sweep` expands a base case and the parameters to vary into cases, runs each one with a
 *runner* (by default :func:`simulate_summary`, which calls :func:`photoporo.simulate` and
-:func:`photoporo.results.summary`), and returns one tidy :class:`pandas.DataFrame`: a row per
-case with its inputs, its derived dimensionless groups and its scalar results.
+:func:`photoporo.results.dataset.summary`), and returns one tidy :class:`pandas.DataFrame`: a
+row per case with its inputs, its derived dimensionless groups and its scalar results.
 
 Execution: serially (``workers=1``), on local processes (``workers=N``: one pool for the whole
 sweep, see :mod:`~photoporo.sweeps.processes`), on whichever of the two is estimated faster

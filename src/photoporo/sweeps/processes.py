@@ -30,7 +30,7 @@ CHUNK_TARGET_S = 0.25
 hand-out (pickling, a round trip) for short cases; long cases go one at a time."""
 CHUNKS_PER_WORKER = 4
 """At least this many chunks per worker remain queued, so the last chunks balance the load."""
-PRELOAD = ("photoporo", "photoporo.sweeps", "photoporo.model", "photoporo.results")
+PRELOAD = ("photoporo", "photoporo.sweeps", "photoporo.model", "photoporo.results.dataset")
 """Modules imported once before the workers start: by this process before it forks them, or
 by the ``forkserver`` before it forks them."""
 

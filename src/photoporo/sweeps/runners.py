@@ -28,16 +28,16 @@ PUBLIC_MODULE = "photoporo.sweeps"
 
 
 def simulate_summary(params: Parameters, numerics: Numerics):
-    """The default runner: ``photoporo.simulate`` then ``photoporo.results.summary``.
+    """The default runner: ``photoporo.simulate`` then ``photoporo.results.dataset.summary``.
 
     Returns:
         (summary dict, Dataset).
     """
     import photoporo
-    from photoporo import results
+    from photoporo.results import dataset
 
     ds = photoporo.simulate(params, numerics)
-    return results.summary(ds), ds
+    return dataset.summary(ds), ds
 
 
 simulate_summary.__module__ = PUBLIC_MODULE

@@ -22,8 +22,8 @@ def paper_values(params: Any) -> dict[str, float] | None:
         ``breakthrough_time_s`` (the paper's model), ``breakthrough_experiment_s``,
         ``max_hoop_effective_stress_over_K`` (0.73 q~^0.17 at this q~, Fig. 9b's law).
     """
-    from .parameters import Parameters
-    from .phase import PAPER_POWER_A, PAPER_POWER_B
+    from photoporo.parameters import Parameters
+    from photoporo.phase.laws import PAPER_POWER_A, PAPER_POWER_B
 
     if params != Parameters.paper():
         return None

@@ -1,24 +1,25 @@
-"""The xarray Dataset of a run: fields, derived quantities, summary, netCDF in and out."""
+"""The xarray Dataset of a run: fields, derived quantities, CF attributes, checks, summary.
+
+Built from the time loop's record by :func:`to_dataset`; written and read as netCDF by
+:mod:`photoporo.io.run_file`. Nothing here touches a file.
+"""
 
 from __future__ import annotations
 
 import json
 import math
 from datetime import UTC, datetime
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
 import xarray as xr
 
-from photoporo.checks.validation import check_input_file
-from photoporo.io.files import write_atomic, write_json_atomic
-
-from . import __version__
-from .constitutive import delta_sigma_eff, effective_stresses, hoop_stress_at_port
-from .model.time_loop import RunRecord, validity_messages
-from .parameters import Numerics, Parameters, from_mapping
+from photoporo import __version__
+from photoporo.constitutive import delta_sigma_eff, effective_stresses, hoop_stress_at_port
+from photoporo.model.controller import RunRecord
+from photoporo.model.guards import validity_messages
+from photoporo.parameters import Numerics, Parameters, from_mapping
 
 SUMMARY_KEYS = (
     "breakthrough_time_s",
@@ -141,6 +142,7 @@ def to_dataset(rec: RunRecord) -> xr.Dataset:
         "coupling_iterations": rec.coupling_iterations,
         "newton_iterations": rec.newton_iterations,
         "wall_time_s": rec.wall_time,
+        "kernel_load_s": rec.kernel_load_s,
         "min_phi_eff": rec.min_phi_eff,
         "min_phi_eff_time_s": rec.min_phi_eff_where[0],
         "min_phi_eff_r_m": rec.min_phi_eff_where[1],
@@ -155,7 +157,7 @@ def to_dataset(rec: RunRecord) -> xr.Dataset:
         attrs[f"{name}_units"] = udunits(_field_unit(Parameters, name))
     ds.attrs.update(attrs)
     if rec.numerics.mechanics == "finite-strain":
-        from .results_finite_strain import add_finite_strain_fields
+        from photoporo.results.finite_strain_fields import add_finite_strain_fields
         ds = add_finite_strain_fields(ds, rec)
     warn = validity_warnings(ds)
     ds.attrs["validity_warnings"] = "\n".join(warn)  # one message a line; "" if none
@@ -164,7 +166,7 @@ def to_dataset(rec: RunRecord) -> xr.Dataset:
 
 
 def _field_unit(cls: type, name: str) -> str:
-    from .units import field_unit
+    from photoporo.units import field_unit
 
     return field_unit(cls, name)
 
@@ -191,19 +193,6 @@ def _cf_global_attrs() -> dict[str, str]:
     }
 
 
-NETCDF_COMPRESSION = {"zlib": True, "complevel": 4}
-"""The compression of every data variable in run files (lossless zlib, level 4)."""
-
-
-def netcdf_encoding(ds: xr.Dataset) -> dict[str, dict[str, Any]]:
-    """The netCDF encoding of :func:`write_run`: zlib on every data variable, and no
-    ``_FillValue`` on the coordinates (CF 2.5.1: a coordinate has no missing values; xarray
-    would otherwise give every float one of NaN)."""
-    enc: dict[str, dict[str, Any]] = {name: dict(NETCDF_COMPRESSION) for name in ds.data_vars}
-    enc.update({name: {"_FillValue": None} for name in ds.coords})
-    return enc
-
-
 def parameters_of(ds: xr.Dataset) -> Parameters:
     """The Parameters a run was made with."""
     return from_mapping(Parameters, json.loads(ds.attrs["parameters"]))
@@ -224,6 +213,7 @@ def summary(ds: xr.Dataset) -> dict[str, Any]:
               "min_phi_eff_time_s", "min_phi_eff_r_m", "max_abs_strain", "max_abs_strain_time_s",
               "max_abs_strain_r_m", "q_tilde", "T_pe_s", "photoporo_version"):
         out[k] = ds.attrs[k]
+    out["kernel_load_s"] = ds.attrs.get("kernel_load_s", 0.0)  # not in runs before 2026-12
     K = parameters_of(ds).K
     out["max_hoop_effective_stress_over_K"] = out["max_hoop_effective_stress_Pa"] / K
     out["validity_warnings"] = validity_warnings(ds)
@@ -247,7 +237,7 @@ def validity_warnings(ds: xr.Dataset) -> list[str]:
         num.strain_warning)
 
 
-#: what :func:`read_run` needs of a file (variables, coordinates and attributes)
+#: what :func:`check_run` (and so :func:`photoporo.io.run_file.read_run`) needs of a file (variables, coordinates and attributes)
 REQUIRED_VARIABLES = ("p", "S_w", "u_r", "eps_kk", "delta_sigma_eff", "P_inj", "P_inj_series",
                       "sigma_tt_eff_port_series")
 REQUIRED_COORDS = ("t", "r", "r_node", "t_series")
@@ -256,52 +246,6 @@ REQUIRED_ATTRS = ("parameters", "numerics", "R", "K", *SUMMARY_KEYS,
                   "min_phi_eff_time_s", "min_phi_eff_r_m", "max_abs_strain",
                   "max_abs_strain_time_s", "max_abs_strain_r_m", "q_tilde", "T_pe_s",
                   "photoporo_version")
-_NON_FINITE_ATTRS = "non_finite_attributes"
-
-
-def _encode_attrs(ds: xr.Dataset) -> xr.Dataset:
-    """A shallow copy whose non-finite float attributes are listed in one JSON attribute.
-
-    netCDF attributes hold no NaN or infinity (other readers choke on them); :func:`read_run`
-    restores them.
-    """
-    bad = {k: ("NaN" if math.isnan(v) else ("Infinity" if v > 0 else "-Infinity"))
-           for k, v in ds.attrs.items()
-           if isinstance(v, float | np.floating) and not math.isfinite(v)}
-    if not bad:
-        return ds
-    out = ds.copy(deep=False)
-    out.attrs = {k: v for k, v in ds.attrs.items() if k not in bad}
-    out.attrs[_NON_FINITE_ATTRS] = json.dumps(bad, sort_keys=True)
-    return out
-
-
-def write_run(ds: xr.Dataset, path: str | Path) -> Path:
-    """Write a run to netCDF atomically (zlib-compressed), refusing NaN in any field."""
-    for name, var in ds.data_vars.items():
-        if not np.all(np.isfinite(var.values)):
-            msg = f"refusing to write {path}: variable {name} holds NaN or infinity"
-            raise ValueError(msg)
-    ds = _encode_attrs(ds)
-    encoding = netcdf_encoding(ds)
-    return write_atomic(path, lambda p: ds.to_netcdf(p, engine="netcdf4", encoding=encoding))
-
-
-def _open(path: Path) -> xr.Dataset:
-    what = f"run = {str(path)!r}"
-    check_input_file(path, what, f"a run.nc file (e.g. {path / 'run.nc'})"
-                     if path.is_dir() else "a run.nc file")
-    try:
-        with xr.open_dataset(path) as ds:
-            return ds.load()
-    except PermissionError:
-        raise
-    except Exception as exc:  # netCDF4/HDF5/xarray errors: the file is not a run
-        msg = (f"{what} is not a readable netCDF file ({type(exc).__name__}); give a run.nc "
-               "written by photoporo simulate.")
-        raise ValueError(msg) from None
-
-
 def check_run(ds: xr.Dataset, what: str = "run") -> xr.Dataset:
     """Refuse a Dataset that is not a whole photoporo run (ValueError naming what is wrong)."""
     missing = [n for n in REQUIRED_COORDS if n not in ds.coords]
@@ -332,51 +276,3 @@ def check_run(ds: xr.Dataset, what: str = "run") -> xr.Dataset:
         msg = f"{what}: its parameters or numerics attribute is not valid ({exc})"
         raise ValueError(msg.rstrip(".") + ".") from None
     return ds
-
-
-def read_run(path: str | Path) -> xr.Dataset:
-    """Read and check a run written by :func:`write_run`.
-
-    Raises ValueError (one line) for a file that is missing, not netCDF, not a whole run, or
-    that differs from the run its folder's manifest names (see :mod:`photoporo.io.results_folder`).
-    """
-    return check_run(open_run_file(path), f"run = {str(path)!r}")
-
-
-def open_run_file(path: str | Path) -> xr.Dataset:
-    """Load a netCDF file, checked against its folder's manifest, without :func:`check_run`.
-
-    For readers that need only some of a run's variables.
-    """
-    from photoporo.io.results_folder import prepare_to_read, verify
-
-    path = Path(path)
-    prepare_to_read(path.parent)
-    ds = _open(path)
-    if path.parent.joinpath("manifest.json").is_file():
-        verify(path.parent, (path.name,))
-    encoded = ds.attrs.pop(_NON_FINITE_ATTRS, None)
-    if encoded is not None:
-        try:
-            ds.attrs.update({k: float(v) for k, v in json.loads(encoded).items()})
-        except (ValueError, TypeError, AttributeError):
-            msg = f"run = {str(path)!r}: attribute {_NON_FINITE_ATTRS} is not valid."
-            raise ValueError(msg) from None
-    return ds
-
-
-#: what a null in summary.json means, by key
-SUMMARY_NULL_MEANS = {
-    "breakthrough_time_s": "no water reached R before t_end",
-}
-
-
-def write_summary(ds: xr.Dataset, path: str | Path, s: dict[str, Any] | None = None) -> Path:
-    """Write :func:`summary` as strict JSON (a null says what it means under null_means).
-
-    ``s``: the summary of ``ds`` if the caller has it already (it is then not computed again).
-    """
-    generic = "not a finite number"
-    s = summary(ds) if s is None else s
-    notes = {k: SUMMARY_NULL_MEANS.get(k, generic) for k in s}
-    return write_json_atomic(path, s, null_means=notes)
