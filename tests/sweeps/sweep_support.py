@@ -8,7 +8,7 @@ NUM = Numerics(cells=20, t_end=0.5)
 VARY = {"eta_o": [29.13, 291.3], "Q": [5 * ML_PER_MIN, 50 * ML_PER_MIN, 200 * ML_PER_MIN]}
 # q~ of (291.3 Pa s, 200 mL/min) is 19.6: that case raises in the runner below
 FAILING = sw.DemoRunner(fail_above_q_tilde=15.0)
-VOLATILE = ["wall_time_s", "from_cache"]
+VOLATILE = ["wall_time_s", "kernel_load_s", "from_cache"]  # timings, cache hits
 
 
 def stable(df, volatile=VOLATILE):

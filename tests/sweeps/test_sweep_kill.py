@@ -42,6 +42,17 @@ def _wait_for_cases(folder: Path, at_least: int, proc, timeout: float = 60.0) ->
     pytest.fail("the sweep did not finish enough cases in time")
 
 
+def _wait_until_gone(pgid: int, timeout: float = 10.0) -> None:
+    """Wait until no process of group ``pgid`` is left (killed ones release their files)."""
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        try:
+            os.killpg(pgid, 0)
+        except ProcessLookupError:
+            return
+        time.sleep(0.02)
+
+
 def _check_no_corrupt_file(out: Path) -> dict[str, dict]:
     """Every file under a final name is complete; returns the finished records."""
     records = {}
@@ -130,6 +141,7 @@ def test_sigkill_process_pool_sweep_then_resume(tmp_path):
             os.killpg(proc.pid, signal.SIGKILL)
         except ProcessLookupError:
             pass
+        _wait_until_gone(proc.pid)  # a dying worker still holds the folder's lock a moment
     before = _check_no_corrupt_file(out)
     assert 4 <= len(before) < N_CASES
     log.write_text("")
