@@ -1,8 +1,9 @@
 """Benchmark: CPU time of the four model figures that ``photoporo simulate`` draws.
 
 Runs the paper case once (200 cells, t = 6 s; or reads ``--run run.nc``), then times
-:func:`photoporo.plotting.write_run_figures` into a temporary folder: the first call (which pays
-matplotlib's first-use costs: font cache, mathtext parser) and the median of ``--repeat`` more.
+:func:`photoporo.plotting.run_figures.write_run_figures` into a temporary folder: the first
+call (which pays matplotlib's first-use costs: font cache, mathtext parser) and the median of
+``--repeat`` more.
 CPU time (``time.process_time``) so that the numbers mean something on a loaded machine.
 Run:  python benchmarks/bench_figures.py [--run run.nc] [--repeat 3] [--figure-format png]
 """
@@ -40,7 +41,7 @@ def main() -> None:
     import matplotlib
 
     matplotlib.use("Agg")
-    from photoporo.plotting import write_run_figures
+    from photoporo.plotting.run_figures import write_run_figures
 
     t_import = time.process_time() - t0
     kwargs = {}
@@ -59,7 +60,7 @@ def main() -> None:
     print(f"paper case, {ds.sizes['r']} cells, {ds.sizes['t']} output times; "
           f"{args.figure_format} {kwargs.get('dpi', 'default')} dpi; CPU seconds "
           "(time.process_time)")
-    print(f"import matplotlib + photoporo.plotting  {t_import:.3f} s")
+    print(f"import matplotlib + photoporo.plotting.run_figures  {t_import:.3f} s")
     print(f"{len(paths)} figures, first call          {times[0]:.3f} s")
     print(f"{len(paths)} figures, median of {args.repeat}         "
           f"{statistics.median(times[1:]):.3f} s")

@@ -64,7 +64,7 @@ PART_SCRIPTS = {
         "from photoporo import Parameters, Numerics, simulate\n"
         "ds = simulate(Parameters.paper(), Numerics({ENGINE}))\n"
         "import matplotlib; matplotlib.use('Agg')\n"
-        "from photoporo.plotting import write_run_figures\n"
+        "from photoporo.plotting.run_figures import write_run_figures\n"
         "t0 = time.process_time(); write_run_figures(ds, tempfile.mkdtemp())\n"
         "print(time.process_time() - t0)\n"),
 }

@@ -10,7 +10,11 @@ import pytest
 import xarray as xr
 from PIL import Image
 
-from photoporo.plotting import figure_pressure_saturation, figure_profiles, write_run_figures
+from photoporo.plotting.run_figures import (
+    figure_pressure_saturation,
+    figure_profiles,
+    write_run_figures,
+)
 from photoporo.plotting.save import check_format, save_figure
 
 
@@ -38,8 +42,9 @@ def _run_like(n: int = 60) -> xr.Dataset:
 
 
 def test_import_does_not_choose_a_backend():
-    """A notebook's backend survives ``import photoporo.plotting`` (no matplotlib.use)."""
-    code = ("import matplotlib; matplotlib.use('svg'); import photoporo.plotting, sys; "
+    """A notebook's backend survives ``import photoporo.plotting.run_figures`` (no
+    matplotlib.use)."""
+    code = ("import matplotlib; matplotlib.use('svg'); import photoporo.plotting.run_figures, sys; "
             "assert matplotlib.get_backend() == 'svg', matplotlib.get_backend(); "
             "assert 'matplotlib.pyplot' not in sys.modules")
     subprocess.run([sys.executable, "-c", code], check=True)
@@ -100,7 +105,7 @@ def test_save_figure_replaces_the_suffix_and_rejects_unknown_formats(tmp_path):
 def test_fig4_profile_times_show_the_evolution_and_are_the_marked_times():
     """Six of the eight profiles before breakthrough (2.1 s), two after; panel (a) marks
     exactly those times; p(r) is drawn to the wall value p(R) = 0, inside the axes."""
-    from photoporo.plotting import profile_times
+    from photoporo.plotting.run_figures import profile_times
 
     t = np.round(np.arange(0.05, 6.0001, 0.05), 10)
     ds = _run_like()
@@ -120,7 +125,7 @@ def test_sign_rule_flips_where_the_magnitudes_cross():
     """sigma'_r = -1 + r, sigma'_t = 0.5 (|s_t| = |s_r| at r = 0.5 and r = 1.5): the flips are
     found there (linear data: interpolation exact), and Fig. 8b marks them and draws
     sigma'_t - sigma'_r beside delta sigma'."""
-    from photoporo.plotting import sign_rule_flips
+    from photoporo.plotting.run_figures import sign_rule_flips
 
     r = np.linspace(0.01, 2.01, 41)  # no node on a crossing or on the kink of |s_r| at 1
     flips = sign_rule_flips(r, -1.0 + r, np.full_like(r, 0.5))

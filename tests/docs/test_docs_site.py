@@ -31,10 +31,10 @@ def test_mkdocs_build_strict(tmp_path):
     assert proc.returncode == 0, proc.stderr[-3000:]
     site = tmp_path / "site"
     for page in ("index.html", "design/index.html", "api/index.html",
-                 "api/photoporo.plotting/index.html", "notebooks/model_tour/index.html",
+                 "api/photoporo.plotting.run_figures/index.html", "notebooks/model_tour/index.html",
                  "notebooks/experiment_vs_model/index.html"):
         assert (site / page).is_file(), page
-    api = (site / "api/photoporo.plotting/index.html").read_text()
+    api = (site / "api/photoporo.plotting.run_figures/index.html").read_text()
     assert "write_run_figures" in api and ":func:" not in api  # from the docstrings, roles gone
 
 

@@ -30,7 +30,7 @@ def _t_range(text: str | None):
 
 
 def cmd_fit(args) -> int:
-    import matplotlib.pyplot as plt  # noqa: F401  (Agg backend set by photoporo.plotting)
+    import matplotlib.pyplot as plt  # noqa: F401  (Agg: MPLBACKEND set by photoporo.cli)
 
     from photoporo.fit import fit_trace, misfit_profiles
     from photoporo.fit.plots import figure_fit, figure_profiles

@@ -89,7 +89,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         write_run(ds, txn.stage / "run.nc")
         write_summary(ds, txn.stage / "summary.json", s)
         if not args.no_figures:
-            from photoporo.plotting import write_run_figures
+            from photoporo.plotting.run_figures import write_run_figures
 
             write_run_figures(ds, txn.stage, fmt=args.figure_format)
         if trace is not None:  # the overlay belongs to the run: written inside its folder
@@ -174,7 +174,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
     """
     from photoporo.io.files import staged_outputs
     from photoporo.io.results_folder import MANIFEST, read_manifest, transaction, verify
-    from photoporo.plotting import write_run_figures
+    from photoporo.plotting.run_figures import write_run_figures
 
     from ..io.run_file import read_run
     from .fit import read_trace_option, report_trace

@@ -71,7 +71,7 @@ def figure_trace_on_fig4(ds, trace, comparison: dict | None = None):
     import matplotlib.pyplot as plt  # noqa: F401  (the run's Fig. 4 is a pyplot figure)
 
     from photoporo.fit.report import compare_run_to_trace
-    from photoporo.plotting import figure_pressure_saturation
+    from photoporo.plotting.run_figures import figure_pressure_saturation
 
     comparison = comparison or compare_run_to_trace(ds, trace)
     fig = figure_pressure_saturation(ds)
