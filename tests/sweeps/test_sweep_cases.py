@@ -73,7 +73,8 @@ def test_case_id_depends_on_values_only_and_is_stable_across_processes():
 
 # ---- identity: every input that changes a result changes the id (issue 12, section 5) ----
 # settings valid only together with another one (Numerics validates the pair)
-REQUIRES = {"permeability": {"mechanics": "finite-strain"}}
+REQUIRES = {"permeability": {"mechanics": "finite-strain"},
+            "grid_grading": {"mechanics": "finite-strain"}}
 
 
 def _changed_value(draw, cls, name):
@@ -124,6 +125,8 @@ def test_every_field_changes_the_case_id(cls, name):
     base = BASE if cls is Parameters else NUM
     if name == "output_times":
         value = (0.1,)
+    elif name == "grid_grading":
+        value = 30.0  # valid range [1, 1000]
     elif isinstance(default, str):
         value = sorted(set(re.findall(r"'([\w-]+)'", field.metadata.get("doc", ""))) - {default})[0]
     elif isinstance(default, int) and not isinstance(default, bool):

@@ -135,8 +135,19 @@ def test_sigkill_process_pool_sweep_then_resume(tmp_path):
     log.write_text("")
     from photoporo.parameters import Numerics, Parameters
 
-    table = sw.sweep(Parameters.paper(), {"eta_o": etas}, numerics=Numerics(cells=20, t_end=0.5),
-                     runner=CountingRunner(log), workers=1, out_dir=out, quiet=True)
+    # the killed workers hold the folder's lock until the kernel has closed their files: a
+    # resume started at once may be told the folder is in use (correctly); retry for a while
+    deadline = time.monotonic() + 30.0
+    while True:
+        try:
+            table = sw.sweep(Parameters.paper(), {"eta_o": etas},
+                             numerics=Numerics(cells=20, t_end=0.5),
+                             runner=CountingRunner(log), workers=1, out_dir=out, quiet=True)
+            break
+        except ValueError as err:
+            if "in use" not in str(err) or time.monotonic() > deadline:
+                raise
+            time.sleep(0.2)
     assert int(table["from_cache"].sum()) == len(before)
     assert set(table.loc[table["from_cache"], "case_id"]) == set(before)
     assert len(log.read_text().splitlines()) == N_CASES - len(before)  # only the rest

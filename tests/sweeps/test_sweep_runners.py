@@ -24,7 +24,7 @@ def test_runner_names():
 # ---- the real simulator ------------------------------------------------------------------
 NUM_REAL = Numerics(cells=20, t_end=0.5, output_interval=0.1)
 VARY_REAL = {"eta_o": [29.13, 291.3], "Q": [50 * ML_PER_MIN, 200 * ML_PER_MIN]}
-VOLATILE_REAL = ["wall_time_s", "from_cache", "dataset", "dataset_file"]
+VOLATILE_REAL = ["wall_time_s", "kernel_load_s", "from_cache", "dataset", "dataset_file"]
 
 
 def test_real_serial_processes_and_dask_identical(tmp_path):
