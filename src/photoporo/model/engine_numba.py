@@ -37,7 +37,7 @@ def compile_note() -> None:
     except AttributeError:  # numba internals moved: say nothing
         return
     if not warm:
-        print("photoporo: compiling the numba kernel (first run on this machine only, ~10 s; "
+        print("photoporo: compiling the numba kernel (first run on this machine only, ~5 s; "
               "cached afterwards)", file=sys.stderr, flush=True)
 
 
