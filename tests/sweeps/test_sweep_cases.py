@@ -125,8 +125,8 @@ def test_every_field_changes_the_case_id(cls, name):
     base = BASE if cls is Parameters else NUM
     if name == "output_times":
         value = (0.1,)
-    elif name == "grid_grading":  # None or in [1, 1000]
-        value = 30.0
+    elif name == "grid_grading":
+        value = 30.0  # valid range [1, 1000]
     elif isinstance(default, str):
         value = sorted(set(re.findall(r"'([\w-]+)'", field.metadata.get("doc", ""))) - {default})[0]
     elif isinstance(default, int) and not isinstance(default, bool):

@@ -42,17 +42,6 @@ def _wait_for_cases(folder: Path, at_least: int, proc, timeout: float = 60.0) ->
     pytest.fail("the sweep did not finish enough cases in time")
 
 
-def _wait_until_gone(pgid: int, timeout: float = 10.0) -> None:
-    """Wait until no process of group ``pgid`` is left (killed ones release their files)."""
-    t0 = time.monotonic()
-    while time.monotonic() - t0 < timeout:
-        try:
-            os.killpg(pgid, 0)
-        except ProcessLookupError:
-            return
-        time.sleep(0.02)
-
-
 def _check_no_corrupt_file(out: Path) -> dict[str, dict]:
     """Every file under a final name is complete; returns the finished records."""
     records = {}
@@ -141,14 +130,24 @@ def test_sigkill_process_pool_sweep_then_resume(tmp_path):
             os.killpg(proc.pid, signal.SIGKILL)
         except ProcessLookupError:
             pass
-        _wait_until_gone(proc.pid)  # a dying worker still holds the folder's lock a moment
     before = _check_no_corrupt_file(out)
     assert 4 <= len(before) < N_CASES
     log.write_text("")
     from photoporo.parameters import Numerics, Parameters
 
-    table = sw.sweep(Parameters.paper(), {"eta_o": etas}, numerics=Numerics(cells=20, t_end=0.5),
-                     runner=CountingRunner(log), workers=1, out_dir=out, quiet=True)
+    # the killed workers hold the folder's lock until the kernel has closed their files: a
+    # resume started at once may be told the folder is in use (correctly); retry for a while
+    deadline = time.monotonic() + 30.0
+    while True:
+        try:
+            table = sw.sweep(Parameters.paper(), {"eta_o": etas},
+                             numerics=Numerics(cells=20, t_end=0.5),
+                             runner=CountingRunner(log), workers=1, out_dir=out, quiet=True)
+            break
+        except ValueError as err:
+            if "in use" not in str(err) or time.monotonic() > deadline:
+                raise
+            time.sleep(0.2)
     assert int(table["from_cache"].sum()) == len(before)
     assert set(table.loc[table["from_cache"], "case_id"]) == set(before)
     assert len(log.read_text().splitlines()) == N_CASES - len(before)  # only the rest
