@@ -54,8 +54,11 @@ PART_SCRIPTS = {
         "from photoporo.model.time_loop import Simulator\n"
         "rec = Simulator(Parameters.paper(), Numerics({ENGINE})).run()\n"
         "t0 = time.process_time()\n"
-        "from photoporo.io.run_file import write_run, write_summary\n"
-        "from photoporo.results.dataset import to_dataset\n"
+        "try:\n"
+        "    from photoporo.io.run_file import write_run, write_summary\n"
+        "    from photoporo.results.dataset import to_dataset\n"
+        "except ImportError:  # the layout before issue 20\n"
+        "    from photoporo.results import to_dataset, write_run, write_summary\n"
         "ds = to_dataset(rec); d = tempfile.mkdtemp()\n"
         "write_run(ds, os.path.join(d, 'run.nc')); write_summary(ds, os.path.join(d, 's.json'))\n"
         "print(time.process_time() - t0)\n"),
@@ -64,7 +67,10 @@ PART_SCRIPTS = {
         "from photoporo import Parameters, Numerics, simulate\n"
         "ds = simulate(Parameters.paper(), Numerics({ENGINE}))\n"
         "import matplotlib; matplotlib.use('Agg')\n"
-        "from photoporo.plotting.run_figures import write_run_figures\n"
+        "try:\n"
+        "    from photoporo.plotting.run_figures import write_run_figures\n"
+        "except ImportError:  # the layout before issue 20\n"
+        "    from photoporo.figures import write_run_figures\n"
         "t0 = time.process_time(); write_run_figures(ds, tempfile.mkdtemp())\n"
         "print(time.process_time() - t0)\n"),
 }
