@@ -237,7 +237,8 @@ def validity_warnings(ds: xr.Dataset) -> list[str]:
         num.strain_warning)
 
 
-#: what :func:`check_run` (and so :func:`photoporo.io.run_file.read_run`) needs of a file (variables, coordinates and attributes)
+#: what :func:`check_run` (and so :func:`photoporo.io.run_file.read_run`) needs of a file
+#: (variables, coordinates and attributes)
 REQUIRED_VARIABLES = ("p", "S_w", "u_r", "eps_kk", "delta_sigma_eff", "P_inj", "P_inj_series",
                       "sigma_tt_eff_port_series")
 REQUIRED_COORDS = ("t", "r", "r_node", "t_series")
