@@ -1,0 +1,1 @@
+"""Particle detection: rim (Hough) and template detectors, refinement, size classes."""

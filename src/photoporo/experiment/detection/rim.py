@@ -1,0 +1,321 @@
+"""Disks found by their rims: circular Hough transform on an edge map, refined on rays.
+
+Every disk has a rim, whatever its interior looks like (fringes, scratches, JPEG blocks, a dark
+interior): PeGS and its descendants find disks with MATLAB ``imfindcircles``, a circular Hough
+transform of the image gradient. This detector
+
+1. **downsamples** the frame by an integer factor s = max(1, floor(d_min / ``downsample_d_px``))
+   (block mean), so that the smallest class spans about 32 px: the Hough cost is then linear in
+   the number of pixels and independent of d (measured in ``benchmarks/bench_analysis.py``);
+2. makes a **Canny edge map** of it (:func:`skimage.feature.canny`, sigma 1 px of the
+   downsampled frame, hysteresis thresholds at the 80th and 90th percentiles of the gradient
+   magnitude: relative, so that the lighting and the camera's gain do not matter);
+3. takes the peaks of :func:`skimage.transform.hough_circle` over each size class's radius range
+   r (1 +- ``radius_tolerance``) (:func:`skimage.transform.hough_circle_peaks`, normalised
+   accumulator >= ``hough_threshold``, peaks at least 0.5 r apart): the **candidates**;
+4. **refines** every candidate on the full-resolution frame: along ``N_RAYS`` rays from the
+   centre, the radius of the strongest radial intensity step within r (1 +- 0.15) (parabolic
+   sub-sample vertex), then a least-squares circle through those rim points (Kasa fit), outliers
+   beyond ``rim_tolerance`` dropped, three times about the moving centre;
+5. **rejects** by what real disks have in common: the rim's support (fraction of the rays inside
+   the frame whose rim point lies within ``rim_tolerance`` of the fitted circle) at least
+   ``min_rim_support``; at most ``max_overlap`` interpenetration with a stronger (higher support)
+   kept disk (centre distance >= (1 - max_overlap)(r_i + r_j)); at least ``min_inside`` of the
+   circle inside the frame; a fitted radius within the classes' range.
+
+Each disk then takes the size class nearest its fitted radius (in log r). No assumption is made
+about the interior: the centrosymmetry of the interior is reported elsewhere, never used here.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+
+N_RAYS = 72  # rays of the rim refinement and of the support [-]
+SEARCH_BAND = 0.15  # rim searched within r (1 +- SEARCH_BAND) along each ray: the Hough
+# radius range (+- 0.12) and a margin for its radius step on the downsampled frame [-]
+
+
+@dataclass(frozen=True, kw_only=True)
+class RimSettings:
+    """Thresholds of the rim detector (every one decides what is kept).
+
+    Attributes:
+        radius_tolerance: Hough radius range of a class, r (1 +- tol) [-], in (0, 0.5).
+        hough_threshold: least normalised Hough accumulator (fraction of the circle on edges)
+            of a candidate [-], in (0, 1). Low on purpose: candidates are judged on step 5.
+        min_rim_support: least fraction of rays whose rim point lies on the fitted circle [-],
+            in (0, 1]. A disk's rim is visible along most of its circumference (contacts
+            included: two touching rims make one edge); a circle through a gap or through the
+            arcs of three neighbours is supported along a small fraction.
+        max_overlap: largest interpenetration of two kept disks as a fraction of the sum of
+            their radii [-], in [0, 1): disks do not interpenetrate by more than a few %.
+        min_inside: least fraction of the circle inside the frame [-], in (0, 1].
+        rim_tolerance: distance from the circle within which a rim point supports it, as a
+            fraction of r [-] (at least 1.5 px), in (0, 0.25].
+        downsample_d_px: the smallest class's diameter after downsampling [px], >= 16.
+    """
+
+    radius_tolerance: float = 0.12
+    hough_threshold: float = 0.2
+    min_rim_support: float = 0.5
+    max_overlap: float = 0.1
+    min_inside: float = 0.6
+    rim_tolerance: float = 0.04
+    downsample_d_px: float = 32.0
+
+    def __post_init__(self):
+        checks = {
+            "radius_tolerance": (0.0, 0.5, False, False),
+            "hough_threshold": (0.0, 1.0, False, False),
+            "min_rim_support": (0.0, 1.0, False, True),
+            "max_overlap": (0.0, 1.0, True, False),
+            "min_inside": (0.0, 1.0, False, True),
+            "rim_tolerance": (0.0, 0.25, False, True),
+        }
+        for name, (lo, hi, lo_in, hi_in) in checks.items():
+            v = getattr(self, name)
+            ok = (v >= lo if lo_in else v > lo) and (v <= hi if hi_in else v < hi)
+            if not (np.isfinite(v) and ok):
+                lb, rb = "[" if lo_in else "(", "]" if hi_in else ")"
+                msg = f"{name} = {v!r} is out of range; valid range is {lb}{lo:g}, {hi:g}{rb}."
+                raise ValueError(msg)
+        if not (np.isfinite(self.downsample_d_px) and self.downsample_d_px >= 16):
+            msg = (f"downsample_d_px = {self.downsample_d_px!r} is out of range; valid range is "
+                   "[16, inf) px.")
+            raise ValueError(msg)
+
+
+def downsample(image: np.ndarray, factor: int) -> np.ndarray:
+    """Block mean over factor x factor pixels (the trailing partial blocks dropped)."""
+    if factor <= 1:
+        return np.asarray(image, float)
+    H, W = (s // factor * factor for s in image.shape)
+    a = np.asarray(image[:H, :W], float)
+    return a.reshape(H // factor, factor, W // factor, factor).mean(axis=(1, 3))
+
+
+def edge_map(image: np.ndarray) -> np.ndarray:
+    """Canny edges (sigma 1 px, hysteresis at the 80th/90th gradient percentiles)."""
+    from skimage.feature import canny
+
+    return canny(np.asarray(image, float), sigma=1.0, low_threshold=0.8,
+                 high_threshold=0.9, use_quantiles=True)
+
+
+def hough_candidates(image: np.ndarray, radii_px, *, settings: RimSettings
+                     ) -> np.ndarray:
+    """Candidates (x, y, r) [px, full resolution] of the Hough stage (steps 1-3).
+
+    ``radii_px``: the size classes' nominal radii [px].
+    """
+    from skimage.transform import hough_circle, hough_circle_peaks
+
+    radii = np.sort(np.asarray(radii_px, float))
+    s = max(1, int(math.floor(2 * radii[0] / settings.downsample_d_px)))
+    small = downsample(image, s)
+    edges = edge_map(small)
+    out = []
+    tol = settings.radius_tolerance
+    for r in radii:
+        lo, hi = r * (1 - tol) / s, r * (1 + tol) / s
+        rs = np.arange(max(2, int(math.floor(lo))), int(math.ceil(hi)) + 1)
+        acc = hough_circle(edges, rs, normalize=True)
+        n_max = int(4 * small.size / (math.pi * (r / s) ** 2)) + 4
+        md = max(1, int(0.5 * r / s))
+        _, cx, cy, rr = hough_circle_peaks(acc, rs, min_xdistance=md, min_ydistance=md,
+                                           threshold=settings.hough_threshold,
+                                           total_num_peaks=n_max)
+        out.append(np.c_[(cx + 0.5) * s - 0.5, (cy + 0.5) * s - 0.5, rr * s])
+    return np.concatenate(out) if out else np.empty((0, 3))
+
+
+def _rim_points(image, x, y, r):
+    """Per disk and ray: the rim radius [px], for each sign of the step.
+
+    The rim is the strongest radial intensity step within r (1 +- SEARCH_BAND), rising
+    (sign +1) or falling (sign -1) outward: a rim drawn as a dark or bright line has two steps
+    of opposite signs a line width apart, and taking the strongest of either would hop
+    between them. Returns (rim (2, n, N_RAYS) for signs (+1, -1), NaN where the ray leaves
+    the frame; inside (n, N_RAYS)).
+    """
+    n = len(x)
+    th = np.linspace(0, 2 * np.pi, N_RAYS, endpoint=False)
+    step = max(0.5, 0.01 * float(np.median(r)))
+    n_s = int(math.ceil(2 * SEARCH_BAND * float(np.max(r)) / step)) + 1
+    k = np.linspace(-1.0, 1.0, n_s)
+    rho = r[:, None] * (1 + SEARCH_BAND * k[None, :])  # (n, n_s)
+    cols = x[:, None, None] + rho[:, None, :] * np.cos(th)[None, :, None]
+    rows = y[:, None, None] + rho[:, None, :] * np.sin(th)[None, :, None]
+    H, W = image.shape
+    inside = ((rows >= 0) & (rows <= H - 1) & (cols >= 0) & (cols <= W - 1)).all(axis=2)
+    vals = ndimage.map_coordinates(image, [rows.ravel(), cols.ravel()], order=1,
+                                   mode="nearest").reshape(n, N_RAYS, n_s)
+    sig = max(1.0, 1.0 / float((rho[:, 1] - rho[:, 0]).min()))  # >= 1 px of smoothing
+    vals = ndimage.gaussian_filter1d(vals, sig, axis=2, mode="nearest")
+    out = []
+    for sgn in (1.0, -1.0):
+        g = sgn * np.gradient(vals, axis=2)
+        g[..., :2] = -np.inf
+        g[..., -2:] = -np.inf
+        i = np.argmax(g, axis=2)
+        ii = np.clip(i, 2, n_s - 3)
+        gm, g0, gp = (np.take_along_axis(g, (ii + o)[..., None], axis=2)[..., 0]
+                      for o in (-1, 0, 1))
+        den = gm - 2 * g0 + gp
+        with np.errstate(invalid="ignore", divide="ignore"):
+            off = np.where(den < 0, 0.5 * (gm - gp) / den, 0.0)
+        frac = (ii + np.clip(off, -0.5, 0.5)) / (n_s - 1)
+        rim = r[:, None] * (1 + SEARCH_BAND * (2 * frac - 1))
+        out.append(np.where(inside, rim, np.nan))
+    return np.stack(out), inside
+
+
+def _fit_circles(x, y, rim, tol_px):
+    """Least-squares (Kasa) circle through each disk's rim points, outliers dropped
+    (points farther than 3, then 2 tolerances from the previous fit)."""
+    th = np.linspace(0, 2 * np.pi, N_RAYS, endpoint=False)
+    px_ = x[:, None] + rim * np.cos(th)[None]
+    py_ = y[:, None] + rim * np.sin(th)[None]
+    xn, yn, rn = x.copy(), y.copy(), np.nanmedian(rim, axis=1)
+    use = np.isfinite(rim)
+    for k in (3.0, 2.0, None):
+        for j in range(len(x)):
+            m = use[j]
+            if m.sum() < 5:
+                continue
+            A = np.c_[px_[j, m], py_[j, m], np.ones(m.sum())]
+            b = px_[j, m] ** 2 + py_[j, m] ** 2
+            sol, *_ = np.linalg.lstsq(A, b, rcond=None)
+            cx, cy = 0.5 * sol[0], 0.5 * sol[1]
+            rr = math.sqrt(max(sol[2] + cx * cx + cy * cy, 0.0))
+            xn[j], yn[j], rn[j] = cx, cy, rr
+        if k is None:
+            break
+        dist = np.abs(np.hypot(px_ - xn[:, None], py_ - yn[:, None]) - rn[:, None])
+        use = np.isfinite(rim) & (dist <= k * tol_px[:, None])
+    return xn, yn, rn
+
+
+def _support(rim, inside, r, tol):
+    on = np.abs(rim - r[:, None]) <= tol[:, None]
+    n_in = inside.sum(axis=1)
+    return np.where(n_in > 0, on.sum(axis=1) / np.maximum(n_in, 1), 0.0)
+
+
+def refine_rims(image: np.ndarray, x, y, r, *, settings: RimSettings, iterations: int = 3
+                ) -> dict:
+    """Sub-pixel centres and radii of candidate disks and their rim support (step 4).
+
+    Each iteration fits a circle to the rim points of either sign about the current circle;
+    every disk keeps the state (the candidate included) of highest support, so a fit pulled
+    by fringes or a neighbour never replaces a better-supported circle.
+
+    Returns dict of ``x_px``, ``y_px``, ``r_px`` [px], ``support`` [-] (fraction of the rays
+    inside the frame whose rim point is within ``rim_tolerance`` r of the circle) and
+    ``inside`` [-] (fraction of the circle inside the frame).
+    """
+    img = np.asarray(image, float)
+    x, y, r = (np.asarray(v, float).copy() for v in (x, y, r))
+    if len(x) == 0:
+        z = np.empty(0)
+        return {"x_px": z, "y_px": z, "r_px": z, "support": z, "inside": z}
+    r0 = r.copy()
+    best = {"x_px": x.copy(), "y_px": y.copy(), "r_px": r.copy(),
+            "support": np.full(len(x), -1.0), "inside": np.zeros(len(x))}
+    cur = [np.stack([x, x]), np.stack([y, y]), np.stack([r, r])]  # per sign
+    for it in range(iterations + 1):
+        for s in range(2):
+            cx, cy, cr = cur[0][s], cur[1][s], cur[2][s]
+            rim, inside = _rim_points(img, cx, cy, cr)
+            tol = np.maximum(1.5, settings.rim_tolerance * cr)
+            sup = _support(rim[s], inside, cr, tol)
+            better = sup > best["support"]
+            for key, v in (("x_px", cx), ("y_px", cy), ("r_px", cr), ("support", sup),
+                           ("inside", inside.sum(axis=1) / N_RAYS)):
+                best[key] = np.where(better, v, best[key])
+            if it == iterations:
+                continue
+            xn, yn, rn = _fit_circles(cx, cy, rim[s], tol)
+            # a fit may not run away from the candidate (onto a neighbour's rim)
+            bad = ~np.isfinite(xn + yn + rn) | (np.hypot(xn - x, yn - y) > 0.5 * r0) | (
+                np.abs(rn - r0) > SEARCH_BAND * r0)
+            cur[0][s] = np.where(bad, cx, xn)
+            cur[1][s] = np.where(bad, cy, yn)
+            cur[2][s] = np.where(bad, cr, rn)
+    return best
+
+
+def reject(found: dict, radii_px, *, settings: RimSettings) -> np.ndarray:
+    """Indices of the disks kept by support, radius range, frame border and overlap (step 5),
+    strongest (highest support) first."""
+    radii = np.asarray(radii_px, float)
+    r = found["r_px"]
+    lo = radii.min() * (1 - settings.radius_tolerance - 0.05)
+    hi = radii.max() * (1 + settings.radius_tolerance + 0.05)
+    ok = (found["support"] >= settings.min_rim_support) & (
+        found["inside"] >= settings.min_inside) & (r >= lo) & (r <= hi)
+    idx = np.flatnonzero(ok)
+    idx = idx[np.argsort(-found["support"][idx], kind="stable")]
+    kept: list[int] = []
+    x, y = found["x_px"], found["y_px"]
+    for i in idx:
+        if kept:
+            k = np.asarray(kept)
+            dist = np.hypot(x[k] - x[i], y[k] - y[i])
+            if np.any(dist < (1 - settings.max_overlap) * (r[k] + r[i])):
+                continue
+        kept.append(int(i))
+    return np.asarray(kept, int)
+
+
+def size_classes(r_px, radii_px) -> np.ndarray:
+    """Index of the class whose nominal radius is nearest (in log r) each fitted radius."""
+    radii = np.asarray(radii_px, float)
+    r = np.asarray(r_px, float)
+    return np.argmin(np.abs(np.log(r[:, None] / radii[None, :])), axis=1).astype(int)
+
+
+def detect_rims(image: np.ndarray, diameters_px, *, settings: RimSettings | None = None
+                ) -> dict:
+    """Detect disks in one greyscale frame by their rims (steps 1-5 of the module).
+
+    Args:
+        image: one frame, one channel (rows, cols) [counts].
+        diameters_px: the size classes' nominal diameters [px].
+        settings: the thresholds (:class:`RimSettings`; defaults documented there).
+
+    Returns:
+        dict with ``x_px``, ``y_px`` (sub-pixel centres), ``r_px`` (fitted radius) [px],
+        ``size_class`` (index into the sorted diameters), ``support`` and ``inside`` [-], and
+        ``n_candidates`` (Hough candidates before the rejection).
+    """
+    st = RimSettings() if settings is None else settings
+    radii = 0.5 * np.sort(np.asarray(diameters_px, float))
+    img = np.asarray(image, float)
+    cand = hough_candidates(img, radii, settings=st)
+    found = refine_rims(img, cand[:, 0], cand[:, 1], cand[:, 2], settings=st)
+    keep = reject(found, radii, settings=st)
+    out = {k: v[keep] for k, v in found.items()}
+    out["size_class"] = size_classes(out["r_px"], radii)
+    out["n_candidates"] = len(cand)
+    return out
+
+
+def rim_support(image: np.ndarray, x_px, y_px, r_px, *, settings: RimSettings | None = None
+                ) -> np.ndarray:
+    """Rim support [-] of given disks (any detector's) without moving them: the fraction of
+    rays inside the frame whose strongest radial step (of the better sign) lies within
+    ``rim_tolerance`` of r."""
+    st = RimSettings() if settings is None else settings
+    x, y = np.asarray(x_px, float), np.asarray(y_px, float)
+    r = np.broadcast_to(np.asarray(r_px, float), x.shape).copy()
+    if len(x) == 0:
+        return np.empty(0)
+    rim, inside = _rim_points(np.asarray(image, float), x, y, r)
+    tol = np.maximum(1.5, st.rim_tolerance * r)
+    return np.maximum(_support(rim[0], inside, r, tol), _support(rim[1], inside, r, tol))
