@@ -12,14 +12,34 @@ Detectors (``detector=``):
 ``"trackpy"``
     ``trackpy.locate`` with a mask of 0.65 d: good for a bright spot that decays inside the
     disk (the paper's backlit spheres), wrong for evenly lit disks (features land on rims).
+``"rim"``
+    :mod:`photoporo.experiment.detection.rim`: circular Hough transform on a Canny edge map
+    (PeGS's ``imfindcircles`` route), refined on rays to sub-pixel: sees the rim whatever the
+    interior looks like (fringes, scratches, JPEG, dark interiors). Keep/reject thresholds in
+    :class:`~photoporo.experiment.detection.rim.RimSettings` (``rim=``).
 ``"auto"`` (default)
-    both on the first frame, keeping the one with the higher quality score
-    Q = f_sym x (1 - f_close) x min(1, n / (0.95 n_max)), where f_sym is the fraction of
-    features whose disk is centrosymmetric about them (``modelfit.symmetry_score`` >= 0.5:
-    any disk is symmetric under a half turn about its true centre, a rim or a gap is not),
-    f_close the fraction closer than 0.7 d to another feature, n the detector's count
-    and n_max the larger count. ``"trackpy"`` is taken only if its Q exceeds the template's by
-    more than 0.02 (the template detector also follows a change of look along the sequence).
+    every detector on the first frame, keeping the one with the highest quality score
+    Q = f_rim x (1 - f_close) x min(1, n / (0.95 n_max)), where f_rim is the fraction of
+    features whose circle of the class radius is supported by the edge map
+    (:func:`~photoporo.experiment.detection.rim.rim_support` >= ``min_rim_support``: a feature
+    on a rim, in a gap or on a fringe is not), f_close the fraction closer than 0.7 d to
+    another feature, n the detector's count and n_max the largest count. Another detector is
+    taken over the template only if its Q exceeds the template's by more than 0.02 (the
+    template detector also follows a change of look along the sequence).
+
+From d = ``AUTO_RIM_ONLY_PX`` = 64 px on, ``"auto"`` is the rim detector alone: the template's
+and trackpy's cost per frame grows with d (44.5 s for a 3840 x 2160 frame at d = 170 px, against
+under 3 s for the rim detector, whose cost is independent of d), and at such sizes a rim spans
+hundreds of pixels, so the ray fit is as precise as the template's (see docs/experiment.md).
+
+No feature is dropped for an asymmetric interior: ``symmetry`` (centrosymmetry of the disk about
+the feature) is reported as a diagnostic only (real disks have scratches, JPEG blocks and
+asymmetric fringes; a filter on it threw most real disks away). Template features closer than
+(1 - ``max_overlap``) d to a stronger one are dropped (disks do not interpenetrate).
+
+``channel="auto"``: a greyscale frame is its own channel; of a colour frame, the channel (gray,
+red, green, blue) on which the rim detector's kept disks have the largest total rim support on
+the first frame (the channel that shows the rims best, measured).
 """
 
 from __future__ import annotations
@@ -34,14 +54,15 @@ from scipy.spatial import cKDTree
 from ..parameters import check_positive as _check_positive
 from ..progress import progress_bar
 from .detect import detect_template, detect_with_profiles
-from .frames import FrameSequence, select_channel
+from .detection.rim import RimSettings, detect_rims, rim_support
+from .frames import CHANNELS, FrameSequence, select_channel
 from .modelfit import symmetry_score
 from .trackpy_import import trackpy_module
 
-DETECTORS = ("auto", "template", "trackpy")
-MIN_SYMMETRY = 0.3  # template features less centrosymmetric than this are dropped [-]
-FEATURE_COLUMNS = ("frame", "x_px", "y_px", "d_m", "size_class", "symmetry", "mass",
-                   "size_px", "ecc", "signal", "score")
+DETECTORS = ("auto", "template", "trackpy", "rim")
+AUTO_RIM_ONLY_PX = 64.0  # from this d on, "auto" runs the rim detector only [px]
+FEATURE_COLUMNS = ("frame", "x_px", "y_px", "d_m", "size_class", "symmetry", "rim_support",
+                   "r_px", "mass", "size_px", "ecc", "signal", "score")
 
 
 def parse_diameters(value) -> list[float]:
@@ -101,43 +122,98 @@ def _locate_template(img, ds_px, *, invert, profiles):
     return f, res["profiles"]
 
 
-def quality_score(img, f: pd.DataFrame, d_px: float) -> tuple[float, float, float]:
-    """(f_sym, f_close, n) of a detector's features on a frame (see the module docstring)."""
+def _locate_rim(img, ds_px, rim):
+    res = detect_rims(img, ds_px, settings=rim)
+    return pd.DataFrame({"x_px": res["x_px"], "y_px": res["y_px"],
+                         "size_class": res["size_class"], "r_px": res["r_px"],
+                         "rim_support": res["support"]})
+
+
+def _drop_overlaps(f: pd.DataFrame, ds_px, max_overlap: float) -> pd.DataFrame:
+    """Of features closer than (1 - max_overlap) (d_i + d_j)/2, keep the higher ``score``."""
+    if len(f) < 2:
+        return f
+    xy = f[["x_px", "y_px"]].to_numpy(float)
+    d = np.asarray(ds_px, float)[f["size_class"].to_numpy(int)]
+    order = np.argsort(-f["score"].to_numpy(float), kind="stable")
+    tree = cKDTree(xy)
+    keep = np.ones(len(f), bool)
+    for i in order:
+        if not keep[i]:
+            continue
+        for j in tree.query_ball_point(xy[i], (1 - max_overlap) * float(d.max())):
+            if j != i and keep[j] and np.hypot(*(xy[i] - xy[j])) < (1 - max_overlap) * 0.5 * (
+                    d[i] + d[j]):
+                keep[j] = False
+    return f[keep].reset_index(drop=True)
+
+
+def choose_channel(frame: np.ndarray, ds_px, rim: RimSettings) -> tuple[str, dict]:
+    """The channel that shows the rims best (module docstring) and the total support of each."""
+    if np.asarray(frame).ndim == 2:
+        return "gray", {}
+    from .detection.rim import downsample
+
+    s = max(1, int(np.floor(min(ds_px) / rim.downsample_d_px)))  # as the Hough stage does
+    total = {}
+    for ch in CHANNELS:
+        res = detect_rims(downsample(select_channel(frame, ch), s),
+                          [d / s for d in ds_px], settings=rim)
+        total[ch] = float(np.sum(res["support"]))
+    return max(total, key=lambda k: (total[k], -CHANNELS.index(k))), total
+
+
+def quality_score(img, f: pd.DataFrame, ds_px, rim: RimSettings | None = None, *,
+                  with_symmetry: bool = True) -> tuple[float, float, int, float]:
+    """(f_rim, f_close, n, f_sym) of a detector's features on a frame (module docstring);
+    f_sym (a diagnostic) is NaN without ``with_symmetry``."""
+    rim = RimSettings() if rim is None else rim
+    ds = np.atleast_1d(np.asarray(ds_px, float))
     if len(f) == 0:
-        return 0.0, 1.0, 0
-    sym = symmetry_score(img, f["x_px"], f["y_px"], d_px=d_px)
+        return 0.0, 1.0, 0, 0.0
+    cls = f["size_class"].to_numpy(int) if "size_class" in f else np.zeros(len(f), int)
+    r = f["r_px"].to_numpy(float) if "r_px" in f else 0.5 * ds[cls]
+    sup = rim_support(img, f["x_px"], f["y_px"], r, settings=rim)
+    sym = (symmetry_score(img, f["x_px"], f["y_px"], d_px=float(ds[0])) if with_symmetry
+           else np.full(len(f), np.nan))
     xy = f[["x_px", "y_px"]].to_numpy(float)
     close = 0.0
     if len(xy) > 1:
         dist, _ = cKDTree(xy).query(xy, k=2)
-        close = float(np.mean(dist[:, 1] < 0.7 * d_px))
-    return float(np.mean(sym >= 0.5)), close, len(f)
+        close = float(np.mean(dist[:, 1] < 0.7 * ds[cls]))
+    return (float(np.mean(sup >= rim.min_rim_support)), close, len(f),
+            float(np.mean(sym >= 0.5)))
 
 
 def locate_particles(frames, *, particle_diameter_m, pixel_size_m: float,
                      channel: str = "gray", invert: bool = False, detector: str = "auto",
                      minmass: float | None = None, diameter_px: int | None = None,
                      separation_px: float | None = None, percentile: float = 64.0,
-                     workers: int = 1, quiet: bool = True, info: dict | None = None
-                     ) -> pd.DataFrame:
+                     workers: int = 1, quiet: bool = True, info: dict | None = None,
+                     rim: RimSettings | None = None) -> pd.DataFrame:
     """Locate the particles in every brightfield frame.
 
     Args:
         frames: a folder, file list, video, array (n, rows, cols[, 3]) or :class:`FrameSequence`.
         particle_diameter_m: d [m], or the size classes' diameters (sequence or "d1,d2").
         pixel_size_m: size of a pixel [m/px].
-        channel: image channel: "gray", "red", "green" or "blue".
+        channel: image channel: "auto" (module docstring), "gray", "red", "green" or "blue".
         invert: particles darker than the background.
-        detector: "auto", "template" or "trackpy" (see the module docstring).
+        detector: "auto", "template", "trackpy" or "rim" (see the module docstring).
         minmass, diameter_px, separation_px, percentile: trackpy's settings (trackpy only).
         workers: frames located in parallel (threads; the FFTs release the GIL).
         quiet: no progress bar.
-        info: if a dict, receives ``detector`` (the one used) and ``quality`` (per detector).
+        info: if a dict, receives ``detector`` (the one used), ``channel`` (the one used),
+            ``quality`` (per detector) and ``channel_support`` (with ``channel="auto"``).
+        rim: the rim detector's thresholds and the overlap rule of every detector
+            (:class:`~photoporo.experiment.detection.rim.RimSettings`; default its defaults).
 
     Returns:
         One row per feature: ``frame``, ``x_px``, ``y_px`` [px], ``d_m`` [m] (the size class's
         diameter), ``size_class`` (index into the sorted classes), ``symmetry`` [-] (see
-        :func:`~photoporo.experiment.modelfit.symmetry_score`) and the detector's own columns.
+        :func:`~photoporo.experiment.modelfit.symmetry_score`; a diagnostic),
+        ``rim_support`` [-] (:func:`~photoporo.experiment.detection.rim.rim_support`), with
+        the rim detector ``r_px`` (fitted radius) [px], and the detector's own columns.
 
     Raises:
         ValueError: bad sizes, unreadable frames, or no particles found in a frame.
@@ -155,55 +231,78 @@ def locate_particles(frames, *, particle_diameter_m, pixel_size_m: float,
     if int(workers) < 1:
         msg = f"workers = {workers!r} is out of range; valid range is >= 1."
         raise ValueError(msg)
+    rim = RimSettings() if rim is None else rim
+    if channel != "auto" and channel not in CHANNELS:
+        msg = (f"channel = {channel!r} is not valid; valid channels are auto, "
+               f"{', '.join(CHANNELS)}.")
+        raise ValueError(msg)
     seq = FrameSequence.open(frames)
     tp_kw = {"invert": invert, "minmass": minmass, "diameter_px": diameter_px,
              "separation_px": separation_px, "percentile": percentile}
+    ch_support = {}
+    if channel == "auto":
+        channel, ch_support = choose_channel(seq[0], ds_px, rim)
     img0 = select_channel(seq[0], channel)
-    chosen, profiles, quality = detector, None, {}
-    first = None
+    chosen, profiles, quality, found = detector, None, {}, {}
+    if detector == "auto" and min(ds_px) >= AUTO_RIM_ONLY_PX:
+        chosen = detector = "rim"
     if detector in ("auto", "template"):
-        first, profiles = _locate_template(img0, ds_px, invert=invert, profiles=None)
-        quality["template"] = quality_score(img0, first, ds_px[0])
+        found["template"], profiles = _locate_template(img0, ds_px, invert=invert,
+                                                       profiles=None)
     if detector == "trackpy" or (detector == "auto" and len(ds_px) == 1):
-        f_tp = _locate_trackpy(img0, ds_px[0], **tp_kw,
-                               engine="python" if detector == "auto" else "auto")
-        quality["trackpy"] = quality_score(img0, f_tp, ds_px[0])
-        if detector == "trackpy":
-            first = f_tp
+        found["trackpy"] = _locate_trackpy(img0, ds_px[0], **tp_kw,
+                                           engine="python" if detector == "auto" else "auto")
+    if detector in ("auto", "rim"):
+        found["rim"] = _locate_rim(img0, ds_px, rim)
+    if "template" in found:
+        found["template"] = _drop_overlaps(found["template"], ds_px, rim.max_overlap)
+    for k, f in found.items():
+        quality[k] = quality_score(img0, f, ds_px, rim, with_symmetry=len(found) > 1)
     if detector == "auto":
         n_max = max(q[2] for q in quality.values()) or 1
         score = {k: q[0] * (1 - q[1]) * min(1.0, q[2] / (0.95 * n_max))
                  for k, q in quality.items()}
-        chosen = "template" if score.get("trackpy", -1) <= score["template"] + 0.02 \
-            else "trackpy"
-        first = first if chosen == "template" else f_tp
+        best = max(score, key=score.get)
+        chosen = best if score[best] > score["template"] + 0.02 else "template"
+    elif detector == "rim" and "rim" in found and info is not None:
+        info["auto_rim_only"] = min(ds_px) >= AUTO_RIM_ONLY_PX
+    first = found[chosen]
     if info is not None:
         info["detector"] = chosen
-        info["quality"] = {k: {"f_symmetric": q[0], "f_close": q[1], "n": q[2]}
-                           for k, q in quality.items()}
+        info["channel"] = channel
+        info["quality"] = {k: {"f_rim_supported": q[0], "f_close": q[1], "n": q[2],
+                               "f_symmetric": q[3]} for k, q in quality.items()}
+        if ch_support:
+            info["channel_support"] = ch_support
 
     def one(i):
         if i == 0:
             f = first
         else:
             img = select_channel(seq[i], channel)
-            f = (_locate_template(img, ds_px, invert=invert, profiles=profiles)[0]
-                 if chosen == "template" else _locate_trackpy(img, ds_px[0], **tp_kw))
+            if chosen == "template":
+                f = _drop_overlaps(
+                    _locate_template(img, ds_px, invert=invert, profiles=profiles)[0],
+                    ds_px, rim.max_overlap)
+            elif chosen == "rim":
+                f = _locate_rim(img, ds_px, rim)
+            else:
+                f = _locate_trackpy(img, ds_px[0], **tp_kw)
         if len(f) == 0:
             msg = (f"no particles found in frame {i} ({seq.names[i]}); check "
                    f"particle_diameter_m = {ds_m}, pixel_size_m = {px:g}, invert = {invert}.")
             raise ValueError(msg)
         img = img0 if i == 0 else select_channel(seq[i], channel)
         cls = f["size_class"].to_numpy(int)
-        sym = np.empty(len(f))
-        for c in np.unique(cls):
+        sym = np.full(len(f), np.nan)  # a diagnostic, never a rejection rule; the rim
+        for c in np.unique(cls) if chosen != "rim" else []:  # detector reports rim_support
             sel = cls == c
             sym[sel] = symmetry_score(img, f["x_px"].to_numpy()[sel],
                                       f["y_px"].to_numpy()[sel], d_px=ds_px[c])
         f["symmetry"] = sym
-        if chosen == "template":  # a gap or a pore is not centrosymmetric; a disk is
-            keep = f["symmetry"].to_numpy() >= MIN_SYMMETRY
-            f, cls = f[keep].reset_index(drop=True), cls[keep]
+        if "rim_support" not in f.columns:
+            f["rim_support"] = rim_support(img, f["x_px"], f["y_px"],
+                                           0.5 * np.asarray(ds_px)[cls], settings=rim)
         f["d_m"] = np.asarray(ds_m)[cls]
         f["frame"] = i
         return f[[c for c in FEATURE_COLUMNS if c in f.columns]]

@@ -125,7 +125,7 @@ def hough_candidates(image: np.ndarray, radii_px, *, settings: RimSettings
         lo, hi = r * (1 - tol) / s, r * (1 + tol) / s
         rs = np.arange(max(2, int(math.floor(lo))), int(math.ceil(hi)) + 1)
         acc = hough_circle(edges, rs, normalize=True)
-        n_max = int(4 * small.size / (math.pi * (r / s) ** 2)) + 4
+        n_max = int(1.2 * small.size / (math.pi * (r / s) ** 2)) + 4  # > disks that fit
         md = max(1, int(0.5 * r / s))
         _, cx, cy, rr = hough_circle_peaks(acc, rs, min_xdistance=md, min_ydistance=md,
                                            threshold=settings.hough_threshold,
@@ -145,8 +145,8 @@ def _rim_points(image, x, y, r):
     """
     n = len(x)
     th = np.linspace(0, 2 * np.pi, N_RAYS, endpoint=False)
-    step = max(0.5, 0.01 * float(np.median(r)))
-    n_s = int(math.ceil(2 * SEARCH_BAND * float(np.max(r)) / step)) + 1
+    # samples 0.5 px apart up to 25 per ray (the vertex interpolates between them)
+    n_s = int(np.clip(math.ceil(2 * SEARCH_BAND * float(np.max(r)) / 0.5) + 1, 9, 25))
     k = np.linspace(-1.0, 1.0, n_s)
     rho = r[:, None] * (1 + SEARCH_BAND * k[None, :])  # (n, n_s)
     cols = x[:, None, None] + rho[:, None, :] * np.cos(th)[None, :, None]
@@ -175,25 +175,34 @@ def _rim_points(image, x, y, r):
     return np.stack(out), inside
 
 
-def _fit_circles(x, y, rim, tol_px):
+def _fit_circles(x, y, r, rim, tol_px):
     """Least-squares (Kasa) circle through each disk's rim points, outliers dropped
     (points farther than 3, then 2 tolerances from the previous fit)."""
     th = np.linspace(0, 2 * np.pi, N_RAYS, endpoint=False)
     px_ = x[:, None] + rim * np.cos(th)[None]
     py_ = y[:, None] + rim * np.sin(th)[None]
-    xn, yn, rn = x.copy(), y.copy(), np.nanmedian(rim, axis=1)
+    xn, yn, rn = x.copy(), y.copy(), r.copy()
     use = np.isfinite(rim)
     for k in (3.0, 2.0, None):
-        for j in range(len(x)):
-            m = use[j]
-            if m.sum() < 5:
-                continue
-            A = np.c_[px_[j, m], py_[j, m], np.ones(m.sum())]
-            b = px_[j, m] ** 2 + py_[j, m] ** 2
-            sol, *_ = np.linalg.lstsq(A, b, rcond=None)
-            cx, cy = 0.5 * sol[0], 0.5 * sol[1]
-            rr = math.sqrt(max(sol[2] + cx * cx + cy * cy, 0.0))
-            xn[j], yn[j], rn[j] = cx, cy, rr
+        w = use.astype(float)
+        u, v = np.where(use, px_, 0.0), np.where(use, py_, 0.0)
+        b = u * u + v * v
+        cols = (u, v, w)
+        M = np.empty((len(x), 3, 3))
+        rhs = np.empty((len(x), 3))
+        for a in range(3):
+            rhs[:, a] = (cols[a] * b).sum(axis=1)
+            for c in range(3):
+                M[:, a, c] = (cols[a] * cols[c]).sum(axis=1)
+        ok = use.sum(axis=1) >= 5
+        M[~ok] = np.eye(3)
+        rhs[~ok] = 0.0
+        with np.errstate(all="ignore"):
+            sol = np.linalg.solve(M, rhs[..., None])[..., 0]
+        cx, cy = 0.5 * sol[:, 0], 0.5 * sol[:, 1]
+        rr = np.sqrt(np.clip(sol[:, 2] + cx * cx + cy * cy, 0.0, None))
+        good = ok & np.isfinite(cx + cy + rr)
+        xn, yn, rn = np.where(good, cx, xn), np.where(good, cy, yn), np.where(good, rr, rn)
         if k is None:
             break
         dist = np.abs(np.hypot(px_ - xn[:, None], py_ - yn[:, None]) - rn[:, None])
@@ -213,7 +222,8 @@ def refine_rims(image: np.ndarray, x, y, r, *, settings: RimSettings, iterations
 
     Each iteration fits a circle to the rim points of either sign about the current circle;
     every disk keeps the state (the candidate included) of highest support, so a fit pulled
-    by fringes or a neighbour never replaces a better-supported circle.
+    by fringes or a neighbour never replaces a better-supported circle. Candidates supported
+    along less than half ``min_rim_support`` at the start are not moved (cost only).
 
     Returns dict of ``x_px``, ``y_px``, ``r_px`` [px], ``support`` [-] (fraction of the rays
     inside the frame whose rim point is within ``rim_tolerance`` r of the circle) and
@@ -240,9 +250,11 @@ def refine_rims(image: np.ndarray, x, y, r, *, settings: RimSettings, iterations
                 best[key] = np.where(better, v, best[key])
             if it == iterations:
                 continue
-            xn, yn, rn = _fit_circles(cx, cy, rim[s], tol)
+            if it == 0:  # candidates far from any rim are not refined further
+                hopeless = best["support"] < 0.5 * settings.min_rim_support
+            xn, yn, rn = _fit_circles(cx, cy, cr, rim[s], tol)
             # a fit may not run away from the candidate (onto a neighbour's rim)
-            bad = ~np.isfinite(xn + yn + rn) | (np.hypot(xn - x, yn - y) > 0.5 * r0) | (
+            bad = hopeless | ~np.isfinite(xn + yn + rn) | (np.hypot(xn - x, yn - y) > 0.5 * r0) | (
                 np.abs(rn - r0) > SEARCH_BAND * r0)
             cur[0][s] = np.where(bad, cx, xn)
             cur[1][s] = np.where(bad, cy, yn)
