@@ -19,17 +19,24 @@ Detectors (``detector=``):
     :class:`~photoporo.experiment.detection.rim.RimSettings` (``rim=``).
 ``"auto"`` (default)
     every detector on the first frame, keeping the one with the highest quality score
-    Q = f_rim x (1 - f_close) x min(1, n / (0.95 n_max)), where f_rim is the fraction of
-    features whose circle of the class radius is supported by the edge map
+    Q = f_rim x (1 - f_close) x min(1, n / (0.9 n_max)), where f_rim is the fraction of
+    features whose circle about them (of a radius within the class's range) is supported by
+    the image's rims
     (:func:`~photoporo.experiment.detection.rim.rim_support` >= ``min_rim_support``: a feature
     on a rim, in a gap or on a fringe is not), f_close the fraction closer than 0.7 d to
-    another feature, n the detector's count and n_max the largest count. Another detector is
+    another feature, n the detector's count and n_max the largest count (detectors differ by a
+    few % in how they treat disks cut by the frame: the count only penalises one that misses
+    more than 10 %). Another detector is
     taken over the template only if its Q exceeds the template's by more than 0.02 (the
     template detector also follows a change of look along the sequence).
 
-From d = ``AUTO_RIM_ONLY_PX`` = 64 px on, ``"auto"`` is the rim detector alone: the template's
-and trackpy's cost per frame grows with d (44.5 s for a 3840 x 2160 frame at d = 170 px, against
-under 3 s for the rim detector, whose cost is independent of d), and at such sizes a rim spans
+The rim detector takes part from d = ``AUTO_RIM_MIN_PX`` = 40 px on: below, a rim spans too
+few pixels for the ray fit (measured on synthetic packs of 12-20 px disks: median errors
+0.15-0.28 px against the template's 0.02-0.04 px, and circles in the gaps between three or four
+small disks pass the support test). From d = ``AUTO_RIM_ONLY_PX`` = 64 px on, ``"auto"`` is the
+rim detector alone: the template's and trackpy's cost per frame grows with d (44.5 s for a
+3840 x 2160 frame at d = 170 px, against under 3 s for the rim detector, whose cost is
+independent of d), and at such sizes a rim spans
 hundreds of pixels, so the ray fit is as precise as the template's (see docs/experiment.md).
 
 No feature is dropped for an asymmetric interior: ``symmetry`` (centrosymmetry of the disk about
@@ -60,6 +67,7 @@ from .modelfit import symmetry_score
 from .trackpy_import import trackpy_module
 
 DETECTORS = ("auto", "template", "trackpy", "rim")
+AUTO_RIM_MIN_PX = 40.0  # from this d on, "auto" tries the rim detector [px]
 AUTO_RIM_ONLY_PX = 64.0  # from this d on, "auto" runs the rim detector only [px]
 FEATURE_COLUMNS = ("frame", "x_px", "y_px", "d_m", "size_class", "symmetry", "rim_support",
                    "r_px", "mass", "size_px", "ecc", "signal", "score")
@@ -172,8 +180,7 @@ def quality_score(img, f: pd.DataFrame, ds_px, rim: RimSettings | None = None, *
     if len(f) == 0:
         return 0.0, 1.0, 0, 0.0
     cls = f["size_class"].to_numpy(int) if "size_class" in f else np.zeros(len(f), int)
-    r = f["r_px"].to_numpy(float) if "r_px" in f else 0.5 * ds[cls]
-    sup = rim_support(img, f["x_px"], f["y_px"], r, settings=rim)
+    sup = rim_support(img, f["x_px"], f["y_px"], 0.5 * ds[cls], settings=rim)
     sym = (symmetry_score(img, f["x_px"], f["y_px"], d_px=float(ds[0])) if with_symmetry
            else np.full(len(f), np.nan))
     xy = f[["x_px", "y_px"]].to_numpy(float)
@@ -252,7 +259,7 @@ def locate_particles(frames, *, particle_diameter_m, pixel_size_m: float,
     if detector == "trackpy" or (detector == "auto" and len(ds_px) == 1):
         found["trackpy"] = _locate_trackpy(img0, ds_px[0], **tp_kw,
                                            engine="python" if detector == "auto" else "auto")
-    if detector in ("auto", "rim"):
+    if detector == "rim" or (detector == "auto" and min(ds_px) >= AUTO_RIM_MIN_PX):
         found["rim"] = _locate_rim(img0, ds_px, rim)
     if "template" in found:
         found["template"] = _drop_overlaps(found["template"], ds_px, rim.max_overlap)
@@ -260,7 +267,7 @@ def locate_particles(frames, *, particle_diameter_m, pixel_size_m: float,
         quality[k] = quality_score(img0, f, ds_px, rim, with_symmetry=len(found) > 1)
     if detector == "auto":
         n_max = max(q[2] for q in quality.values()) or 1
-        score = {k: q[0] * (1 - q[1]) * min(1.0, q[2] / (0.95 * n_max))
+        score = {k: q[0] * (1 - q[1]) * min(1.0, q[2] / (0.9 * n_max))
                  for k, q in quality.items()}
         best = max(score, key=score.get)
         chosen = best if score[best] > score["template"] + 0.02 else "template"

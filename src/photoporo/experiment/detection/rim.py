@@ -38,6 +38,8 @@ from scipy import ndimage
 N_RAYS = 72  # rays of the rim refinement and of the support [-]
 SEARCH_BAND = 0.15  # rim searched within r (1 +- SEARCH_BAND) along each ray: the Hough
 # radius range (+- 0.12) and a margin for its radius step on the downsampled frame [-]
+MIN_BAND_PX = 3.0  # ... and at least +- 3 px (small disks: the blur and a rim line's width)
+MIN_TOL_PX = 1.0  # least rim tolerance [px]: sub-pixel rims on sharp small disks
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -56,8 +58,12 @@ class RimSettings:
             their radii [-], in [0, 1): disks do not interpenetrate by more than a few %.
         min_inside: least fraction of the circle inside the frame [-], in (0, 1].
         rim_tolerance: distance from the circle within which a rim point supports it, as a
-            fraction of r [-] (at least 1.5 px), in (0, 0.25].
+            fraction of r [-] (at least ``MIN_TOL_PX`` = 1 px), in (0, 0.25].
         downsample_d_px: the smallest class's diameter after downsampling [px], >= 16.
+        min_edge_percentile: a rim point supports a circle only if its radial step is at
+            least this percentile of the frame's gradient magnitude [%], in [0, 100): 80, the
+            edge map's own lower hysteresis threshold (a step the edge map could not see is
+            no rim: background texture, a fringe's faint tail).
     """
 
     radius_tolerance: float = 0.12
@@ -67,6 +73,7 @@ class RimSettings:
     min_inside: float = 0.6
     rim_tolerance: float = 0.04
     downsample_d_px: float = 32.0
+    min_edge_percentile: float = 80.0
 
     def __post_init__(self):
         checks = {
@@ -76,6 +83,7 @@ class RimSettings:
             "max_overlap": (0.0, 1.0, True, False),
             "min_inside": (0.0, 1.0, False, True),
             "rim_tolerance": (0.0, 0.25, False, True),
+            "min_edge_percentile": (0.0, 100.0, True, False),
         }
         for name, (lo, hi, lo_in, hi_in) in checks.items():
             v = getattr(self, name)
@@ -134,21 +142,32 @@ def hough_candidates(image: np.ndarray, radii_px, *, settings: RimSettings
     return np.concatenate(out) if out else np.empty((0, 3))
 
 
-def _rim_points(image, x, y, r):
+def edge_strength_threshold(image: np.ndarray, percentile: float) -> float:
+    """The ``percentile`` of the gradient magnitude (Gaussian, sigma 1 px) [counts/px]."""
+    img = np.asarray(image, np.float32)
+    if img.size > 2_000_000:  # estimated on every other row and column (sigma 0.5 there)
+        return float(np.percentile(ndimage.gaussian_gradient_magnitude(img[::2, ::2], 0.5),
+                                   percentile)) / 2.0
+    return float(np.percentile(ndimage.gaussian_gradient_magnitude(img, 1.0), percentile))
+
+
+def _rim_points(image, x, y, r, g_min=0.0):
     """Per disk and ray: the rim radius [px], for each sign of the step.
 
     The rim is the strongest radial intensity step within r (1 +- SEARCH_BAND), rising
     (sign +1) or falling (sign -1) outward: a rim drawn as a dark or bright line has two steps
     of opposite signs a line width apart, and taking the strongest of either would hop
-    between them. Returns (rim (2, n, N_RAYS) for signs (+1, -1), NaN where the ray leaves
-    the frame; inside (n, N_RAYS)).
+    between them. A step weaker than ``g_min`` [counts/px] is no rim (an edge map would not
+    see it). Returns (rim (2, n, N_RAYS) for signs (+1, -1), NaN where the ray leaves the frame
+    or the step is too weak; inside (n, N_RAYS)).
     """
     n = len(x)
     th = np.linspace(0, 2 * np.pi, N_RAYS, endpoint=False)
-    # samples 0.5 px apart up to 25 per ray (the vertex interpolates between them)
-    n_s = int(np.clip(math.ceil(2 * SEARCH_BAND * float(np.max(r)) / 0.5) + 1, 9, 25))
+    half = np.maximum(SEARCH_BAND * r, MIN_BAND_PX)  # half-width of the searched band [px]
+    # samples 0.5 px apart, 13 to 25 per ray (the vertex interpolates between them)
+    n_s = int(np.clip(math.ceil(2 * float(np.max(half)) / 0.5) + 1, 13, 25))
     k = np.linspace(-1.0, 1.0, n_s)
-    rho = r[:, None] * (1 + SEARCH_BAND * k[None, :])  # (n, n_s)
+    rho = r[:, None] + half[:, None] * k[None, :]  # (n, n_s)
     cols = x[:, None, None] + rho[:, None, :] * np.cos(th)[None, :, None]
     rows = y[:, None, None] + rho[:, None, :] * np.sin(th)[None, :, None]
     H, W = image.shape
@@ -170,8 +189,9 @@ def _rim_points(image, x, y, r):
         with np.errstate(invalid="ignore", divide="ignore"):
             off = np.where(den < 0, 0.5 * (gm - gp) / den, 0.0)
         frac = (ii + np.clip(off, -0.5, 0.5)) / (n_s - 1)
-        rim = r[:, None] * (1 + SEARCH_BAND * (2 * frac - 1))
-        out.append(np.where(inside, rim, np.nan))
+        rim = r[:, None] + half[:, None] * (2 * frac - 1)
+        strong = g0 / (rho[:, 1] - rho[:, 0])[:, None] >= g_min  # per px
+        out.append(np.where(inside & strong, rim, np.nan))
     return np.stack(out), inside
 
 
@@ -234,6 +254,7 @@ def refine_rims(image: np.ndarray, x, y, r, *, settings: RimSettings, iterations
     if len(x) == 0:
         z = np.empty(0)
         return {"x_px": z, "y_px": z, "r_px": z, "support": z, "inside": z}
+    g_min = edge_strength_threshold(img, settings.min_edge_percentile)
     r0 = r.copy()
     best = {"x_px": x.copy(), "y_px": y.copy(), "r_px": r.copy(),
             "support": np.full(len(x), -1.0), "inside": np.zeros(len(x))}
@@ -241,10 +262,10 @@ def refine_rims(image: np.ndarray, x, y, r, *, settings: RimSettings, iterations
     for it in range(iterations + 1):
         for s in range(2):
             cx, cy, cr = cur[0][s], cur[1][s], cur[2][s]
-            rim, inside = _rim_points(img, cx, cy, cr)
-            tol = np.maximum(1.5, settings.rim_tolerance * cr)
+            rim, inside = _rim_points(img, cx, cy, cr, g_min)
+            tol = np.maximum(MIN_TOL_PX, settings.rim_tolerance * cr)
             sup = _support(rim[s], inside, cr, tol)
-            better = sup > best["support"]
+            better = sup >= best["support"]  # ties: the later (refined) state
             for key, v in (("x_px", cx), ("y_px", cy), ("r_px", cr), ("support", sup),
                            ("inside", inside.sum(axis=1) / N_RAYS)):
                 best[key] = np.where(better, v, best[key])
@@ -255,7 +276,7 @@ def refine_rims(image: np.ndarray, x, y, r, *, settings: RimSettings, iterations
             xn, yn, rn = _fit_circles(cx, cy, cr, rim[s], tol)
             # a fit may not run away from the candidate (onto a neighbour's rim)
             bad = hopeless | ~np.isfinite(xn + yn + rn) | (np.hypot(xn - x, yn - y) > 0.5 * r0) | (
-                np.abs(rn - r0) > SEARCH_BAND * r0)
+                np.abs(rn - r0) > np.maximum(SEARCH_BAND * r0, MIN_BAND_PX))
             cur[0][s] = np.where(bad, cx, xn)
             cur[1][s] = np.where(bad, cy, yn)
             cur[2][s] = np.where(bad, cr, rn)
@@ -320,14 +341,24 @@ def detect_rims(image: np.ndarray, diameters_px, *, settings: RimSettings | None
 
 def rim_support(image: np.ndarray, x_px, y_px, r_px, *, settings: RimSettings | None = None
                 ) -> np.ndarray:
-    """Rim support [-] of given disks (any detector's) without moving them: the fraction of
-    rays inside the frame whose strongest radial step (of the better sign) lies within
-    ``rim_tolerance`` of r."""
+    """Rim support [-] of given disks (any detector's) without moving their centres.
+
+    The best, over 7 radii spanning r (1 +- SEARCH_BAND), of the fraction of rays inside the
+    frame whose strongest radial step (of either sign) lies within ``rim_tolerance`` of that
+    radius: every detector's features are scored alike, whether or not it measured a radius.
+    """
     st = RimSettings() if settings is None else settings
     x, y = np.asarray(x_px, float), np.asarray(y_px, float)
-    r = np.broadcast_to(np.asarray(r_px, float), x.shape).copy()
+    r0 = np.broadcast_to(np.asarray(r_px, float), x.shape).copy()
     if len(x) == 0:
         return np.empty(0)
-    rim, inside = _rim_points(np.asarray(image, float), x, y, r)
-    tol = np.maximum(1.5, st.rim_tolerance * r)
-    return np.maximum(_support(rim[0], inside, r, tol), _support(rim[1], inside, r, tol))
+    best = np.zeros(len(x))
+    img = np.asarray(image, float)
+    g_min = edge_strength_threshold(img, st.min_edge_percentile)
+    for k in np.linspace(-1.0, 1.0, 7):
+        r = r0 * (1 + SEARCH_BAND * k)
+        rim, inside = _rim_points(img, x, y, r, g_min)
+        tol = np.maximum(MIN_TOL_PX, st.rim_tolerance * r)
+        best = np.maximum(best, np.maximum(_support(rim[0], inside, r, tol),
+                                           _support(rim[1], inside, r, tol)))
+    return best
