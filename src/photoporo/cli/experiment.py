@@ -99,7 +99,7 @@ def run_analyze(args: argparse.Namespace) -> int:
         F_per_pa=args.F_per_pa, sign=_sign(args.sign),
         darkfield_background_frame=args.background_frame, bin_width_m=args.bin_width_m,
         cell_radius_m=args.cell_radius_m, invasion=args.invasion,
-        snapshot_frames=field_snaps, quiet=args.quiet,
+        snapshot_frames=field_snaps, quiet=args.quiet, rim=_rim_settings(args),
     )
     out = Path(args.out)
     write_analysis(res, out, fmt=args.format)
@@ -257,6 +257,39 @@ def run_compare(args: argparse.Namespace) -> int:
 
 
 # ---- parser ----------------------------------------------------------------------------------
+#: RimSettings' defaults, shown in --help without importing the experiment package while the
+#: parser is built (tests/experiment/test_exp_rim.py asserts they equal RimSettings()).
+RIM_DEFAULTS = {"min_rim_support": 0.5, "max_overlap": 0.1, "min_inside": 0.6,
+                "rim_tolerance": 0.04, "radius_tolerance": 0.12, "hough_threshold": 0.2,
+                "min_edge_percentile": 80.0, "downsample_d_px": 32.0}
+_RIM_HELP = {
+    "min_rim_support": "least fraction of rays whose rim point lies on the circle [-] "
+                       "(lower keeps more disks)",
+    "max_overlap": "largest interpenetration of two disks / sum of their radii [-]",
+    "min_inside": "least fraction of a circle inside the frame [-]",
+    "rim_tolerance": "rim point to circle distance that supports it / r [-]",
+    "radius_tolerance": "radius range of a size class, r (1 +- tol) [-]",
+    "hough_threshold": "least normalised Hough vote of a candidate [-]",
+    "min_edge_percentile": "least rim step, as a percentile of the frame's gradient [%%]",
+    "downsample_d_px": "smallest diameter after downsampling for the Hough stage [px]",
+}
+
+
+def _add_rim_options(a) -> None:
+    """The keep/reject thresholds of the disk detection (RimSettings), defaults shown."""
+    g = a.add_argument_group("disk detection thresholds (what is kept)")
+    for name, text in _RIM_HELP.items():
+        g.add_argument("--" + name.replace("_", "-"), type=float, default=None,
+                       help=f"{text} (default {RIM_DEFAULTS[name]:g})")
+
+
+def _rim_settings(args: argparse.Namespace):
+    from ..experiment.detection.rim import RimSettings
+
+    given = {k: getattr(args, k) for k in RIM_DEFAULTS if getattr(args, k) is not None}
+    return RimSettings(**given)
+
+
 def add_commands(subparsers) -> None:
     """Add ``analyze``, ``calibrate`` and ``compare`` to an argparse subparsers object."""
     from ..parameters import Parameters  # numpy only: cheap
@@ -274,8 +307,10 @@ def add_commands(subparsers) -> None:
     a.add_argument("--particle-diameter-m", required=True, metavar="D[,D2,...]",
                    help="d [m], or the size classes of a polydisperse pack, e.g. "
                         "0.0103,0.0147")
-    a.add_argument("--detector", default="auto", choices=("auto", "template", "trackpy"),
-                   help="particle detector (auto: chosen by a quality score)")
+    a.add_argument("--detector", default="auto",
+                   choices=("auto", "template", "trackpy", "rim"),
+                   help="particle detector (auto: chosen by the rim support of its features; "
+                        "rim: circular Hough on an edge map)")
     a.add_argument("--packing-fraction", type=float, default=0.83,
                    help="expected packing fraction for the count check [-]")
     a.add_argument("--workers", type=int, default=1, help="frames located in parallel")
@@ -288,7 +323,10 @@ def add_commands(subparsers) -> None:
                         "(default: estimated)")
     a.add_argument("--memory", type=nonnegative_int, default=1,
                    help="frames a particle may be missed and keep its track (gaps flagged)")
-    a.add_argument("--channel", default="gray", choices=("gray", "red", "green", "blue"))
+    a.add_argument("--channel", default="auto",
+                   choices=("auto", "gray", "red", "green", "blue"),
+                   help="brightfield channel (auto: the one whose rims are best supported; "
+                        "gray below d = 40 px)")
     a.add_argument("--invert", action="store_true", help="particles darker than background")
     a.add_argument("--minmass", type=float, default=None, help="trackpy minmass")
     a.add_argument("--darkfield", default=None,
@@ -306,6 +344,7 @@ def add_commands(subparsers) -> None:
     a.add_argument("--cell-radius-m", type=float, default=None, help="outer bin radius [m]")
     a.add_argument("--snapshot-frames", default=None, help="frames to draw, e.g. 0,10,20")
     a.add_argument("--invasion", action="store_true", help="measure the invasion front")
+    _add_rim_options(a)
     a.add_argument("--format", default="csv", choices=("csv", "parquet"))
     a.add_argument("--out", required=True, help="output folder")
     a.add_argument("--quiet", action="store_true", help="no progress bars or summary")

@@ -8,6 +8,7 @@ store it in a folder (CSV tables and a JSON description).
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -16,6 +17,7 @@ import numpy as np
 import pandas as pd
 
 from ..parameters import check_positive as _check_positive
+from .detection.rim import RimSettings
 from .frames import CHANNELS, FrameSequence
 from .invasion import invasion_front
 from .linking import estimate_search_range, frame_counts, track_gaps
@@ -65,13 +67,13 @@ def analyze_experiment(
     frames=None, *, pixel_size_m: float, frame_rate_hz: float, particle_diameter_m,
     positions=None, centre_px: tuple[float, float] | None = None, centre_method: str = "pack",
     sampling_radius_m: float | None = None, search_range_m: float | None = None,
-    memory: int = 1, channel: str = "gray", invert: bool = False, minmass: float | None = None,
+    memory: int = 1, channel: str = "auto", invert: bool = False, minmass: float | None = None,
     detector: str = "auto", darkfield=None, darkfield_channel: str = "blue",
     intensity_radius_fraction: float = 0.7, F_per_pa: float | None = None, sign="auto",
     darkfield_background_frame: int | None = None, bin_width_m: float | None = None,
     cell_radius_m: float | None = None, packing_fraction: float = PAPER_PACKING_FRACTION,
     invasion: bool = False, snapshot_frames: list[int] | None = None, workers: int = 1,
-    quiet: bool = True,
+    quiet: bool = True, rim: RimSettings | None = None,
 ) -> ExperimentAnalysis:
     """Analyse an experiment: particles, strain, photoelastic stress, radial averages.
 
@@ -89,7 +91,9 @@ def analyze_experiment(
             (default: estimated from the data, :func:`estimate_search_range`).
         memory: frames a particle may be missed for and keep its identity (gaps flagged).
         channel, invert, minmass: brightfield settings (:func:`locate_particles`).
-        detector: "auto", "template" or "trackpy" (:mod:`photoporo.experiment.locate`).
+        detector: "auto", "template", "trackpy" or "rim" (:mod:`photoporo.experiment.locate`).
+        rim: the keep/reject thresholds of the rim detector and of the overlap rule
+            (:class:`~photoporo.experiment.detection.rim.RimSettings`).
         darkfield: darkfield frames, frame i registered with brightfield frame i (may be the
             same files as ``frames``: one RGB camera, fringes in ``darkfield_channel``).
         darkfield_channel: "red", "green", "blue" (the paper's) or "gray".
@@ -114,9 +118,10 @@ def analyze_experiment(
         raise ValueError(msg)
     if F_per_pa is not None:
         _check_positive("F_per_pa", F_per_pa, "counts/Pa")
-    for name, ch in (("channel", channel), ("darkfield_channel", darkfield_channel)):
-        if ch not in CHANNELS:
-            msg = f"{name} = {ch!r} is not valid; valid are {', '.join(CHANNELS)}."
+    for name, ch, valid in (("channel", channel, ("auto", *CHANNELS)),
+                            ("darkfield_channel", darkfield_channel, CHANNELS)):
+        if ch not in valid:
+            msg = f"{name} = {ch!r} is not valid; valid are {', '.join(valid)}."
             raise ValueError(msg)
     if not 0.0 < float(intensity_radius_fraction) <= 1.0:
         msg = (f"intensity_radius_fraction = {intensity_radius_fraction!r} is out of range; "
@@ -139,10 +144,14 @@ def analyze_experiment(
         shape = seq.check()
         feats = locate_particles(seq, particle_diameter_m=classes, pixel_size_m=px,
                                  channel=channel, invert=invert, minmass=minmass,
-                                 detector=detector, workers=workers, quiet=quiet, info=info)
+                                 detector=detector, workers=workers, quiet=quiet, info=info,
+                                 rim=rim)
         d = float(feats["d_m"].mean())
+        rs = RimSettings() if rim is None else rim
         plaus = check_features(feats, pixel_size_m=px, frame_shape=shape[:2],
-                               cell_radius_m=cell_radius_m, packing_fraction=packing_fraction)
+                               cell_radius_m=cell_radius_m, packing_fraction=packing_fraction,
+                               detector=info.get("detector"),
+                               min_rim_support=rs.min_rim_support, max_overlap=rs.max_overlap)
         srange_px = (None if search_range_m is None
                      else _check_positive("search_range_m", search_range_m, "m") / px)
         if srange_px is None:
@@ -199,6 +208,8 @@ def analyze_experiment(
         "frames": counts.to_dict(orient="records"),
         "tracks_with_gaps": int(gaps.sum()),
         "detector": info.get("detector"), "detector_quality": info.get("quality"),
+        "channel": info.get("channel", channel),
+        "rim_settings": dataclasses.asdict(RimSettings() if rim is None else rim),
         "plausibility": plaus, "warnings": list(plaus.get("warnings", [])),
         "bin_width_m": width, "cell_radius_m": r_max,
         "F_per_pa": None if F_per_pa is None else float(F_per_pa),

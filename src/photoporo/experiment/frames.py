@@ -228,8 +228,11 @@ def select_channel(frame: np.ndarray, channel: str = "gray") -> np.ndarray:
     if frame.ndim != 3 or frame.shape[-1] < 3:
         msg = f"frame has shape {frame.shape}; valid are (rows, cols) or (rows, cols, 3|4)."
         raise ValueError(msg)
-    if channel == "gray":
-        return frame[..., :3].astype(float).mean(axis=-1)
+    if channel == "gray":  # (R + G + B) / 3 without a float copy of all three channels
+        out = np.add(frame[..., 0], frame[..., 1], dtype=float)
+        out += frame[..., 2]
+        out /= 3.0
+        return out
     return frame[..., CHANNELS.index(channel) - 1].astype(float)
 
 

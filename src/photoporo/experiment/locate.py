@@ -46,7 +46,8 @@ asymmetric fringes; a filter on it threw most real disks away). Template feature
 
 ``channel="auto"``: a greyscale frame is its own channel; of a colour frame, the channel (gray,
 red, green, blue) on which the rim detector's kept disks have the largest total rim support on
-the first frame (the channel that shows the rims best, measured).
+the first frame, downsampled as the Hough stage does (the channel that shows the rims best,
+measured); "gray" where the rim detector takes no part (d < ``AUTO_RIM_MIN_PX``).
 """
 
 from __future__ import annotations
@@ -193,7 +194,7 @@ def quality_score(img, f: pd.DataFrame, ds_px, rim: RimSettings | None = None, *
 
 
 def locate_particles(frames, *, particle_diameter_m, pixel_size_m: float,
-                     channel: str = "gray", invert: bool = False, detector: str = "auto",
+                     channel: str = "auto", invert: bool = False, detector: str = "auto",
                      minmass: float | None = None, diameter_px: int | None = None,
                      separation_px: float | None = None, percentile: float = 64.0,
                      workers: int = 1, quiet: bool = True, info: dict | None = None,
@@ -247,8 +248,10 @@ def locate_particles(frames, *, particle_diameter_m, pixel_size_m: float,
     tp_kw = {"invert": invert, "minmass": minmass, "diameter_px": diameter_px,
              "separation_px": separation_px, "percentile": percentile}
     ch_support = {}
-    if channel == "auto":
+    if channel == "auto" and (detector == "rim" or min(ds_px) >= AUTO_RIM_MIN_PX):
         channel, ch_support = choose_channel(seq[0], ds_px, rim)
+    elif channel == "auto":  # the rim detector takes no part: the mean of the channels
+        channel = "gray"
     img0 = select_channel(seq[0], channel)
     chosen, profiles, quality, found = detector, None, {}, {}
     if detector == "auto" and min(ds_px) >= AUTO_RIM_ONLY_PX:

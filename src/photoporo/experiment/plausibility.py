@@ -21,8 +21,13 @@ Checks (thresholds in brackets):
   cell's diameter in pixels against the frame [> 1.05 x the larger side: larger than the
   frame; the particles' extent outside 0.75-1.3 x 2R; < 0.25 x the smaller side: much
   smaller than the frame].
-- **centring**: fraction of features whose disk is not centrosymmetric about them
-  (``symmetry`` < 0.5) [> 5 %]: features on rims or in gaps.
+- **centring**: fraction of features whose circle is not supported by the image's rims
+  (``rim_support`` < ``min_rim_support``) [> 5 %]: features on rims, in gaps or on fringes.
+  (Interior centrosymmetry is not used: real disks have scratches, JPEG blocks and asymmetric
+  fringes.)
+
+Every warning names the option to change and in which direction, and never recommends what is
+already in use (``detector``: the detector that produced the features).
 """
 
 from __future__ import annotations
@@ -48,7 +53,9 @@ def pixel_locking(values) -> float:
 def check_features(features: pd.DataFrame, *, pixel_size_m: float,
                    frame_shape: tuple[int, int] | None = None,
                    cell_radius_m: float | None = None, port_radius_m: float = 0.0,
-                   packing_fraction: float = PAPER_PACKING_FRACTION) -> dict:
+                   packing_fraction: float = PAPER_PACKING_FRACTION,
+                   detector: str | None = None, min_rim_support: float = 0.5,
+                   max_overlap: float = 0.1) -> dict:
     """Run every check on located features (``frame``, ``x_px``, ``y_px``, ``d_m``).
 
     Args:
@@ -56,6 +63,9 @@ def check_features(features: pd.DataFrame, *, pixel_size_m: float,
         pixel_size_m: [m/px]. frame_shape: (rows, cols) of the frames.
         cell_radius_m: the cell's radius R [m], if known. port_radius_m: r0 [m] (default 0).
         packing_fraction: phi for the expected count [-].
+        detector: the detector that found the features ("template", "trackpy", "rim"), so
+            that no warning recommends it. min_rim_support, max_overlap: the thresholds in
+            use [-] (named in the warnings).
 
     Returns:
         dict of the measured values and ``warnings`` (list of one-line strings).
@@ -99,9 +109,11 @@ def check_features(features: pd.DataFrame, *, pixel_size_m: float,
         close = float(np.mean(nn < 0.7 * pair_d))
         out["close_fraction"] = close
         if close > 0.01:
+            fix = ("try --detector rim" if detector == "trackpy" else
+                   f"lower --max-overlap (now {max_overlap:g}) to keep only the stronger of "
+                   "each pair")
             warn.append(f"close pairs: {100 * close:.1f} % of features are closer than 0.7 d "
-                        "to another; several features per particle (rims or spots): try "
-                        "--detector template.")
+                        f"to another; several features per particle (rims or spots): {fix}.")
         ratio = float(np.median(nn / d0))
         out["nn_distance_over_d"] = ratio
         if not 0.85 <= ratio <= 1.6:
@@ -129,13 +141,15 @@ def check_features(features: pd.DataFrame, *, pixel_size_m: float,
         elif cell_px < 0.25 * min(frame_shape[:2]):
             warn.append(f"scale: the cell (2R = {cell_px:.0f} px) is much smaller than the "
                         f"frame {frame_shape[1]}x{frame_shape[0]} px; check --pixel-size-m.")
-    if "symmetry" in features.columns:
-        off = float(np.mean(features["symmetry"].to_numpy(float) < 0.5))
+    if "rim_support" in features.columns:
+        off = float(np.mean(features["rim_support"].to_numpy(float) < min_rim_support))
         out["off_centre_fraction"] = off
         if off > 0.05:
-            warn.append(f"centring: {100 * off:.0f} % of features are not at a disk's centre "
-                        "(not centrosymmetric); they may sit on rims: try --detector "
-                        "template.")
+            fix = (f"raise --min-rim-support above {min_rim_support:g} to drop them"
+                   if detector == "rim" else "try --detector rim")
+            warn.append(f"centring: {100 * off:.0f} % of features have no rim about them "
+                        f"(rim support < {min_rim_support:g}); they may sit on rims, in gaps "
+                        f"or on fringes: {fix}.")
     out["d_mean_px"] = d_mean_px
     out["warnings"] = warn
     return out

@@ -18,8 +18,9 @@ Example::
     exp.truth         # the exact positions, displacements and strains of every particle
 
 Modules: :mod:`.packing` (geometry, packings), :mod:`.fields` (known displacement fields),
-:mod:`.render` (frames), :mod:`.textures` (force-chain patterns), :mod:`.experiments`
-(whole sequences and calibrations with their truth).
+:mod:`.render` (frames), :mod:`.photos` (colour photographs with fringes, scratches, JPEG,
+dark interiors), :mod:`.textures` (force-chain patterns), :mod:`.experiments` (whole sequences
+and calibrations with their truth).
 """
 
 from .experiments import (
@@ -30,6 +31,7 @@ from .experiments import (
 )
 from .fields import AffineField, CylinderField, uniform_dilation
 from .packing import disk_packing, image_geometry, metres_to_pixels, pixels_to_metres
+from .photos import PHOTO_LOOKS, render_photo
 from .render import (
     AMBER,
     APPEARANCES,
@@ -46,7 +48,8 @@ from .render import (
 from .textures import chain_texture, stripe_texture
 
 __all__ = [
-    "AMBER", "APPEARANCES", "DISK_BASE", "LENS_SPOT_SIGMA", "OIL", "WATER", "AffineField",
+    "AMBER", "APPEARANCES", "DISK_BASE", "LENS_SPOT_SIGMA", "OIL", "PHOTO_LOOKS", "WATER",
+    "AffineField", "render_photo",
     "CylinderField", "SyntheticCalibration", "SyntheticExperiment", "chain_texture",
     "disk_packing", "image_geometry", "intensity_field", "metres_to_pixels", "particle_mask",
     "pixels_to_metres", "render_appearance", "render_brightfield", "render_darkfield",
