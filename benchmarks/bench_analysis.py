@@ -17,6 +17,15 @@ Targets (issue 8): one frame <= 0.5 s end to end; 100 frames <= 60 s on 2 cores
 (``--workers 2``).
 
     python benchmarks/bench_analysis.py [--frames 100] [--workers 2] [--appearance lens]
+
+``--sizes``: locating alone, one row per frame size and disk size (issue 19: cost per frame at
+most linear in the pixels for any d; 3840 x 2160 at d = 170 px <= 3 s, 1077^2 at d = 20 px
+<= 0.3 s, one core). Synthetic photographs (light-field fringes, JPEG 80) at each size, and
+the shared real frames where ``../shared/data/real-photoelastic`` is present. Columns: the
+one-off channel choice on the first frame (``channel="auto"``), the per-frame locate with the
+channel fixed (CPU s, best of 3, after a warm-up), and that per megapixel.
+
+    python benchmarks/bench_analysis.py --sizes
 """
 
 from __future__ import annotations
@@ -82,6 +91,77 @@ def analyse(E, exp, n_frames, a, d, R, px):
     return times, (info, feats, tracks, disp, st)
 
 
+def _best_cpu(fn, repeat=3):
+    fn()  # warm-up: imports, numba cache loads
+    best = np.inf
+    for _ in range(repeat):
+        c0 = _cpu()
+        fn()
+        best = min(best, _cpu() - c0)
+    return best
+
+
+def bench_sizes() -> None:
+    """One row per frame size and disk size: channel choice and per-frame locate (CPU s)."""
+    from pathlib import Path
+
+    import imageio.v3 as iio
+
+    from photoporo.experiment import locate_particles, synthetic
+    from photoporo.experiment.detection.rim import RimSettings
+    from photoporo.experiment.locate import AUTO_RIM_MIN_PX, choose_channel
+
+    px = 1e-4
+    rows = []
+    for (h, w), d in (((1077, 1077), 20), ((1077, 1077), 40), ((1077, 1077), 80),
+                      ((1080, 1920), 80), ((2160, 3840), 85), ((2160, 3840), 170)):
+        rng = np.random.default_rng(0)
+        n = int(0.6 * h * w / d**2)
+        xy = np.c_[rng.uniform(d, w - d, 4 * n), rng.uniform(d, h - d, 4 * n)]
+        keep = []
+        for p in xy:  # random sequential packing, no overlaps
+            if all(np.hypot(*(p - q)) >= 1.02 * d for q in keep):
+                keep.append(p)
+            if len(keep) >= n:
+                break
+        xy = np.array(keep)
+        img = synthetic.render_photo(xy[:, 0], xy[:, 1], d, shape=(h, w), look="lightfield",
+                                     rng=rng, jpeg=80)
+        rows.append((f"synthetic {w}x{h}", d, img))
+    root = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "real-photoelastic"
+    for name, file, d in (("video_trial", "frame_181.jpg", 172.0),
+                          ("static_IMG_0765", "IMG_0765.jpg", 151.0)):
+        if (root / name / file).is_file():
+            rows.append((f"real {name}", d, np.asarray(iio.imread(root / name / file))))
+    rows[-1:] = [(lab, (151.0, 190.0) if "static" in lab else d, im) for lab, d, im in rows[-1:]]
+    print(f"locate per frame, CPU s (one core; load average {os.getloadavg()[0]:.2f})")
+    print(f"{'frame':<26}{'size':>10}{'d px':>8}{'detector':>9}{'channel':>8}{'choice s':>9}"
+          f"{'frame 0 s':>10}{'later s':>9}{'s/Mpx':>7}{'found':>6}")
+    for label, d, img in rows:
+        ds = list(np.atleast_1d(d))
+        c0 = _cpu()
+        ch = (choose_channel(img, ds, RimSettings())[0] if min(ds) >= AUTO_RIM_MIN_PX
+              else "gray")  # what channel="auto" does
+        t_choice = _cpu() - c0
+        cell = {}
+
+        def run(n, img=img, ds=ds, ch=ch, cell=cell):
+            cell["info"] = {}
+            cell["f"] = locate_particles(np.repeat(img[None], n, axis=0),
+                                         particle_diameter_m=[v * px for v in ds],
+                                         pixel_size_m=px, channel=ch, info=cell["info"])
+
+        t1 = _best_cpu(lambda run=run: run(1))
+        t3 = _best_cpu(lambda run=run: run(3), repeat=1)
+        later = (t3 - t1) / 2
+        mpx = img.shape[0] * img.shape[1] / 1e6
+        size = f"{img.shape[1]}x{img.shape[0]}"
+        dd = "/".join(f"{v:.0f}" for v in ds)
+        n0 = int((cell["f"]["frame"] == 0).sum())
+        print(f"{label:<26}{size:>10}{dd:>8}{cell['info']['detector']:>9}{ch:>8}"
+              f"{t_choice:>9.2f}{t1:>10.2f}{later:>9.2f}{later / mpx:>7.3f}{n0:>6}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--frames", type=int, default=100)
@@ -91,7 +171,12 @@ def main() -> None:
     ap.add_argument("--appearance", default=None, choices=(None, "lens", "flat", "rim", "dark"))
     ap.add_argument("--detector", default="auto")
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--sizes", action="store_true",
+                    help="locating alone: a row per frame size and disk size")
     a = ap.parse_args()
+    if a.sizes:
+        bench_sizes()
+        return
     w0, c0 = time.perf_counter(), _cpu()
     import photoporo.experiment as E
 

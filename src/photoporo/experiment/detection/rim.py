@@ -11,8 +11,9 @@ transform of the image gradient. This detector
    downsampled frame, hysteresis thresholds at the 80th and 90th percentiles of the gradient
    magnitude: relative, so that the lighting and the camera's gain do not matter);
 3. takes the peaks of :func:`skimage.transform.hough_circle` over each size class's radius range
-   r (1 +- ``radius_tolerance``) (:func:`skimage.transform.hough_circle_peaks`, normalised
-   accumulator >= ``hough_threshold``, peaks at least 0.5 r apart): the **candidates**;
+   r (1 +- ``radius_tolerance``) (the best radius per pixel; maxima of its normalised vote over
+   a window of +- 0.5 r, vote >= ``hough_threshold``; what ``hough_circle_peaks`` does with
+   ``min_xdistance = min_ydistance = 0.5 r``, 10 x faster): the **candidates**;
 4. **refines** every candidate on the full-resolution frame: along ``N_RAYS`` rays from the
    centre, the radius of the strongest radial intensity step within r (1 +- 0.15) (parabolic
    sub-sample vertex), then a least-squares circle through those rim points (Kasa fit), outliers
@@ -121,7 +122,7 @@ def hough_candidates(image: np.ndarray, radii_px, *, settings: RimSettings
 
     ``radii_px``: the size classes' nominal radii [px].
     """
-    from skimage.transform import hough_circle, hough_circle_peaks
+    from skimage.transform import hough_circle
 
     radii = np.sort(np.asarray(radii_px, float))
     s = max(1, int(math.floor(2 * radii[0] / settings.downsample_d_px)))
@@ -133,12 +134,17 @@ def hough_candidates(image: np.ndarray, radii_px, *, settings: RimSettings
         lo, hi = r * (1 - tol) / s, r * (1 + tol) / s
         rs = np.arange(max(2, int(math.floor(lo))), int(math.ceil(hi)) + 1)
         acc = hough_circle(edges, rs, normalize=True)
-        n_max = int(1.2 * small.size / (math.pi * (r / s) ** 2)) + 4  # > disks that fit
+        best, arg = acc.max(axis=0), acc.argmax(axis=0)
+        # peaks of the best radius's vote, at least 0.5 r apart (a square window; the
+        # equivalent of hough_circle_peaks with min_x/ydistance, ~10 x faster)
         md = max(1, int(0.5 * r / s))
-        _, cx, cy, rr = hough_circle_peaks(acc, rs, min_xdistance=md, min_ydistance=md,
-                                           threshold=settings.hough_threshold,
-                                           total_num_peaks=n_max)
-        out.append(np.c_[(cx + 0.5) * s - 0.5, (cy + 0.5) * s - 0.5, rr * s])
+        top = (best == ndimage.maximum_filter(best, size=2 * md + 1, mode="constant")) & (
+            best >= settings.hough_threshold)
+        rr, cc = np.nonzero(top)
+        n_max = int(1.2 * small.size / (math.pi * (r / s) ** 2)) + 4  # > disks that fit
+        order = np.argsort(-best[rr, cc], kind="stable")[:n_max]
+        rr, cc = rr[order], cc[order]
+        out.append(np.c_[(cc + 0.5) * s - 0.5, (rr + 0.5) * s - 0.5, rs[arg[rr, cc]] * s])
     return np.concatenate(out) if out else np.empty((0, 3))
 
 

@@ -33,12 +33,6 @@ DISK_RGB = (90.0, 190.0, 185.0)  # cyan disk [counts]
 OUTLINE_RGB = (40.0, 70.0, 70.0)  # dark outline of a disk [counts]
 
 
-def _supersampled_grid(shape, ss):
-    rows = (np.arange(shape[0] * ss) + 0.5) / ss - 0.5
-    cols = (np.arange(shape[1] * ss) + 0.5) / ss - 0.5
-    return np.meshgrid(rows, cols, indexing="ij")
-
-
 def render_photo(x_px, y_px, diameter_px, *, shape: tuple[int, int], look: str = "lightfield",
                  rng: np.random.Generator, jpeg: int | None = None, blur_sigma_px: float = 0.7,
                  noise_std: float = 3.0, outline_px: float = 2.5) -> np.ndarray:
@@ -60,8 +54,8 @@ def render_photo(x_px, y_px, diameter_px, *, shape: tuple[int, int], look: str =
     y = np.asarray(y_px, float)
     d = np.broadcast_to(np.asarray(diameter_px, float), x.shape)
     ss = 4
-    img = np.empty((shape[0] * ss, shape[1] * ss, 3))
-    img[:] = BACKGROUND_RGB
+    out = np.empty((shape[0], shape[1], 3))
+    out[:] = BACKGROUND_RGB
     for j in range(len(x)):
         R = 0.5 * d[j]
         h = int(np.ceil(R)) + 2
@@ -102,9 +96,13 @@ def render_photo(x_px, y_px, diameter_px, *, shape: tuple[int, int], look: str =
                 val[dist < rng.uniform(0.5, 1.0)] *= 0.45
         outline = inside & (rho > R - outline_px)
         val[outline] = OUTLINE_RGB
-        sl = img[r0 * ss:r1 * ss, c0 * ss:c1 * ss]
-        sl[inside] = val[inside]
-    out = img.reshape(shape[0], ss, shape[1], ss, 3).mean(axis=(1, 3))
+        # coverage-weighted mean of the sub-samples per pixel (disks do not overlap)
+        hh, ww = r1 - r0, c1 - c0
+        cov = inside.reshape(hh, ss, ww, ss).mean(axis=(1, 3))[..., None]
+        col = (val * inside[..., None]).reshape(hh, ss, ww, ss, 3).sum(axis=(1, 3)) / (
+            np.maximum(cov, 1e-12) * ss * ss)
+        sl = out[r0:r1, c0:c1]
+        sl[:] = sl * (1 - cov) + cov * col
     if blur_sigma_px > 0:
         out = ndimage.gaussian_filter(out, (blur_sigma_px, blur_sigma_px, 0))
     out = out + rng.normal(0.0, noise_std, out.shape)
