@@ -18,6 +18,7 @@ from .photoelastic import (
     particle_intensity,
 )
 from .photoelastic.chains import SIGN_CONFIDENCE_MIN
+from .photoelastic.pegs import darkfield_equivalent, full_scale
 from .radial import radial_average_image
 
 
@@ -25,7 +26,8 @@ def photoelastic_tables(darkfield, particles: pd.DataFrame, *, centre_px, pixel_
                         frame_rate_hz: float, particle_diameter_px: float, channel: str,
                         radius_fraction: float, F_per_pa: float | None, sign,
                         background_frame: int | None, bin_edges_m,
-                        snapshot_frames=None, workers: int = 1, quiet: bool = True):
+                        snapshot_frames=None, workers: int = 1, quiet: bool = True,
+                        imaging: str = "auto", pegs=None):
     """Add ``intensity``, ``G2``, ``chain_anisotropy``, ``sign_confidence``, ``sign`` (and
     ``delta_sigma_eff_pa``) to ``particles``; per-pixel radial delta sigma' per frame.
 
@@ -33,6 +35,8 @@ def photoelastic_tables(darkfield, particles: pd.DataFrame, *, centre_px, pixel_
     :data:`~photoporo.experiment.photoelastic.chains.SIGN_CONFIDENCE_MIN`; the per-pixel field
     likewise, and those pixels are left out of the radial profile (their count is reported
     as ``sign_unset_fraction``). ``workers`` frames are processed at once (threads).
+    ``imaging`` and ``pegs``: see :func:`particle_intensity` (a light-field frame is
+    complemented, per particle and per pixel, so that intensity grows with the load).
 
     Returns:
         (particles, stress_radial or None, {frame: per-pixel delta sigma'}).
@@ -54,7 +58,10 @@ def photoelastic_tables(darkfield, particles: pd.DataFrame, *, centre_px, pixel_
     on_dark = particles[particles["frame"] < len(dark)]
     inten = particle_intensity(dark, on_dark, particle_diameter_m=d_px * px, pixel_size_m=px,
                                disk_fraction=radius_fraction, channel=channel,
-                               background=background, quiet=quiet)
+                               background=background, quiet=quiet, imaging=imaging,
+                               pegs=pegs)
+    mode = str(inten["imaging"].iloc[0]) if len(inten) else "darkfield"
+    full = full_scale(dark[0])
     particles = particles.merge(inten, on=["particle", "frame"], how="left")
     snaps = set(snapshot_frames or [])
     aniso = np.full(len(particles), np.nan)
@@ -64,9 +71,9 @@ def photoelastic_tables(darkfield, particles: pd.DataFrame, *, centre_px, pixel_
     xs_all, ys_all = particles["x_px"].to_numpy(), particles["y_px"].to_numpy()
 
     def one(f):
-        img = select_channel(dark[f], channel)
+        img = darkfield_equivalent(select_channel(dark[f], channel), mode, full)
         if background is not None:
-            img = img - background
+            img = img - darkfield_equivalent(background, mode, full)
         sel = np.flatnonzero(frame_of == f)
         xs, ys = xs_all[sel], ys_all[sel]
         mask = pack_mask(img.shape, xs, ys, particle_diameter_px=d_px)

@@ -47,8 +47,8 @@ def sample_disks(image: np.ndarray, x_px, y_px, *, radius_px: float, compiled: b
 
 def particle_intensity(frames, positions: pd.DataFrame, *, particle_diameter_m: float,
                        pixel_size_m: float, disk_fraction: float = 0.7, channel: str = "blue",
-                       background: np.ndarray | None = None, quiet: bool = True
-                       ) -> pd.DataFrame:
+                       background: np.ndarray | None = None, quiet: bool = True,
+                       imaging: str = "auto", pegs=None) -> pd.DataFrame:
     """Mean darkfield intensity over each particle's disk, per particle and frame.
 
     Args:
@@ -61,17 +61,38 @@ def particle_intensity(frames, positions: pd.DataFrame, *, particle_diameter_m: 
         channel: the channel read ("blue", the paper's).
         background: optional (rows, cols) intensity of the unloaded pack, subtracted first.
         quiet: no progress bar.
+        imaging: "darkfield" (fringes bright on dark, the paper's), "lightfield" (dark on
+            bright: the intensity is complemented, I_max - I, so that it grows with the load
+            as in darkfield) or "auto" (:func:`.pegs.imaging_mode` on the grey channel of the
+            first frame, then used for every frame: one setup per sequence). Never a ranking
+            upside down silently: the mode used is a column.
+        pegs: the force-image processing of ``G2_pegs``
+            (:class:`~photoporo.experiment.photoelastic.pegs.PegsSettings`; default PeGS's).
 
     Returns:
-        ``particle``, ``frame``, ``intensity`` [counts] (disk mean) and ``G2``
-        [counts^2/px^2] (the mean squared gradient over the same disk, :func:`squared_gradient`).
+        ``particle``, ``frame``, ``intensity`` [counts] (disk mean), ``G2``
+        [counts^2/px^2] (the mean squared gradient over the same disk, :func:`squared_gradient`),
+        ``G2_pegs`` [-] (PeGS's sum over the disk of radius d/2 - 1 of its processed force
+        image, :func:`.pegs.pegs_g2`) and ``imaging`` (the mode used).
         With a ``d_m`` column in ``positions`` each particle's disk uses its own diameter.
     """
     if not 0.0 < disk_fraction <= 1.0:
         msg = f"disk_fraction = {disk_fraction!r} is out of range; valid range is (0, 1]."
         raise ValueError(msg)
+    from .pegs import (
+        IMAGING_MODES,
+        darkfield_equivalent,
+        force_image,
+        full_scale,
+        imaging_mode,
+        pegs_g2,
+    )
+
+    if imaging not in IMAGING_MODES:
+        msg = f"imaging = {imaging!r} is not valid; valid are {', '.join(IMAGING_MODES)}."
+        raise ValueError(msg)
     seq = FrameSequence.open(frames)
-    out = []
+    out, mode, full = [], None, 1.0
     groups = positions.groupby("frame", sort=True)
     with progress_bar(total=groups.ngroups, desc="intensity", quiet=quiet, unit="frame") as bar:
         for f, g in groups:
@@ -79,12 +100,21 @@ def particle_intensity(frames, positions: pd.DataFrame, *, particle_diameter_m: 
                 msg = (f"positions frame = {f} has no darkfield frame; the darkfield sequence "
                        f"has {len(seq)} frames.")
                 raise ValueError(msg)
-            img = select_channel(seq[int(f)], channel)
-            if background is not None:
-                img = img - background
-            g2_img = squared_gradient(img)
+            raw = np.asarray(seq[int(f)])
+            img = select_channel(raw, channel)
             d_each = (g["d_m"].to_numpy(float) if "d_m" in g.columns
                       else np.full(len(g), float(particle_diameter_m)))
+            r_px = 0.5 * d_each / pixel_size_m
+            if mode is None:  # one imaging setup per sequence: decided on the first frame
+                mode = (imaging_mode(select_channel(raw, "gray"), g["x_px"], g["y_px"], r_px)
+                        if imaging == "auto" else imaging)
+                full = full_scale(raw)
+            img = darkfield_equivalent(img, mode, full)
+            if background is not None:  # the unloaded pack in the same (complemented) units
+                img = img - darkfield_equivalent(background, mode, full)
+            g2_img = squared_gradient(img)
+            g2_pegs = pegs_g2(force_image(raw, mode=mode, settings=pegs), g["x_px"], g["y_px"],
+                              np.rint(r_px))
             inten = np.full(len(g), np.nan)
             g2 = np.full(len(g), np.nan)
             for d in np.unique(d_each):
@@ -95,7 +125,8 @@ def particle_intensity(frames, positions: pd.DataFrame, *, particle_diameter_m: 
                 g2[sel] = sample_disks(g2_img, g["x_px"].to_numpy()[sel],
                                        g["y_px"].to_numpy()[sel], radius_px=radius)
             out.append(pd.DataFrame({"particle": g["particle"].to_numpy(), "frame": int(f),
-                                     "intensity": inten, "G2": g2}))
+                                     "intensity": inten, "G2": g2, "G2_pegs": g2_pegs,
+                                     "imaging": mode}))
             bar.update(1)
     return pd.concat(out, ignore_index=True)
 
