@@ -26,7 +26,7 @@ NUMERICS = ("photoporo.units", "photoporo.validation", "photoporo.parameters", "
             "photoporo.phase.traces", "photoporo.phase.experiments",
             "photoporo.phase.model_sweep", "photoporo.fit.problem", "photoporo.fit.profile",
             "photoporo.experiment.detect", "photoporo.experiment.linking",
-            "photoporo.experiment.tracking", "photoporo.experiment.strain",
+            "photoporo.experiment.kinematics", "photoporo.experiment.strain",
             "photoporo.experiment.radial", "photoporo.experiment.plausibility",
             "photoporo.experiment.photoelastic.chains", "photoporo.experiment.synthetic",
             "photoporo.experiment.sizeclass", "photoporo.experiment.modelfit",

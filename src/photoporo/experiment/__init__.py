@@ -15,6 +15,9 @@ from .analysis import ExperimentAnalysis, analyze_experiment, read_analysis, wri
 from .compare import model_profiles, run_radius
 from .frames import FrameSequence, blue_channel, list_frames, read_frames, select_channel
 from .invasion import front_metrics, invaded_region, invasion_front, water_pixels
+from .kinematics import displacements, find_centre, fit_circle
+from .linking import link_particles, read_positions
+from .locate import locate_particles
 from .photoelastic import (
     Calibration,
     calibrate_F,
@@ -38,14 +41,6 @@ from .radial import (
     radial_bin_edges,
 )
 from .strain import best_fit_strain, fit_affine
-from .tracking import (
-    displacements,
-    find_centre,
-    fit_circle,
-    link_particles,
-    locate_particles,
-    read_positions,
-)
 
 __all__ = [
     "Calibration", "ExperimentAnalysis", "FrameSequence", "analyze_experiment", "annulus_mean",

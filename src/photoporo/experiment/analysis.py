@@ -20,20 +20,14 @@ from ..parameters import check_positive as _check_positive
 from .detection.rim import RimSettings
 from .frames import CHANNELS, FrameSequence
 from .invasion import invasion_front
-from .linking import estimate_search_range, frame_counts, track_gaps
-from .locate import parse_diameters
+from .kinematics import displacements, find_centre
+from .linking import estimate_search_range, frame_counts, link_particles, read_positions, track_gaps
+from .locate import locate_particles, parse_diameters
 from .photoelastic.chains import SIGN_CONFIDENCE_MIN
 from .plausibility import PAPER_PACKING_FRACTION, check_features
 from .radial import radial_average, radial_bin_edges
 from .strain import best_fit_strain
 from .stress_tables import photoelastic_tables
-from .tracking import (
-    displacements,
-    find_centre,
-    link_particles,
-    locate_particles,
-    read_positions,
-)
 
 
 @dataclass

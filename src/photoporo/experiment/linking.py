@@ -1,5 +1,6 @@
 """Linking located features into tracks: first-link prediction, search range from the data,
-trackpy linking with memory, per-frame located/linked/lost counts and gap flags."""
+trackpy linking with memory, per-frame located/linked/lost counts and gap flags, and the
+positions a user already has (:func:`read_positions`)."""
 
 from __future__ import annotations
 
@@ -275,3 +276,40 @@ def frame_counts(features: pd.DataFrame, tracks: pd.DataFrame,
         rows.append({"frame": int(f), "located": int((features["frame"] == f).sum()),
                      "linked": linked, "lost": len(ref) - linked, "new": len(ids - ref)})
     return pd.DataFrame(rows)
+
+
+def read_positions(source, *, pixel_size_m: float | None = None,
+                   search_range_px: float | None = None) -> pd.DataFrame:
+    """Positions a user already has, from a CSV path or a DataFrame.
+
+    Accepted columns: ``frame`` and ``x_px``, ``y_px`` [px] or ``x_m``, ``y_m`` [m]; trackpy's
+    ``x``, ``y`` are taken as pixels. Without a ``particle`` column the positions are linked with
+    :func:`link_particles` (``search_range_px`` needed; for metric positions ``pixel_size_m``).
+    """
+    if isinstance(source, pd.DataFrame):
+        df = source.copy()
+    else:
+        try:
+            df = pd.read_csv(source)
+        except (OSError, pd.errors.ParserError, UnicodeDecodeError) as exc:
+            msg = f"positions = '{source}' is unreadable ({type(exc).__name__}); give a CSV file."
+            raise ValueError(msg) from None
+    if "x_px" not in df.columns and "x" in df.columns and "y" in df.columns:
+        df = df.rename(columns={"x": "x_px", "y": "y_px"})
+    _require(df, ("frame",), "positions")
+    if not {"x_px", "y_px"} <= set(df.columns) and not {"x_m", "y_m"} <= set(df.columns):
+        msg = "positions lacks coordinates; give columns x_px, y_px [px] or x_m, y_m [m]."
+        raise ValueError(msg)
+    df["frame"] = df["frame"].astype(int)
+    if "particle" not in df.columns:
+        if search_range_px is None:
+            msg = "search_range_px = None; positions without a particle column must be linked."
+            raise ValueError(msg)
+        if "x_px" not in df.columns:
+            px = _check_positive("pixel_size_m", pixel_size_m, "m")
+            df["x_px"], df["y_px"] = df["x_m"] / px, -df["y_m"] / px
+            df = link_particles(df, search_range_px=search_range_px).drop(columns=["x_px",
+                                                                                  "y_px"])
+        else:
+            df = link_particles(df, search_range_px=search_range_px)
+    return df

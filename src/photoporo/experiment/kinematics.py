@@ -1,5 +1,6 @@
-"""Particle tracking: the injection centre and the displacements of tracked particles from their
-initial positions (the paper's section 4.1, Fig. 5a); re-exports locating and linking.
+"""Kinematics of the tracked particles: the injection centre and the displacements from their
+initial positions (the paper's section 4.1, Fig. 5a). Locating is :mod:`.locate`, linking
+:mod:`.linking`.
 
 Pixel coordinates are trackpy's: ``x_px`` the column, ``y_px`` the row (down). Metric coordinates
 are about the injection centre with y pointing *up* (a right-handed frame as seen in the image):
@@ -16,8 +17,7 @@ import numpy as np
 import pandas as pd
 
 from ..parameters import check_positive as _check_positive
-from .linking import _require, frame_counts, link_particles, track_gaps  # noqa: F401
-from .locate import feature_diameter_px, locate_particles  # noqa: F401  (re-export)
+from .linking import _require
 
 
 def fit_circle(x, y) -> tuple[float, float, float]:
@@ -157,40 +157,3 @@ def displacements(tracks: pd.DataFrame, *, centre_px: tuple[float, float] | None
             "theta_rad", "u_x_m", "u_y_m", "u_m", "u_r_m"]
     cols += [c for c in ("x_px", "y_px") if c in df.columns]
     return df[cols].sort_values(["frame", "particle"], ignore_index=True)
-
-
-def read_positions(source, *, pixel_size_m: float | None = None,
-                   search_range_px: float | None = None) -> pd.DataFrame:
-    """Positions a user already has, from a CSV path or a DataFrame.
-
-    Accepted columns: ``frame`` and ``x_px``, ``y_px`` [px] or ``x_m``, ``y_m`` [m]; trackpy's
-    ``x``, ``y`` are taken as pixels. Without a ``particle`` column the positions are linked with
-    :func:`link_particles` (``search_range_px`` needed; for metric positions ``pixel_size_m``).
-    """
-    if isinstance(source, pd.DataFrame):
-        df = source.copy()
-    else:
-        try:
-            df = pd.read_csv(source)
-        except (OSError, pd.errors.ParserError, UnicodeDecodeError) as exc:
-            msg = f"positions = '{source}' is unreadable ({type(exc).__name__}); give a CSV file."
-            raise ValueError(msg) from None
-    if "x_px" not in df.columns and "x" in df.columns and "y" in df.columns:
-        df = df.rename(columns={"x": "x_px", "y": "y_px"})
-    _require(df, ("frame",), "positions")
-    if not {"x_px", "y_px"} <= set(df.columns) and not {"x_m", "y_m"} <= set(df.columns):
-        msg = "positions lacks coordinates; give columns x_px, y_px [px] or x_m, y_m [m]."
-        raise ValueError(msg)
-    df["frame"] = df["frame"].astype(int)
-    if "particle" not in df.columns:
-        if search_range_px is None:
-            msg = "search_range_px = None; positions without a particle column must be linked."
-            raise ValueError(msg)
-        if "x_px" not in df.columns:
-            px = _check_positive("pixel_size_m", pixel_size_m, "m")
-            df["x_px"], df["y_px"] = df["x_m"] / px, -df["y_m"] / px
-            df = link_particles(df, search_range_px=search_range_px).drop(columns=["x_px",
-                                                                                  "y_px"])
-        else:
-            df = link_particles(df, search_range_px=search_range_px)
-    return df
