@@ -15,7 +15,7 @@ import pytest
 from independent_frames import random_pack
 from scipy.spatial import cKDTree
 
-from photoporo.cli.experiment import RIM_DEFAULTS
+from photoporo.cli.analyze_options import RIM_DEFAULTS
 from photoporo.experiment import locate_particles, synthetic
 from photoporo.experiment.detection.rim import (
     N_RAYS,

@@ -13,7 +13,8 @@ from pathlib import Path
 
 from ..figures import add_figure_format_option, figure_format, save_figure
 from ..files import write_csv_atomic, write_json_atomic
-from .options import check_csv, nonnegative_int
+from .analyze_options import add_analyze_arguments, analysis_settings
+from .options import check_csv
 
 
 def _pair(name: str, text: str | None) -> tuple[float, float] | None:
@@ -44,15 +45,6 @@ def _check_frames(name: str, frames: list[int], valid) -> None:
         span = f"{valid[0]}..{valid[-1]}" if valid else "none"
         msg = f"{name} = {bad} are not frames of the set; valid frames are {span}."
         raise ValueError(msg)
-
-
-def _sign(text: str):
-    if text == "auto":
-        return "auto"
-    if text in ("+1", "1", "-1"):
-        return float(text)
-    msg = f"--sign = {text!r} is not valid; valid are auto, +1, -1."
-    raise ValueError(msg)
 
 
 def _save(args: argparse.Namespace, fig, path: Path) -> None:
@@ -86,21 +78,9 @@ def run_analyze(args: argparse.Namespace) -> int:
     field_snaps = snaps
     if field_snaps is None and args.darkfield is not None and args.F_per_pa is not None:
         field_snaps = snapshot_frames(range(len(FrameSequence.open(args.darkfield))))
-    res = analyze_experiment(
-        None if is_csv else src, positions=src if is_csv else None,
-        pixel_size_m=args.pixel_size_m, frame_rate_hz=args.frame_rate_hz,
-        particle_diameter_m=args.particle_diameter_m, centre_px=centre,
-        detector=args.detector, darkfield_channel=args.darkfield_channel,
-        intensity_radius_fraction=args.intensity_radius_fraction,
-        packing_fraction=args.packing_fraction, workers=args.workers,
-        centre_method=args.centre_method, sampling_radius_m=args.sampling_radius_m,
-        search_range_m=args.search_range_m, memory=args.memory, channel=args.channel,
-        invert=args.invert, minmass=args.minmass, darkfield=args.darkfield,
-        F_per_pa=args.F_per_pa, sign=_sign(args.sign),
-        darkfield_background_frame=args.background_frame, bin_width_m=args.bin_width_m,
-        cell_radius_m=args.cell_radius_m, invasion=args.invasion,
-        snapshot_frames=field_snaps, quiet=args.quiet, rim=_rim_settings(args),
-    )
+    settings = analysis_settings(args, centre_px=centre, snapshot_frames=field_snaps)
+    res = analyze_experiment(None if is_csv else src, settings,
+                             positions=src if is_csv else None, darkfield=args.darkfield)
     out = Path(args.out)
     write_analysis(res, out, fmt=args.format)
     p = res.particles
@@ -257,39 +237,6 @@ def run_compare(args: argparse.Namespace) -> int:
 
 
 # ---- parser ----------------------------------------------------------------------------------
-#: RimSettings' defaults, shown in --help without importing the experiment package while the
-#: parser is built (tests/experiment/test_exp_rim.py asserts they equal RimSettings()).
-RIM_DEFAULTS = {"min_rim_support": 0.5, "max_overlap": 0.1, "min_inside": 0.6,
-                "rim_tolerance": 0.04, "radius_tolerance": 0.12, "hough_threshold": 0.2,
-                "min_edge_percentile": 80.0, "downsample_d_px": 32.0}
-_RIM_HELP = {
-    "min_rim_support": "least fraction of rays whose rim point lies on the circle [-] "
-                       "(lower keeps more disks)",
-    "max_overlap": "largest interpenetration of two disks / sum of their radii [-]",
-    "min_inside": "least fraction of a circle inside the frame [-]",
-    "rim_tolerance": "rim point to circle distance that supports it / r [-]",
-    "radius_tolerance": "radius range of a size class, r (1 +- tol) [-]",
-    "hough_threshold": "least normalised Hough vote of a candidate [-]",
-    "min_edge_percentile": "least rim step, as a percentile of the frame's gradient [%%]",
-    "downsample_d_px": "smallest diameter after downsampling for the Hough stage [px]",
-}
-
-
-def _add_rim_options(a) -> None:
-    """The keep/reject thresholds of the disk detection (RimSettings), defaults shown."""
-    g = a.add_argument_group("disk detection thresholds (what is kept)")
-    for name, text in _RIM_HELP.items():
-        g.add_argument("--" + name.replace("_", "-"), type=float, default=None,
-                       help=f"{text} (default {RIM_DEFAULTS[name]:g})")
-
-
-def _rim_settings(args: argparse.Namespace):
-    from ..experiment.detection.rim import RimSettings
-
-    given = {k: getattr(args, k) for k in RIM_DEFAULTS if getattr(args, k) is not None}
-    return RimSettings(**given)
-
-
 def add_commands(subparsers) -> None:
     """Add ``analyze``, ``calibrate`` and ``compare`` to an argparse subparsers object."""
     from ..parameters import Parameters  # numpy only: cheap
@@ -301,54 +248,7 @@ def add_commands(subparsers) -> None:
                     "frames, a multi-page TIFF, a video, or a CSV of positions), compute "
                     "displacements, best-fit strain (r_s = 3 d) and, with --darkfield and "
                     "--F-per-pa, delta sigma'; write tables and figures to --out.")
-    a.add_argument("frames", help="folder of frames, TIFF stack, video, or positions CSV")
-    a.add_argument("--pixel-size-m", type=float, required=True, help="pixel size [m/px]")
-    a.add_argument("--frame-rate-hz", type=float, required=True, help="frame rate [1/s]")
-    a.add_argument("--particle-diameter-m", required=True, metavar="D[,D2,...]",
-                   help="d [m], or the size classes of a polydisperse pack, e.g. "
-                        "0.0103,0.0147")
-    a.add_argument("--detector", default="auto",
-                   choices=("auto", "template", "trackpy", "rim"),
-                   help="particle detector (auto: chosen by the rim support of its features; "
-                        "rim: circular Hough on an edge map)")
-    a.add_argument("--packing-fraction", type=float, default=0.83,
-                   help="expected packing fraction for the count check [-]")
-    a.add_argument("--workers", type=int, default=1, help="frames located in parallel")
-    a.add_argument("--centre", default=None, metavar="X_PX,Y_PX",
-                   help="injection centre in pixels (x the column, y the row); default: found")
-    a.add_argument("--centre-method", default="pack", choices=("pack", "displacement"))
-    a.add_argument("--sampling-radius-m", type=float, default=None, help="r_s [m] (3 d)")
-    a.add_argument("--search-range-m", type=float, default=None,
-                   help="largest motion between frames after prediction [m] "
-                        "(default: estimated)")
-    a.add_argument("--memory", type=nonnegative_int, default=1,
-                   help="frames a particle may be missed and keep its track (gaps flagged)")
-    a.add_argument("--channel", default="auto",
-                   choices=("auto", "gray", "red", "green", "blue"),
-                   help="brightfield channel (auto: the one whose rims are best supported; "
-                        "gray below d = 40 px)")
-    a.add_argument("--invert", action="store_true", help="particles darker than background")
-    a.add_argument("--minmass", type=float, default=None, help="trackpy minmass")
-    a.add_argument("--darkfield", default=None,
-                   help="darkfield frames (registered; may be the brightfield frames)")
-    a.add_argument("--darkfield-channel", default="blue",
-                   choices=("red", "green", "blue", "gray"), help="photoelastic channel")
-    a.add_argument("--intensity-radius-fraction", type=float, default=0.7,
-                   help="averaging disk radius / (d/2) for intensity and G2")
-    a.add_argument("--F-per-pa", dest="F_per_pa", type=float, default=None,
-                   help="stress-optic coefficient F [counts/Pa]")
-    a.add_argument("--sign", default="auto", help="sign of delta sigma': auto, +1 or -1")
-    a.add_argument("--background-frame", type=int, default=None,
-                   help="unloaded darkfield frame subtracted from all")
-    a.add_argument("--bin-width-m", type=float, default=None, help="radial bin width [m]")
-    a.add_argument("--cell-radius-m", type=float, default=None, help="outer bin radius [m]")
-    a.add_argument("--snapshot-frames", default=None, help="frames to draw, e.g. 0,10,20")
-    a.add_argument("--invasion", action="store_true", help="measure the invasion front")
-    _add_rim_options(a)
-    a.add_argument("--format", default="csv", choices=("csv", "parquet"))
-    a.add_argument("--out", required=True, help="output folder")
-    a.add_argument("--quiet", action="store_true", help="no progress bars or summary")
-    add_figure_format_option(a)
+    add_analyze_arguments(a)
     a.set_defaults(func=run_analyze)
 
     c = subparsers.add_parser(

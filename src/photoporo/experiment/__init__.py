@@ -40,10 +40,12 @@ from .radial import (
     radial_average_image,
     radial_bin_edges,
 )
+from .settings import AnalysisSettings
 from .strain import best_fit_strain, fit_affine
 
 __all__ = [
-    "Calibration", "ExperimentAnalysis", "FrameSequence", "analyze_experiment", "annulus_mean",
+    "AnalysisSettings", "Calibration", "ExperimentAnalysis", "FrameSequence",
+    "analyze_experiment", "annulus_mean",
     "best_fit_strain", "blue_channel", "calibrate_F", "calibrate_from_frames",
     "chain_anisotropy", "chain_sign", "delta_sigma_field", "delta_sigma_from_intensity",
     "displacements", "find_centre", "fit_F", "fit_affine", "fit_circle", "front_metrics",

@@ -279,12 +279,15 @@ def frame_counts(features: pd.DataFrame, tracks: pd.DataFrame,
 
 
 def read_positions(source, *, pixel_size_m: float | None = None,
-                   search_range_px: float | None = None) -> pd.DataFrame:
+                   search_range_px: float | None = None, memory: int = 0,
+                   particle_diameter_px: float | None = None) -> pd.DataFrame:
     """Positions a user already has, from a CSV path or a DataFrame.
 
     Accepted columns: ``frame`` and ``x_px``, ``y_px`` [px] or ``x_m``, ``y_m`` [m]; trackpy's
     ``x``, ``y`` are taken as pixels. Without a ``particle`` column the positions are linked with
-    :func:`link_particles` (``search_range_px`` needed; for metric positions ``pixel_size_m``).
+    :func:`link_particles` (``search_range_px`` needed; for metric positions ``pixel_size_m``;
+    ``memory`` and ``particle_diameter_px`` [px] as there: with a diameter, the first-link
+    prediction is used).
     """
     if isinstance(source, pd.DataFrame):
         df = source.copy()
@@ -308,8 +311,10 @@ def read_positions(source, *, pixel_size_m: float | None = None,
         if "x_px" not in df.columns:
             px = _check_positive("pixel_size_m", pixel_size_m, "m")
             df["x_px"], df["y_px"] = df["x_m"] / px, -df["y_m"] / px
-            df = link_particles(df, search_range_px=search_range_px).drop(columns=["x_px",
-                                                                                  "y_px"])
+            df = link_particles(df, search_range_px=search_range_px, memory=memory,
+                                particle_diameter_px=particle_diameter_px
+                                ).drop(columns=["x_px", "y_px"])
         else:
-            df = link_particles(df, search_range_px=search_range_px)
+            df = link_particles(df, search_range_px=search_range_px, memory=memory,
+                                particle_diameter_px=particle_diameter_px)
     return df
