@@ -23,23 +23,100 @@ import numpy as np
 
 @contextmanager
 def exclusive_lock(lock_path: str | Path, in_use: str) -> Iterator[None]:
-    """Hold the file lock ``lock_path`` (filelock, portable) or refuse at once.
+    """Hold the file lock ``lock_path`` or refuse at once; the lock file is removed at the end.
+
+    POSIX: ``flock`` on the file, which the operating system releases when the process dies.
+    The file is unlinked while still locked, when the block ends whatever its outcome; a
+    process that opened it just before then locks an unlinked file, sees that the path no
+    longer names it, and retries on a fresh file. Elsewhere (Windows): :mod:`filelock`.
 
     Args:
         lock_path: the lock file [path].
         in_use: the one-line message of the ValueError raised when another process holds it.
     """
-    from filelock import FileLock, Timeout
-
-    lock = FileLock(lock_path, timeout=0)
     try:
-        lock.acquire()
-    except Timeout:
-        raise ValueError(in_use) from None
+        import fcntl
+    except ImportError:  # pragma: no cover - Windows
+        fcntl = None
+    if fcntl is None:  # pragma: no cover - Windows
+        from filelock import FileLock, Timeout
+
+        lock = FileLock(lock_path, timeout=0)
+        try:
+            lock.acquire()
+        except Timeout:
+            raise ValueError(in_use) from None
+        try:
+            yield
+        finally:
+            lock.release()
+        return
+    path = os.fspath(lock_path)
+    while True:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            raise ValueError(in_use) from None
+        held = os.fstat(fd)
+        try:
+            now = os.stat(path)
+        except FileNotFoundError:
+            now = None
+        if now is not None and (now.st_ino, now.st_dev) == (held.st_ino, held.st_dev):
+            break
+        os.close(fd)  # locked a file its holder had already unlinked: try the new one
     try:
         yield
     finally:
-        lock.release()
+        try:
+            os.unlink(path)
+        except OSError:
+            pass
+        os.close(fd)
+
+
+STAGE_PREFIX = ".photoporo-stage-"
+
+
+@contextmanager
+def staged_outputs(out_dir: str | Path) -> Iterator[Path]:
+    """Yield a hidden folder inside ``out_dir`` to write a command's outputs into, as one set.
+
+    When the block ends without an exception, every file written under the stage is moved onto
+    its name under ``out_dir`` (``os.replace``, each atomic) and the stage is removed; when it
+    raises, the stage is removed and ``out_dir`` holds none of the new files (a refused table or
+    a full disk leaves nothing behind). Stages that a killed command left are removed first.
+    An operating-system error that names no file (a full disk inside a library) is raised
+    again naming ``out_dir``.
+
+    Args:
+        out_dir: the output folder [path]; created if missing.
+    """
+    import shutil
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    for old in out.glob(STAGE_PREFIX + "*"):
+        if old.is_dir() and not old.is_symlink():
+            shutil.rmtree(old, ignore_errors=True)
+    stage = out / f"{STAGE_PREFIX}{secrets.token_hex(6)}"
+    os.mkdir(stage)
+    try:
+        try:
+            yield stage
+            for src in sorted(stage.rglob("*")):
+                if src.is_file():
+                    dest = out / src.relative_to(stage)
+                    dest.parent.mkdir(parents=True, exist_ok=True)
+                    os.replace(src, dest)
+        except OSError as exc:
+            if exc.filename is None:
+                raise OSError(exc.errno, exc.strerror or str(exc), str(out)) from exc
+            raise
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
 
 
 @contextmanager
@@ -131,7 +208,8 @@ def write_json_atomic(path: str | Path, data: Any,
 
 def write_netcdf_atomic(ds, path: str | Path) -> Path:
     """Write an xarray Dataset to netCDF atomically."""
-    return write_atomic(path, lambda p: ds.to_netcdf(p))
+    encoding = {name: {"_FillValue": None} for name in ds.coords}  # CF: no fill on coordinates
+    return write_atomic(path, lambda p: ds.to_netcdf(p, encoding=encoding))
 
 
 def write_csv_atomic(df, path: str | Path, **kwargs: Any) -> Path:

@@ -8,8 +8,8 @@ so a quantity of the wrong dimension is a one-line :class:`ValueError` naming th
 value and the expected unit. Inside the package everything is SI floats.
 
 The same module holds the "did you mean ...?" suggestion for misspelt names
-(:func:`unknown_name_message`) and the hook the sweep-file reader calls
-(:func:`sweep_entry`), which also maps the deprecated ``Q_mL_min`` spelling.
+(:func:`unknown_name_message`). It imports nothing of the package: the input layer flows one
+way, units -> parameters -> casefile (case and sweep files) -> precheck (plausibility).
 """
 
 from __future__ import annotations
@@ -19,7 +19,6 @@ import difflib
 import functools
 import math
 import sys
-import warnings
 from collections.abc import Iterable
 from fractions import Fraction
 from typing import Any
@@ -66,12 +65,15 @@ def field_unit(cls: type, name: str) -> str:
     return ""
 
 
-def _is_physical(unit: str) -> bool:
+def is_physical(unit: str) -> bool:
+    """True for a field with a physical unit (converted by :func:`to_si`)."""
     return unit not in ("",)
 
 
 def _quantity(name: str, value: Any, unit: str) -> Any:
     """``value`` as a Quantity of the package registry, or a plain number (SI)."""
+    if isinstance(value, str):
+        check_value_text(name, value, unit)  # before pint: a long string is refused at once
     ureg = registry()
     if _is_quantity(value):
         mag = value.magnitude
@@ -94,6 +96,43 @@ def _quantity(name: str, value: Any, unit: str) -> Any:
             raise ValueError(msg) from None
         return q
     return value
+
+
+MAX_VALUE_CHARS = 100
+"""The longest text of one number with its unit (pint's parser is slow on megabyte strings)."""
+
+
+class ValueTextError(ValueError):
+    """The text of a value is refused before it is read (:func:`check_value_text`)."""
+
+
+def check_value_text(name: str, text: str, unit: str = "") -> None:
+    """Refuse text that would silently change meaning as a quantity; one-line ValueError.
+
+    pint reads ``"1,5"`` (a decimal comma) as 15 and ``"[1, 2]"`` (a list) as 2, takes its
+    time on a 100,000-character string, and an invisible format character (a right-to-left
+    mark, a zero-width space) hides what the value is. Each is refused, naming the value.
+    """
+    text = text.strip(" \t\r\n")
+    shown = text if len(text) <= 40 else text[:37] + "..."
+    if len(text) > MAX_VALUE_CHARS:
+        msg = (f"{name} = {shown!r} is {len(text)} characters long; give one number with an "
+               f"optional unit (at most {MAX_VALUE_CHARS} characters), e.g. "
+               f"{name}=\"{_example(unit)}\".")
+        raise ValueTextError(msg)
+    for ch in text:
+        if not ch.isprintable() and ch != " ":
+            msg = (f"{name} = {shown!r} holds the invisible character U+{ord(ch):04X}; type "
+                   f"the value again, e.g. {name}=\"{_example(unit)}\".")
+            raise ValueTextError(msg)
+    if any(c in text for c in "[]{};"):
+        msg = (f"{name} = {shown!r} is not one number; give one value with an optional unit, "
+               f"e.g. {name}=\"{_example(unit)}\".")
+        raise ValueTextError(msg)
+    if "," in text:
+        msg = (f"{name} = {shown!r} holds a comma; write a decimal point (1.5, not 1,5) and "
+               "give one value, not a list.")
+        raise ValueTextError(msg)
 
 
 def _example(unit: str) -> str:
@@ -168,7 +207,7 @@ def convert_fields(obj: Any) -> None:
     """
     for f in dataclasses.fields(obj):
         unit = f.metadata.get("unit", "")
-        if not _is_physical(unit) or isinstance(f.default, bool | int | str):
+        if not is_physical(unit) or isinstance(f.default, bool | int | str):
             continue
         value = getattr(obj, f.name)
         if isinstance(value, str) or _is_quantity(value):
@@ -219,45 +258,3 @@ def unknown_name_message(what: str, unknown: Iterable[str], names: Iterable[str]
     msg = (f"unknown {what} name{'' if single else '(s)'} {', '.join(unknown)}{where}; "
            f"valid names are {', '.join(names)}.")
     return with_hint(msg, unknown, names)
-
-
-def _convert_spec(name: str, spec: Any, unit: str) -> Any:
-    if isinstance(spec, list):
-        return [to_si(name, v, unit) for v in spec]
-    if isinstance(spec, dict):
-        return {k: (_convert_spec(name, v, unit) if k != "num" else v) for k, v in spec.items()}
-    return to_si(name, spec, unit)
-
-
-def sweep_entry(name: str, spec: Any) -> tuple[str, Any]:
-    """The hook of the sweep-file reader: ``(field name, spec in SI)`` for one ``name = spec``.
-
-    ``spec`` is a value, a list of values or a range table (``{ logspace = [a, b], num = N }``);
-    every value may be a bare SI number or a string with a unit (``"50 mL/min"``). The
-    deprecated ``Q_mL_min = 50`` maps to ``Q = "50 mL/min"`` (same conversion) with a
-    FutureWarning. Names that are not fields are returned unchanged (the reader rejects them).
-    """
-    from .parameters import Numerics, Parameters
-
-    if name in DEPRECATED_ALIASES:
-        si, unit = DEPRECATED_ALIASES[name]
-        warnings.warn(f"{name} is deprecated in sweep files; write {si} = \"... {unit}\" "
-                      f"(a quantity with its unit) instead.", FutureWarning, stacklevel=3)
-        return si, _convert_spec(si, _with_unit(spec, unit), field_unit(Parameters, si))
-    for cls in (Parameters, Numerics):
-        unit = field_unit(cls, name)
-        f = next((f for f in dataclasses.fields(cls) if f.name == name), None)
-        if f is not None and _is_physical(unit) and not isinstance(f.default, bool | int | str):
-            return name, _convert_spec(name, spec, unit)
-    return name, spec
-
-
-def _with_unit(spec: Any, unit: str) -> Any:
-    """Attach ``unit`` to every bare number of a sweep spec (for the deprecated aliases)."""
-    if isinstance(spec, list):
-        return [_with_unit(v, unit) for v in spec]
-    if isinstance(spec, dict):
-        return {k: (_with_unit(v, unit) if k != "num" else v) for k, v in spec.items()}
-    if isinstance(spec, int | float) and not isinstance(spec, bool) and math.isfinite(spec):
-        return registry().Quantity(float(spec), unit)
-    return spec

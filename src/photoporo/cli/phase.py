@@ -14,11 +14,12 @@ import warnings
 from pathlib import Path
 
 from ..figures import add_figure_format_option, figure_format, save_figure
-from ..files import write_csv_atomic, write_json_atomic
+from ..files import staged_outputs, write_csv_atomic, write_json_atomic
 from .options import (
     add_dask_options,
     add_param_option,
     check_csv,
+    output_folder,
     params_from,
     positive_int,
 )
@@ -45,7 +46,7 @@ def cmd_model(args: argparse.Namespace) -> int:
     from ..parameters import Numerics
     from ..sweeps import sweep
 
-    out = Path(args.out)
+    out = output_folder(args.out)
     base = params_from(args.param)
     cases = pdg.model_cases(q_points=args.q_points, t_end_factor=args.t_end_factor)
     numerics = Numerics(cells=args.cells)
@@ -68,13 +69,14 @@ def cmd_model(args: argparse.Namespace) -> int:
     slim["Ca_star"] = [pdg.capillary_number(e, q, 2 * base.R, args.gamma, base.h, args.d)
                        for e, q in zip(slim["eta_o"], slim["Q"], strict=True)]
     slim["used_in_fit"] = slim["case_id"].isin(analysis.used["case_id"])
-    write_csv_atomic(slim, out / "hoop_stress_vs_q.csv")
     result = analysis.to_dict()
     result["numerics"] = {"cells": args.cells, "t_end_factor": args.t_end_factor}
-    write_json_atomic(out / "power_law_fit.json", result)
     fig = phase_plots.plot_hoop_stress(analysis.used, analysis.fit)
-    fig_path = save_figure(fig, out / "fig9b_hoop_stress.png", fmt=figure_format(args),
-                           tight=False, palette=True)
+    with staged_outputs(out) as stage:  # the table, the fit and the figure, or none
+        write_csv_atomic(slim, stage / "hoop_stress_vs_q.csv")
+        write_json_atomic(stage / "power_law_fit.json", result)
+        fig_path = out / save_figure(fig, stage / "fig9b_hoop_stress.png",
+                                     fmt=figure_format(args), tight=False, palette=True).name
     f = analysis.fit
     _say(args, f"fit: sigma~'_t,max = A q~^B with A = {f.A:.4g} [{f.A_ci[0]:.4g}, "
                f"{f.A_ci[1]:.4g}], B = {f.B:.4g} [{f.B_ci[0]:.4g}, {f.B_ci[1]:.4g}] "
@@ -99,40 +101,42 @@ def cmd_tensile(args: argparse.Namespace) -> int:
     from .. import phase as pdg
     from ..phase import plots as phase_plots
 
+    out = output_folder(args.out)
     table_path = check_csv(args.table, "table", numeric=("C", "C_fraction", "C_percent"))
     table = pd.read_csv(table_path)
-    out = Path(args.out)
     res = pdg.tensile_strengths(table, K_Pa=args.K, base_dir=table_path.parent,
                                 trace_column=args.trace_column, time_column=args.time_column,
                                 pressure_column=args.pressure_column, window_s=args.window_s,
                                 noise_factor=args.noise_factor)
-    write_csv_atomic(res, out / "tensile_strength.csv")
     found = res[res["onset_found"]]
-    if len(found) < 3:
-        msg = (f"table = {str(table_path)!r} gave {len(found)} fracture onsets; valid range is "
-               "at least 3 experiments with an onset to fit sigma~'_c = alpha C + beta.")
+    if len(found) < 3 or found["C"].nunique() < 2:
+        msg = (f"table = {str(table_path)!r} gave {len(found)} fracture onsets at "
+               f"{found['C'].nunique()} distinct C; valid range is at least 3 experiments with "
+               "an onset, at 2 or more C, to fit sigma~'_c = alpha C + beta.")
         raise ValueError(msg)
     fit = pdg.fit_linear(found["C"], found["sigma_tilde_c"])
-    write_json_atomic(out / "linear_fit.json", {
-        "fit": fit.to_dict(), "paper": {"alpha": pdg.PAPER_LINEAR_ALPHA,
-                                        "beta": pdg.PAPER_LINEAR_BETA},
-        "K_Pa": args.K, "experiments_without_onset": int((~res["onset_found"]).sum())})
-    fig_path = save_figure(
-        phase_plots.plot_tensile_strength(found["C"], found["sigma_tilde_c"], fit),
-        out / "fig9c_tensile_strength.png", fmt=figure_format(args))
-    if args.plot_onsets:
-        for _, row in res.iterrows():
-            tr = pdg.read_pressure_trace(table_path.parent / str(row[args.trace_column]),
-                                         time_column=args.time_column,
-                                         pressure_column=args.pressure_column,
-                                         strict=False)
-            on = pdg.detect_fracture_onset(tr["time_s"], tr["pressure_Pa"],
-                                           window_s=args.window_s,
-                                           noise_factor=args.noise_factor)
-            fig = phase_plots.plot_onset(tr["time_s"], tr["pressure_Pa"], on,
-                                         title=str(row[args.trace_column]))
-            name = Path(str(row[args.trace_column])).stem
-            save_figure(fig, out / "onsets" / f"{name}.png", fmt=figure_format(args))
+    with staged_outputs(out) as stage:  # all files or none
+        write_csv_atomic(res, stage / "tensile_strength.csv")
+        write_json_atomic(stage / "linear_fit.json", {
+            "fit": fit.to_dict(), "paper": {"alpha": pdg.PAPER_LINEAR_ALPHA,
+                                            "beta": pdg.PAPER_LINEAR_BETA},
+            "K_Pa": args.K, "experiments_without_onset": int((~res["onset_found"]).sum())})
+        fig_path = out / save_figure(
+            phase_plots.plot_tensile_strength(found["C"], found["sigma_tilde_c"], fit),
+            stage / "fig9c_tensile_strength.png", fmt=figure_format(args)).name
+        if args.plot_onsets:
+            for _, row in res.iterrows():
+                tr = pdg.read_pressure_trace(table_path.parent / str(row[args.trace_column]),
+                                             time_column=args.time_column,
+                                             pressure_column=args.pressure_column,
+                                             strict=False)
+                on = pdg.detect_fracture_onset(tr["time_s"], tr["pressure_Pa"],
+                                               window_s=args.window_s,
+                                               noise_factor=args.noise_factor)
+                fig = phase_plots.plot_onset(tr["time_s"], tr["pressure_Pa"], on,
+                                             title=str(row[args.trace_column]))
+                name = Path(str(row[args.trace_column])).stem
+                save_figure(fig, stage / "onsets" / f"{name}.png", fmt=figure_format(args))
     _say(args, f"fit: sigma~'_c = alpha C + beta with alpha = {fit.alpha:.4g} "
                f"[{fit.alpha_ci[0]:.4g}, {fit.alpha_ci[1]:.4g}], beta = {fit.beta:.4g} "
                f"[{fit.beta_ci[0]:.4g}, {fit.beta_ci[1]:.4g}] ({fit.n} experiments); paper: "
@@ -178,13 +182,15 @@ def cmd_classify(args: argparse.Namespace) -> int:
     pw = fit_pow or (pdg.PAPER_POWER_A, pdg.PAPER_POWER_B)
     res = pdg.classify(exps, fit_lin=lin, fit_pow=pw, law=law, params=params,
                        gamma_N_m=args.gamma, d_m=args.d)
-    out = Path(args.out) if args.out else table_path.parent
+    out = output_folder(args.out) if args.out else table_path.parent
     stem = table_path.stem
-    write_csv_atomic(res, out / f"{stem}_classified.csv")
     show_fit = law == "fits"
     fig = phase_plots.plot_phase_diagram(res, fit_lin=lin if show_fit else None,
                                          fit_pow=pw if show_fit else None)
-    fig_path = save_figure(fig, out / f"{stem}_phase_diagram.png", fmt=figure_format(args))
+    with staged_outputs(out) as stage:  # the table and the figure, or neither
+        write_csv_atomic(res, stage / f"{stem}_classified.csv")
+        fig_path = out / save_figure(fig, stage / f"{stem}_phase_diagram.png",
+                                     fmt=figure_format(args)).name
     a, b, n = pdg.crossover_coefficients(lin, pw)
     if law == "paper":
         _say(args, f"crossover (paper, printed): q~* = ({pdg.PAPER_CROSSOVER_A} C + "
