@@ -174,6 +174,11 @@ def test_bad_input_is_a_one_line_value_error(files, tmp_path):
     cases["centre"] = (_analyze_args(root / "bright", tmp_path / "o", "--centre", "1;2"),
                        "--centre")
     cases["sign"] = (_analyze_args(root / "bright", tmp_path / "o", "--sign", "up"), "--sign")
+    cases["max step"] = (_analyze_args(root / "bright", tmp_path / "o", "--max-step-d", "-1"),
+                         "--max-step-d = -1.0 is out of range")
+    cases["pegs limits"] = (_analyze_args(root / "bright", tmp_path / "o",
+                                          "--pegs-contrast-limits", "0.9,0.1"),
+                            "--pegs-contrast-limits")
     cases["table"] = (["calibrate", str(root / "dark"), "--table", str(tmp_path / "t.csv"),
                        "--pixel-size-m", "1e-4", "--out", str(tmp_path / "o")], "--table")
     cases["parquet"] = (_analyze_args(root / "bright", tmp_path / "o", "--format", "parquet"),

@@ -88,3 +88,19 @@ def test_cli_builds_the_settings_and_names_the_option(tmp_path):
         with pytest.raises(ValueError) as e:
             analysis_settings(bad)
         assert str(e.value).startswith(name), str(e.value)
+
+
+def test_analyze_help_lists_the_new_options_with_defaults():
+    import argparse
+
+    from photoporo.cli.analyze_options import add_analyze_arguments
+
+    ap = argparse.ArgumentParser()
+    add_analyze_arguments(ap)
+    text = " ".join(ap.format_help().split())
+    for opt in ("--max-step-d", "--imaging", "--pegs-force-channel", "--pegs-subtract-channel",
+                "--pegs-subtract-weight", "--pegs-contrast-limits", "--search-range-m",
+                "--memory"):
+        assert opt in text
+    assert "(default 0.5)" in text and "(default 0.01,0.99)" in text
+    assert "(default green)" in text and "(default red)" in text

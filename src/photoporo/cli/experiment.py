@@ -138,6 +138,12 @@ def _report(meta: dict, out: Path, *, quiet: bool) -> None:
     print(f"tracked {meta['n_reference']} reference particles ({meta['n_particles']} tracks, "
           f"{meta.get('tracks_with_gaps', 0)} with gaps) over {meta['n_frames']} frames"
           f"{'; detector ' + meta['detector'] if meta.get('detector') else ''}; wrote {out}")
+    k = meta.get("links") or {}
+    if k:
+        print(f"links: {k['links']} made, {k['unlinked']} not ({k['jump']} beyond the search "
+              f"range, {k['missing']} disk missing from the next frame, {k['recovered']} of "
+              f"them recovered); {k['tracks']} tracks in tracks.csv; {k['flagged_steps']} "
+              f"steps > {meta.get('max_step_d')} d flagged")
 
 
 # ---- calibrate -------------------------------------------------------------------------------
