@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from photoporo.experiment import analyze_experiment, synthetic, write_analysis
+from photoporo.experiment import AnalysisSettings, analyze_experiment, synthetic, write_analysis
 from photoporo.experiment.frames import write_frames
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "results/synthetic")
@@ -27,10 +27,10 @@ exp = synthetic.synthetic_experiment(field, amplitudes=np.linspace(0.0, 1.0, 5),
 write_frames(out / "bright", exp.brightfield)
 write_frames(out / "dark", exp.darkfield)
 
-res = analyze_experiment(out / "bright", darkfield=out / "dark", pixel_size_m=px,
-                         frame_rate_hz=exp.frame_rate_hz, particle_diameter_m=d,
-                         centre_px=exp.centre_px, F_per_pa=F, sign="auto",
-                         darkfield_background_frame=0, quiet=False)
+settings = AnalysisSettings(pixel_size_m=px, frame_rate_hz=exp.frame_rate_hz,
+                            particle_diameter_m=d, centre_px=exp.centre_px, F_per_pa=F,
+                            sign="auto", darkfield_background_frame=0, quiet=False)
+res = analyze_experiment(out / "bright", settings, darkfield=out / "dark")
 write_analysis(res, out / "analysis")
 
 last = res.particles[res.particles.frame == res.particles.frame.max()]
