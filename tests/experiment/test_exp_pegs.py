@@ -241,11 +241,11 @@ def _own_detection_g2(name):
 @pytest.mark.parametrize("name", [
     "test2_1",
     pytest.param("color_comp", marks=pytest.mark.xfail(
-        strict=True, reason="3 disks; one centre 2.4 px from the reference's, not refined to "
-                            "sub-pixel, lets the outline into r - 1 (docs/reproduction.md)")),
+        strict=True, reason="3 disks; the size-class radius, not each disk's own, lets the "
+                            "outline into r - 1 (docs/reproduction.md)")),
     pytest.param("color_comp2", marks=pytest.mark.xfail(
-        strict=True, reason="3 disks; one centre 4 px (0.016 d) from the reference's puts "
-                            "the disk outline inside r - 1 (docs/reproduction.md)")),
+        strict=True, reason="3 disks; the size-class radius, not each disk's own, lets the "
+                            "outline into r - 1 (docs/reproduction.md)")),
     pytest.param("video_trial", marks=[pytest.mark.slow, pytest.mark.xfail(
         strict=True, reason="the reference g2 is not reproduced even at its own circles "
                             "(rank 0.80): processed otherwise (docs/reproduction.md)")])])
