@@ -43,7 +43,7 @@ def test_settings_are_frozen_and_normalised():
     ("packing_fraction", 0.0, "(0, 1]"), ("workers", 0, ">= 1"),
     ("centre_method", "guess", "pack"), ("centre_px", (1.0,), "two finite numbers"),
     ("snapshot_frames", [-1], ">= 0"), ("rim", {"min_rim_support": 0.2}, "RimSettings"),
-    ("pegs", None, "PegsSettings")])
+    ("pegs", None, "PegsSettings"), ("minmass", -5.0, "[0, inf)")])
 def test_bad_field_is_a_one_line_error_naming_it(field, value, valid):
     with pytest.raises(ValueError) as e:
         AnalysisSettings(**{**BASE, field: value})

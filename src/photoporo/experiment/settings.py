@@ -143,6 +143,16 @@ class AnalysisSettings:
             put(name, _optional_positive(name, getattr(self, name), "m"))
         put("memory", _int_at_least("memory", self.memory, 0))
         put("max_step_d", check_positive("max_step_d", self.max_step_d))
+        if self.minmass is not None:
+            try:
+                mm = float(self.minmass)
+            except (TypeError, ValueError):
+                mm = math.nan
+            if not (math.isfinite(mm) and mm >= 0):
+                msg = (f"minmass = {self.minmass!r} is out of range; valid range is [0, inf) "
+                       "(trackpy's integrated brightness).")
+                raise ValueError(msg)
+            put("minmass", mm)
         _choice("channel", self.channel, ("auto", *CHANNELS))
         _choice("detector", self.detector, DETECTORS)
         if not isinstance(self.rim, RimSettings):
