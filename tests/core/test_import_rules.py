@@ -27,6 +27,7 @@ NUMERICS = ("photoporo.units", "photoporo.validation", "photoporo.parameters", "
             "photoporo.phase.model_sweep", "photoporo.fit.problem", "photoporo.fit.profile",
             "photoporo.experiment.detect", "photoporo.experiment.linking",
             "photoporo.experiment.kinematics", "photoporo.experiment.strain",
+            "photoporo.experiment.link_quality", "photoporo.experiment.photoelastic.pegs",
             "photoporo.experiment.radial", "photoporo.experiment.plausibility",
             "photoporo.experiment.photoelastic.chains", "photoporo.experiment.synthetic",
             "photoporo.experiment.sizeclass", "photoporo.experiment.modelfit",
