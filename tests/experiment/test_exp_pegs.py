@@ -257,3 +257,16 @@ def test_g2_rank_correlation_with_own_detection(name):
     g, ref, modes = _own_detection_g2(name)
     assert modes == {"lightfield"}
     assert spearmanr(g, ref).statistic >= 0.9
+
+
+def test_imaging_mode_of_every_shared_frame_is_light_field():
+    """SOURCE.md: all shared frames are light-field photographs (bright or dark backgrounds
+    outside the cell); the mode is decided at the reference circles on the grey channel."""
+    from real_frames import FRAMES, read_frame, read_truth
+
+    from photoporo.experiment.frames import select_channel
+
+    for name in FRAMES:
+        t, img = read_truth(name), read_frame(name)
+        assert imaging_mode(select_channel(img, "gray"), t["x"], t["y"], t["r_px"]) == \
+            "lightfield", name

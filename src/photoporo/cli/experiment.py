@@ -138,6 +138,10 @@ def _report(meta: dict, out: Path, *, quiet: bool) -> None:
     print(f"tracked {meta['n_reference']} reference particles ({meta['n_particles']} tracks, "
           f"{meta.get('tracks_with_gaps', 0)} with gaps) over {meta['n_frames']} frames"
           f"{'; detector ' + meta['detector'] if meta.get('detector') else ''}; wrote {out}")
+    if meta.get("imaging"):
+        mode = ", ".join(meta["imaging"])
+        note = " (intensities complemented)" if "lightfield" in meta["imaging"] else ""
+        print(f"imaging: {mode}{note}; --imaging sets it")
     k = meta.get("links") or {}
     if k:
         print(f"links: {k['links']} made, {k['unlinked']} not ({k['jump']} beyond the search "
