@@ -80,7 +80,7 @@ def test_one_line_escapes_control_characters_and_strips_newlines():
         (["analyze", "/nonexistent/frames", "--pixel-size-m", "1e-4", "--frame-rate-hz", "10",
           "--particle-diameter-m", "2e-3", "--out", "{tmp}"], "does not exist"),
         (["analyze", "{tmp}", "--pixel-size-m", "-1", "--frame-rate-hz", "10",
-          "--particle-diameter-m", "2e-3", "--out", "{tmp}/o"], "pixel_size_m = "),
+          "--particle-diameter-m", "2e-3", "--out", "{tmp}/o"], "--pixel-size-m = "),
         (["sweep", "--config", "/nonexistent/sweep.toml", "--out", "{tmp}"], "does not exist"),
         (["phase-diagram", "classify", "/nonexistent/experiments.csv", "--out", "{tmp}"],
          "does not exist"),
