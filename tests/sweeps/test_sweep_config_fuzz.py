@@ -48,3 +48,16 @@ def test_a_grid_too_large_is_refused_before_it_is_built():
         sw.expand_cases(Parameters.paper(), {"eta_o": list(range(1, 1001)),
                                              "K": list(range(1, 1001))},
                         numerics=Numerics(), runner="r")
+
+
+def test_a_base_file_named_with_a_newline_gives_a_one_line_error():
+    """Hypothesis found it: a control character in a path must not split the message."""
+    doc = {"parameters": [], "sweep": {"base": "x\ny"}}
+    with mock.patch("photoporo.io.casefile.read_toml_file", return_value=doc):
+        try:
+            sw.load_sweep_config("fuzz.toml")
+        except ValueError as exc:
+            assert "\n" not in str(exc), str(exc)
+            assert "'x\\ny'" in str(exc)
+        else:  # pragma: no cover
+            raise AssertionError("a [parameters] array of tables was accepted")

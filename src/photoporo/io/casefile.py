@@ -57,12 +57,19 @@ def read_toml_file(path: str | Path, what: str) -> dict[str, Any]:
         raise ValueError(msg) from None
 
 
+def shown_path(path: str | Path) -> str:
+    """``path`` as a message shows it: as is, or quoted with escapes if it holds a control
+    character (a newline in a folder name must not split a one-line error)."""
+    text = str(path)
+    return text if text.isprintable() else repr(text)
+
+
 def _table(data: dict[str, Any], key: str, path: Path) -> dict[str, Any]:
     """``data[key]`` (popped) as a table; a number, string or array of tables is refused."""
     value = data.pop(key, {})
     if not isinstance(value, dict):
         kind = "an array of tables" if isinstance(value, list) else type(value).__name__
-        msg = (f"{key} in {path} is {kind} ({value!r:.40}); give one [{key}] table of "
+        msg = (f"{key} in {shown_path(path)} is {kind} ({value!r:.40}); give one [{key}] table of "
                "NAME = VALUE lines.")
         raise ValueError(msg)
     return dict(value)
@@ -79,19 +86,21 @@ def load_toml(path: str | Path) -> tuple[Parameters, Numerics]:
     numerics = _table(data, "numerics", path)
     for key, value in data.items():
         if isinstance(value, dict):
-            msg = (f"unknown table [{key}] in {path}; valid tables are [parameters] and "
-                   "[numerics].")
+            msg = (f"unknown table [{key}] in {shown_path(path)}; valid tables are "
+                   "[parameters] and [numerics].")
             raise ValueError(with_hint(msg, [key], _TABLES))
         params[key] = value
     if "output_times" in numerics:
         value = numerics["output_times"]
         if isinstance(value, str) or not isinstance(value, list | tuple):
-            msg = (f"output_times = {value!r} is not a list of times (in {path.name}); give "
-                   "a list of numbers in [0, t_end] s, e.g. [0.5, 1.0].")
+            msg = (f"output_times = {value!r} is not a list of times (in "
+                   f"{shown_path(path.name)}); give a list of numbers in [0, t_end] s, "
+                   "e.g. [0.5, 1.0].")
             raise ValueError(msg)
         numerics["output_times"] = tuple(value)
-    return (from_mapping(Parameters, params, where=path.name),
-            from_mapping(Numerics, numerics, where=path.name))
+    where = shown_path(path.name)
+    return (from_mapping(Parameters, params, where=where),
+            from_mapping(Numerics, numerics, where=where))
 
 
 def toml_template(params: Parameters | None = None, numerics: Numerics | None = None) -> str:
