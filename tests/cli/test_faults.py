@@ -65,6 +65,7 @@ def _kill_at_random_moments(tmp_path: Path, kills: int, seed: int) -> set[str]:
     return outcomes
 
 
+@pytest.mark.slow  # > 10 s; the default set keeps a faster test of the same kind
 def test_simulate_killed_at_random_moments_leaves_one_whole_run(tmp_path):
     """3 SIGKILLs at uniformly random moments of a run (20 in the slow variant)."""
     _kill_at_random_moments(tmp_path, kills=3, seed=12)

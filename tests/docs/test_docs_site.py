@@ -26,6 +26,7 @@ def _build(site: Path, *, execute: bool) -> subprocess.CompletedProcess:
                           timeout=1800)
 
 
+@pytest.mark.slow  # > 10 s; the default set keeps a faster test of the same kind
 def test_mkdocs_build_strict(tmp_path):
     proc = _build(tmp_path / "site", execute=False)
     assert proc.returncode == 0, proc.stderr[-3000:]

@@ -53,6 +53,11 @@ def _split_comment(line: str) -> tuple[str, str]:
     return line, ""
 
 
+# the experiment commands take 7-16 s each here and run again, on the same shipped data, in
+# tests/experiment/test_exp_commands.py: with -m slow only
+EXPERIMENT_COMMAND = re.compile(r"photoporo\s+(analyze|calibrate|compare)\b")
+
+
 def _cases():
     seen: dict[str, str] = {}
     for path in DOCUMENTS:
@@ -60,7 +65,8 @@ def _cases():
         for k, line in enumerate(documented_commands(path.read_text())):
             command, comment = _split_comment(line)
             command = INSTALL.sub("", command).strip()
-            marks = [pytest.mark.slow] if re.search(r"\bslow\b", comment) else []
+            marks = [pytest.mark.slow] if (re.search(r"\bslow\b", comment)
+                                           or EXPERIMENT_COMMAND.match(command)) else []
             if "not run by the tests" in comment:
                 marks.append(pytest.mark.skip(reason="marked: not run by the tests"))
             elif not command:

@@ -25,7 +25,12 @@ def test_notebook_is_stored_without_outputs(path):
             assert cell.outputs == [] and cell.execution_count is None, path.name
 
 
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+# experiment_vs_model runs the experiment analysis (14 s here): with -m slow only
+RUN_CASES = [pytest.param(p, id=p.name, marks=[pytest.mark.slow] if "experiment" in p.name else [])
+             for p in NOTEBOOKS]
+
+
+@pytest.mark.parametrize("path", RUN_CASES)
 def test_notebook_runs(path, monkeypatch):
     src = str(Path(__file__).resolve().parents[2] / "src")
     monkeypatch.setenv("PYTHONPATH", os.pathsep.join([src, os.environ.get("PYTHONPATH", "")]))

@@ -90,6 +90,7 @@ def test_engines_agree_on_the_paper_case():
     assert b.steps > 1000
 
 
+@pytest.mark.slow  # > 10 s; the default set keeps a faster test of the same kind
 def test_engines_agree_on_another_oil_rate_and_stiffness():
     """30 kcSt oil, 60 mL/min, a 5x stiffer pack: another front speed and pressure scale."""
     prm = Parameters.paper(eta_o=29.13, Q=60 * ML_MIN, K=1.0e6)

@@ -27,6 +27,7 @@ VARY_REAL = {"eta_o": [29.13, 291.3], "Q": [50 * ML_PER_MIN, 200 * ML_PER_MIN]}
 VOLATILE_REAL = ["wall_time_s", "kernel_load_s", "from_cache", "dataset", "dataset_file"]
 
 
+@pytest.mark.slow  # > 10 s; the default set keeps a faster test of the same kind
 def test_real_serial_processes_and_dask_identical(tmp_path):
     from distributed import Client, LocalCluster
 
