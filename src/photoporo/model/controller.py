@@ -16,8 +16,8 @@ port, and the model's own validity checks. The controller below knows nothing of
   errors from :mod:`.guards`.
 
 What is compiled is each stepper's Newton solve (:mod:`.kernel_numba` for the linear model);
-the loop stays in Python, where it costs ~25 us a step (measured by
-``benchmarks/bench_simulate.py``), a fifth of the paper case's solve.
+the loop stays in Python, where it and the steppers' bookkeeping cost ~60 us a step beside the
+~80 us of the compiled Newton solve (paper case, 200 cells; docs/performance.md, "One engine").
 """
 
 from __future__ import annotations
