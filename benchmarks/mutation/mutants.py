@@ -43,7 +43,8 @@ MOVED = {"exact/steady.py": "exact.py", "exact/transient.py": "exact_transient.p
          "sweeps/cases.py": "sweeps.py", "sweeps/store.py": "sweeps.py",
          "cli/__init__.py": "cli.py",
          "experiment/photoelastic/intensity.py": "experiment/photoelastic.py",
-         "experiment/photoelastic/calibration.py": "experiment/photoelastic.py"}
+         "experiment/photoelastic/calibration.py": "experiment/photoelastic.py",
+         "fit/result.py": "fit/least_squares.py"}
 
 KN = "model/kernel_numba.py"
 FITS = "phase/fits.py"
@@ -292,4 +293,10 @@ MUTANTS = [
            "return lam * eps_kk + 2.0 * G * eps_rr, lam * eps_kk + 2.0 * G * eps_tt",
            "return lam * eps_kk - 2.0 * G * eps_rr, lam * eps_kk + 2.0 * G * eps_tt",
            "effective_stresses: sign of 2G eps_rr (a survivor of the mutmut run)"),
+    # ---- added when the texts were brought up to date (numbers go on from 66) ------------
+    Mutant("model", "model/finite_strain_kernel.py",
+           "phiL[i] = phi0 + b * (Ji - 1.0) + pi / M",
+           "phiL[i] = phi0 + b * (Ji - 1.0)",
+           "finite strain, compiled residual (the default engine): storage p/M dropped from "
+           "the fluid content (#64 in the numpy reference)"),
 ]
