@@ -299,4 +299,9 @@ MUTANTS = [
            "phiL[i] = phi0 + b * (Ji - 1.0)",
            "finite strain, compiled residual (the default engine): storage p/M dropped from "
            "the fluid content (#64 in the numpy reference)"),
+    Mutant("model", "model/finite_strain_kernel.py",
+           "    return (G * (lt * lt - 1.0) + tau) / J\n",
+           "    return (G * (lt * lt - 1.0) + tau)\n",
+           "finite strain, compiled port hoop stress (the default engine): not divided by J "
+           "(Kirchhoff; #12 in hyperelastic.cauchy_effective)"),
 ]
