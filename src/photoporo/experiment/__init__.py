@@ -15,6 +15,9 @@ from .analysis import ExperimentAnalysis, analyze_experiment, read_analysis, wri
 from .compare import model_profiles, run_radius
 from .frames import FrameSequence, blue_channel, list_frames, read_frames, select_channel
 from .invasion import front_metrics, invaded_region, invasion_front, water_pixels
+from .kinematics import displacements, find_centre, fit_circle
+from .linking import link_particles, read_positions
+from .locate import locate_particles
 from .photoelastic import (
     Calibration,
     calibrate_F,
@@ -37,18 +40,12 @@ from .radial import (
     radial_average_image,
     radial_bin_edges,
 )
+from .settings import AnalysisSettings
 from .strain import best_fit_strain, fit_affine
-from .tracking import (
-    displacements,
-    find_centre,
-    fit_circle,
-    link_particles,
-    locate_particles,
-    read_positions,
-)
 
 __all__ = [
-    "Calibration", "ExperimentAnalysis", "FrameSequence", "analyze_experiment", "annulus_mean",
+    "AnalysisSettings", "Calibration", "ExperimentAnalysis", "FrameSequence",
+    "analyze_experiment", "annulus_mean",
     "best_fit_strain", "blue_channel", "calibrate_F", "calibrate_from_frames",
     "chain_anisotropy", "chain_sign", "delta_sigma_field", "delta_sigma_from_intensity",
     "displacements", "find_centre", "fit_F", "fit_affine", "fit_circle", "front_metrics",
