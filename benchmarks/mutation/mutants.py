@@ -43,7 +43,8 @@ MOVED = {"exact/steady.py": "exact.py", "exact/transient.py": "exact_transient.p
          "sweeps/cases.py": "sweeps.py", "sweeps/store.py": "sweeps.py",
          "cli/__init__.py": "cli.py",
          "experiment/photoelastic/intensity.py": "experiment/photoelastic.py",
-         "experiment/photoelastic/calibration.py": "experiment/photoelastic.py"}
+         "experiment/photoelastic/calibration.py": "experiment/photoelastic.py",
+         "fit/result.py": "fit/least_squares.py"}
 
 KN = "model/kernel_numba.py"
 FITS = "phase/fits.py"
@@ -93,8 +94,8 @@ MUTANTS = [
            "return (cw * relperm_water(S, p.S_ro, p.a_w), co * relperm_oil(S, p.S_wc, p.a_o),",
            "numpy engine: S_wc and S_ro swapped in the mobilities"),
     Mutant("model", "model/hyperelastic.py",
-           "return (G * (lr * lr - 1.0) + lam * lnJ) / J, (G * (lt * lt - 1.0) + lam * lnJ) / J",
-           "return (G * (lr * lr - 1.0) + lam * lnJ) / J, (G * (lt * lt - 1.0) + lam * lnJ)",
+           "return (G * (lr * lr - 1.0) + tau) / J, (G * (lt * lt - 1.0) + tau) / J",
+           "return (G * (lr * lr - 1.0) + tau) / J, (G * (lt * lt - 1.0) + tau)",
            "finite strain: Cauchy hoop stress not divided by J (Kirchhoff)"),
     Mutant("model", "model/porosity.py", "return phi0 + b * (J - 1.0) + p / M",
            "return phi0 + b * (J - 1.0)", "finite strain: fluid content without p/M"),
@@ -104,8 +105,8 @@ MUTANTS = [
            "return 2.0 * (lam + G) * eps0 + P_inj",
            "hoop_stress_at_port with -P_inj instead of -(1 - b) P_inj"),
     Mutant("exact+constitutive", "constitutive.py",
-           "s = np.clip(1.0 - np.asarray(S_w, dtype=float) / (1.0 - S_ro), 0.0, 1.0)",
-           "s = np.clip((1.0 - np.asarray(S_w, dtype=float) - S_ro) / (1.0 - S_ro), 0.0, 1.0)",
+           "return corey(1.0 - np.asarray(S_w, dtype=float) / (1.0 - S_ro), a_o)[0]",
+           "return corey((1.0 - np.asarray(S_w, dtype=float) - S_ro) / (1.0 - S_ro), a_o)[0]",
            "Corey oil: the textbook normalisation instead of the paper's"),
     Mutant("exact+constitutive", "constitutive.py",
            "return np.where(np.abs(s_t) > np.abs(s_r), diff, -diff)",
@@ -215,7 +216,7 @@ MUTANTS = [
            "if False and record.get(\"status\") == \"ok\"",
            "resume reuses a case whose dataset file is missing"),
     # ---- fit ---------------------------------------------------------------------------------
-    Mutant("fit", "fit/least_squares.py",
+    Mutant("fit", "fit/result.py",
            "t = float(stats.t.ppf(0.5 + confidence / 2, max(self.dof, 1)))",
            "t = float(stats.norm.ppf(0.5 + confidence / 2))",
            "parameter intervals with z instead of Student t"),
@@ -252,7 +253,7 @@ MUTANTS = [
            "        if path.stat().st_size != entry[\"bytes\"]:",
            "manifest check ignores the checksums"),
     Mutant("files+results", "io/results_folder.py",
-           "            if old.is_dir() and _complete(new):",
+           "            if _complete(new):",
            "            if False:", "recovery does not finish a half-done swap"),
     Mutant("files+results", "io/files.py", "        lock.acquire()",
            "        pass", "no lock: two runs write one folder (or one sweep folder)"),
@@ -278,18 +279,29 @@ MUTANTS = [
            "    if isinstance(exc, ConvergenceError | ModelValidityError):\n"
            "        return EXIT_USAGE, str(exc)",
            "a run that gives up exits 2 (bad input) instead of 1"),
-    Mutant("cli", "parameters.py", "return text.strip().lower() in (\"1\", \"true\", \"yes\")",
-           "return bool(text.strip())", "--set FLAG=false read as true",
+    Mutant("cli", "parameters.py", "            return word in _TRUE",
+           "            return bool(word)", "--set FLAG=false read as true",
            equivalent="no field of Parameters or Numerics is a bool: the branch is never taken"),
     Mutant("cli", "units.py", "si = q.to(target).magnitude", "si = q.magnitude",
            "--set with a unit not converted to SI"),
     # ---- added after the first run (numbers go on from 64) --------------------------------
     Mutant("model", "model/finite_strain.py",
-           "phiL = prm.phi + prm.b * (J - 1.0) + p / prm.M\n        kf, _",
-           "phiL = prm.phi + prm.b * (J - 1.0)\n        kf, _",
+           "phiL = lagrangian_porosity(J, p, prm.phi, prm.b, prm.M)\n        kf, _",
+           "phiL = lagrangian_porosity(J, p, prm.phi, prm.b, np.inf)\n        kf, _",
            "finite strain: storage p/M dropped from the residual's fluid content"),
     Mutant("exact+constitutive", "constitutive.py",
            "return lam * eps_kk + 2.0 * G * eps_rr, lam * eps_kk + 2.0 * G * eps_tt",
            "return lam * eps_kk - 2.0 * G * eps_rr, lam * eps_kk + 2.0 * G * eps_tt",
            "effective_stresses: sign of 2G eps_rr (a survivor of the mutmut run)"),
+    # ---- added when the texts were brought up to date (numbers go on from 66) ------------
+    Mutant("model", "model/finite_strain_kernel.py",
+           "phiL[i] = phi0 + b * (Ji - 1.0) + pi / M",
+           "phiL[i] = phi0 + b * (Ji - 1.0)",
+           "finite strain, compiled residual (the default engine): storage p/M dropped from "
+           "the fluid content (#64 in the numpy reference)"),
+    Mutant("model", "model/finite_strain_kernel.py",
+           "    return (G * (lt * lt - 1.0) + tau) / J\n",
+           "    return (G * (lt * lt - 1.0) + tau)\n",
+           "finite strain, compiled port hoop stress (the default engine): not divided by J "
+           "(Kirchhoff; #12 in hyperelastic.cauchy_effective)"),
 ]
