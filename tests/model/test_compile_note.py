@@ -39,6 +39,7 @@ def test_a_warm_cache_prints_nothing(capsys, monkeypatch):
     from photoporo.model.time_loop import Simulator
 
     Simulator(Parameters.paper(), Numerics(cells=10, t_end=0.01)).run()  # compiled and cached
+    capsys.readouterr()  # a cold cache (fresh install) printed the note just now
     monkeypatch.setattr(engine_numba, "_NOTE_DONE", False)
     engine_numba.compile_note()
     assert "compiling" not in capsys.readouterr().err
