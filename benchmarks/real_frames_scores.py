@@ -6,11 +6,13 @@ repository). Every frame is run blind, as a new user would: the nominal diameter
 (2 x the median reference radius of each size class), ``channel="auto"``, ``detector="auto"``,
 every other setting at its default. Columns:
 
-- ``found``: fraction of the reference disks with a detection within d/4 (target >= 95 %);
+- ``found``: fraction of the reference disks with a detection within d/4 (target >= 95 %),
+  d the nominal diameter of the reference disk's size class;
 - ``false``: fraction of the detections with no reference disk within d/4 (<= 3 %); on
-  static_IMG_0765, whose reference covers only the central area, only detections inside the
-  references' convex hull count;
-- ``err/d``: median centre error of the disks found / d (<= 0.03);
+  static_IMG_0765, whose reference labels only part of the disks in view (also inside its
+  hull), only the detections that conflict with it (a circle whose centre is closer than
+  0.75 (r + r_ref) to a reference disk it does not match);
+- ``err/d``: median centre error / d of the disks found (<= 0.03);
 - ``class``: size classes right, by the radius the rim fit measures (>= 95 %; bidisperse
   frames only);
 - ``cpu s``: CPU time of the locate call (one core), and the detector and channel chosen.
@@ -65,7 +67,8 @@ def row(name: str, image: np.ndarray, t, ds_px) -> dict:
            "channel": info.get("channel", ""), "cpu_s": cpu}
     if t is None:
         return out
-    s = score(f["x_px"], f["y_px"], t, min(ds_px), hull_only=name in PARTIAL_REFERENCE)
+    s = score(f["x_px"], f["y_px"], t, r_px=f["r_px"] if "r_px" in f else None,
+              partial=name in PARTIAL_REFERENCE)
     out.update(found=s["found"], false=s["false"], err_d=s["median_error_d"])
     if len(ds_px) > 1 and s["ok"].any():
         pred = f["size_class"].to_numpy()[s["idx"]][s["ok"]]

@@ -60,26 +60,41 @@ def nominal_diameters_px(t: pd.DataFrame) -> list[float]:
     return [float(2 * t["r_px"].median())]
 
 
-def score(x, y, t: pd.DataFrame, d_px: float, *, hull_only: bool = False) -> dict:
-    """found (reference disks with a detection within d/4), false (detections with no
-    reference disk within d/4; with ``hull_only``, only those inside the references' convex
-    hull shrunk by d/2, where the reference is complete), median error / d."""
+def reference_diameters_px(t: pd.DataFrame) -> np.ndarray:
+    """Each reference disk's nominal diameter: its size class's (``nominal_diameters_px``) [px]."""
+    ds = nominal_diameters_px(t)
+    if len(ds) == 1:
+        return np.full(len(t), ds[0])
+    return np.where(t["color"].to_numpy() == "r", max(ds), min(ds))
+
+
+def score(x, y, t: pd.DataFrame, *, r_px=None, partial: bool = False) -> dict:
+    """Detections (x, y) [px] against the reference ``t``, each disk judged by its own size
+    class's nominal diameter d:
+
+    - found: fraction of the reference disks with a detection within d/4;
+    - false: fraction of the detections with no reference disk within d/4 of its own class;
+      with ``partial`` (a reference that labels only some of the disks in view), only the
+      detections that *conflict* with the reference count: centre closer than
+      0.75 (r + r_ref) to a reference disk (a circle sitting on a disk the reference places
+      elsewhere), where ``r_px`` is the detection's radius (default the smallest class's);
+      detections where the reference has no disk are not judged;
+    - median_error_d: median over the disks found of the centre error / d.
+    Also ``idx`` (nearest detection of each reference disk) and ``ok`` (found).
+    """
     xy = np.c_[x, y]
     txy = t[["x", "y"]].to_numpy()
+    d_ref = reference_diameters_px(t)
     if len(xy) == 0:
-        return {"found": 0.0, "false": 0.0, "median_error_d": np.inf, "idx": np.array([])}
+        return {"found": 0.0, "false": 0.0, "median_error_d": np.inf, "idx": np.array([]),
+                "ok": np.zeros(len(t), bool)}
     dist, idx = cKDTree(xy).query(txy)
-    ok = dist < 0.25 * d_px
-    d2, _ = cKDTree(txy).query(xy)
-    fp = d2 >= 0.25 * d_px
-    if hull_only:
-        from matplotlib.path import Path as MPath
-        from scipy.spatial import ConvexHull
-
-        hull = ConvexHull(txy)
-        inside = MPath(txy[hull.vertices]).contains_points(xy, radius=-0.5 * d_px)
-        inside |= MPath(txy[hull.vertices]).contains_points(xy, radius=0.5 * d_px)
-        fp = fp & inside
+    ok = dist < 0.25 * d_ref
+    d2, j = cKDTree(txy).query(xy)
+    fp = d2 >= 0.25 * d_ref[j]
+    if partial:
+        r = np.full(len(xy), 0.5 * d_ref.min()) if r_px is None else np.asarray(r_px, float)
+        fp &= d2 < 0.75 * (r + t["r_px"].to_numpy()[j])
     return {"found": float(ok.mean()), "false": float(fp.sum() / max(len(xy), 1)),
-            "median_error_d": float(np.median(dist[ok]) / d_px) if ok.any() else np.inf,
+            "median_error_d": float(np.median(dist[ok] / d_ref[ok])) if ok.any() else np.inf,
             "idx": idx, "ok": ok}

@@ -31,7 +31,7 @@ def _locate(name, **kw):
 @pytest.mark.parametrize("name", SMALL)
 def test_small_real_frames_every_target(name):
     t, ds, f, info = _locate(name)
-    s = score(f["x_px"], f["y_px"], t, min(ds))
+    s = score(f["x_px"], f["y_px"], t)
     assert s["found"] >= 0.95, (s, info)
     assert s["false"] <= 0.03, (s, info)
     assert s["median_error_d"] <= 0.03, s
@@ -43,7 +43,7 @@ def test_small_real_frames_every_target(name):
 def test_video_frame_4k_every_disk():
     """3840 x 2160, d = 172 px: the frame the speed target is set on."""
     t, ds, f, info = _locate("video_trial")
-    s = score(f["x_px"], f["y_px"], t, min(ds))
+    s = score(f["x_px"], f["y_px"], t)
     assert info["detector"] == "rim"
     assert s["found"] >= 0.95, s
     assert s["false"] <= 0.03, s
@@ -55,7 +55,7 @@ def test_bidisperse_static_frame_recall_and_classes():
     """4032 x 1788, 151 / 190 px disks: recall, centring and size classes against the
     (partial) reference."""
     t, ds, f, info = _locate("static_IMG_0765")
-    s = score(f["x_px"], f["y_px"], t, min(ds))
+    s = score(f["x_px"], f["y_px"], t)
     assert s["found"] >= 0.95, s
     assert s["median_error_d"] <= 0.03, s
     pred = f["size_class"].to_numpy()[s["idx"]][s["ok"]]

@@ -259,7 +259,7 @@ def run_compare(args: argparse.Namespace) -> int:
 # ---- parser ----------------------------------------------------------------------------------
 #: RimSettings' defaults, shown in --help without importing the experiment package while the
 #: parser is built (tests/experiment/test_exp_rim.py asserts they equal RimSettings()).
-RIM_DEFAULTS = {"min_rim_support": 0.5, "max_overlap": 0.1, "min_inside": 0.6,
+RIM_DEFAULTS = {"min_rim_support": 0.5, "max_overlap": 0.2, "min_inside": 0.6,
                 "rim_tolerance": 0.04, "radius_tolerance": 0.12, "hough_threshold": 0.2,
                 "min_edge_percentile": 80.0, "downsample_d_px": 32.0}
 _RIM_HELP = {

@@ -7,14 +7,23 @@ transform of the image gradient. This detector
 1. **downsamples** the frame by an integer factor s = max(1, floor(d_min / ``downsample_d_px``))
    (block mean), so that the smallest class spans about 32 px: the Hough cost is then linear in
    the number of pixels and independent of d (measured in ``benchmarks/bench_analysis.py``);
-2. makes a **Canny edge map** of it (:func:`skimage.feature.canny`, sigma 1 px of the
-   downsampled frame, hysteresis thresholds at the 80th and 90th percentiles of the gradient
-   magnitude: relative, so that the lighting and the camera's gain do not matter);
-3. takes the peaks of :func:`skimage.transform.hough_circle` over each size class's radius range
-   r (1 +- ``radius_tolerance``) (the best radius per pixel; maxima of its normalised vote over
-   a window of +- 0.5 r, vote >= ``hough_threshold``; what ``hough_circle_peaks`` does with
-   ``min_xdistance = min_ydistance = 0.5 r``, 10 x faster): the **candidates**;
-4. **refines** every candidate on the full-resolution frame: along ``N_RAYS`` rays from the
+2. makes two **Canny edge maps** of it (:func:`skimage.feature.canny`, sigma 1 px of the
+   downsampled frame, hysteresis thresholds at quantiles of the gradient magnitude: relative,
+   so that the lighting and the camera's gain do not matter): ``EDGE_QUANTILES`` = the 80th /
+   90th percentiles (strong rims only) and, from d = ``FAINT_RIM_MIN_PX`` on, the 60th / 80th
+   (also faint rims: in a dense pack the rims' blurred steps cover ~20-25 % of the pixels, so
+   with fringes in the frame a pale disk's rim falls below the 90th percentile; measured on
+   test2_1 of the shared photos, whose palest disk had no candidate with the first map alone);
+3. takes the peaks of :func:`skimage.transform.hough_circle` of each map over each size
+   class's radius range r (1 +- ``radius_tolerance``) (the best radius per pixel; maxima of
+   its normalised vote over a window of +- 0.5 r, vote >= ``hough_threshold``; what
+   ``hough_circle_peaks`` does with ``min_xdistance = min_ydistance = 0.5 r``, 10 x faster):
+   the **candidates** (the union over the maps, repeats within 0.1 r dropped);
+4. **refines** every candidate on the full-resolution frame, started from the Hough radius and,
+   where that fails (support < ``min_rim_support``), again from every class's nominal radius
+   (a small disk among large ones often peaks at the top of its class's range, on the circle
+   through its neighbours' rims; the start of highest support is kept; a restart may move the
+   centre by ``RESTART_SHIFT`` r at most): along ``N_RAYS`` rays from the
    centre, the radius of the strongest radial intensity step within r (1 +- 0.15) (parabolic
    sub-sample vertex), then a least-squares circle through those rim points (Kasa fit), outliers
    beyond ``rim_tolerance`` dropped, three times about the moving centre;
@@ -22,7 +31,8 @@ transform of the image gradient. This detector
    the frame whose rim point lies within ``rim_tolerance`` of the fitted circle) at least
    ``min_rim_support``; at most ``max_overlap`` interpenetration with a stronger (higher support)
    kept disk (centre distance >= (1 - max_overlap)(r_i + r_j)); at least ``min_inside`` of the
-   circle inside the frame; a fitted radius within the classes' range.
+   circle inside the frame; a fitted radius within the classes' range; then the partly hidden
+   disks, judged on the part of their rim that no kept disk covers (:func:`reject`).
 
 Each disk then takes the size class nearest its fitted radius (in log r). No assumption is made
 about the interior: the centrosymmetry of the interior is reported elsewhere, never used here.
@@ -41,6 +51,16 @@ SEARCH_BAND = 0.15  # rim searched within r (1 +- SEARCH_BAND) along each ray: t
 # radius range (+- 0.12) and a margin for its radius step on the downsampled frame [-]
 MIN_BAND_PX = 3.0  # ... and at least +- 3 px (small disks: the blur and a rim line's width)
 MIN_TOL_PX = 1.0  # least rim tolerance [px]: sub-pixel rims on sharp small disks
+RESTART_SHIFT = 0.25  # a restart (step 4) looks for a disk about the candidate's centre: it
+# may move it by at most 0.25 r (else the circle tangent inside a larger disk wins) [-]
+MIN_VISIBLE = 0.4  # least fraction of a partly hidden disk's rays not covered (step 5) [-]
+EDGE_QUANTILES = ((0.8, 0.9), (0.6, 0.8))  # Canny hysteresis (low, high) quantiles of each
+# edge map of the Hough stage [-] (module docstring, step 2)
+FAINT_RIM_MIN_PX = 64.0  # the second (faint-rim) edge map from this smallest d on [px]: where
+# the rim detector is the automatic choice's only detector (locate.AUTO_RIM_ONLY_PX). Below,
+# the template finds faint disks by their interior, and the faint map's circles through a lens
+# spot's slope (synthetic lens look, d = 57 px: 27 of 38 disks replaced by circles tangent
+# inside them, support 0.5-0.56 against the true rims' 0.31-0.67) would outscore it.
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -55,8 +75,12 @@ class RimSettings:
             in (0, 1]. A disk's rim is visible along most of its circumference (contacts
             included: two touching rims make one edge); a circle through a gap or through the
             arcs of three neighbours is supported along a small fraction.
-        max_overlap: largest interpenetration of two kept disks as a fraction of the sum of
-            their radii [-], in [0, 1): disks do not interpenetrate by more than a few %.
+        max_overlap: largest apparent interpenetration of two kept disks as a fraction of
+            the sum of their radii [-], in [0, 1). Disks do not interpenetrate, but thick disks
+            seen in perspective (their side walls visible away from the optical axis) appear
+            to: up to 0.21 between the reference circles of the shared photo
+            static_IMG_0765 (0.07 on the others); a circle in a gap or through neighbours'
+            arcs overlaps them by far more.
         min_inside: least fraction of the circle inside the frame [-], in (0, 1].
         rim_tolerance: distance from the circle within which a rim point supports it, as a
             fraction of r [-] (at least ``MIN_TOL_PX`` = 1 px), in (0, 0.25].
@@ -70,7 +94,7 @@ class RimSettings:
     radius_tolerance: float = 0.12
     hough_threshold: float = 0.2
     min_rim_support: float = 0.5
-    max_overlap: float = 0.1
+    max_overlap: float = 0.2
     min_inside: float = 0.6
     rim_tolerance: float = 0.04
     downsample_d_px: float = 32.0
@@ -108,12 +132,14 @@ def downsample(image: np.ndarray, factor: int) -> np.ndarray:
     return a.reshape(H // factor, factor, W // factor, factor).mean(axis=(1, 3))
 
 
-def edge_map(image: np.ndarray) -> np.ndarray:
-    """Canny edges (sigma 1 px, hysteresis at the 80th/90th gradient percentiles)."""
+def edge_map(image: np.ndarray, quantiles: tuple[float, float] = EDGE_QUANTILES[0]
+             ) -> np.ndarray:
+    """Canny edges (sigma 1 px, hysteresis at the (low, high) ``quantiles`` of the gradient
+    magnitude [-])."""
     from skimage.feature import canny
 
-    return canny(np.asarray(image, float), sigma=1.0, low_threshold=0.8,
-                 high_threshold=0.9, use_quantiles=True)
+    return canny(np.asarray(image, float), sigma=1.0, low_threshold=quantiles[0],
+                 high_threshold=quantiles[1], use_quantiles=True)
 
 
 def hough_candidates(image: np.ndarray, radii_px, *, settings: RimSettings
@@ -127,10 +153,10 @@ def hough_candidates(image: np.ndarray, radii_px, *, settings: RimSettings
     radii = np.sort(np.asarray(radii_px, float))
     s = max(1, int(math.floor(2 * radii[0] / settings.downsample_d_px)))
     small = downsample(image, s)
-    edges = edge_map(small)
     out = []
     tol = settings.radius_tolerance
-    for r in radii:
+    maps = EDGE_QUANTILES if 2 * radii[0] >= FAINT_RIM_MIN_PX else EDGE_QUANTILES[:1]
+    for edges, r in ((edge_map(small, q), r) for q in maps for r in radii):
         lo, hi = r * (1 - tol) / s, r * (1 + tol) / s
         rs = np.arange(max(2, int(math.floor(lo))), int(math.ceil(hi)) + 1)
         acc = hough_circle(edges, rs, normalize=True)
@@ -242,73 +268,124 @@ def _support(rim, inside, r, tol):
     return np.where(n_in > 0, on.sum(axis=1) / np.maximum(n_in, 1), 0.0)
 
 
-def refine_rims(image: np.ndarray, x, y, r, *, settings: RimSettings, iterations: int = 3
-                ) -> dict:
+def refine_rims(image: np.ndarray, x, y, r, *, settings: RimSettings, iterations: int = 3,
+                max_shift: float = 0.5) -> dict:
     """Sub-pixel centres and radii of candidate disks and their rim support (step 4).
 
     Each iteration fits a circle to the rim points of either sign about the current circle;
     every disk keeps the state (the candidate included) of highest support, so a fit pulled
     by fringes or a neighbour never replaces a better-supported circle. Candidates supported
-    along less than half ``min_rim_support`` at the start are not moved (cost only).
+    along less than half ``min_rim_support`` at the start are not moved (cost only); a fit
+    that moves the centre by more than ``max_shift`` r [-] or the radius by more than the
+    searched band is not taken (it ran onto a neighbour's rim).
 
     Returns dict of ``x_px``, ``y_px``, ``r_px`` [px], ``support`` [-] (fraction of the rays
-    inside the frame whose rim point is within ``rim_tolerance`` r of the circle) and
-    ``inside`` [-] (fraction of the circle inside the frame).
+    inside the frame whose rim point is within ``rim_tolerance`` r of the circle),
+    ``inside`` [-] (fraction of the circle inside the frame), and per ray (n, ``N_RAYS``)
+    ``on`` (its rim point supports the circle) and ``ray_inside`` (inside the frame).
     """
     img = np.asarray(image, float)
     x, y, r = (np.asarray(v, float).copy() for v in (x, y, r))
     if len(x) == 0:
-        z = np.empty(0)
-        return {"x_px": z, "y_px": z, "r_px": z, "support": z, "inside": z}
+        z, zr = np.empty(0), np.zeros((0, N_RAYS), bool)
+        return {"x_px": z, "y_px": z, "r_px": z, "support": z, "inside": z, "on": zr,
+                "ray_inside": zr}
     g_min = edge_strength_threshold(img, settings.min_edge_percentile)
     r0 = r.copy()
+    n = len(x)
     best = {"x_px": x.copy(), "y_px": y.copy(), "r_px": r.copy(),
-            "support": np.full(len(x), -1.0), "inside": np.zeros(len(x))}
+            "support": np.full(n, -1.0), "inside": np.zeros(n),
+            "on": np.zeros((n, N_RAYS), bool), "ray_inside": np.zeros((n, N_RAYS), bool)}
     cur = [np.stack([x, x]), np.stack([y, y]), np.stack([r, r])]  # per sign
+    act = np.arange(n)  # the disks still refined (all of them, then the hopeful ones)
     for it in range(iterations + 1):
-        for s in range(2):
-            cx, cy, cr = cur[0][s], cur[1][s], cur[2][s]
+        # at the start both signs' states are the candidate: its rim points are sampled once
+        for s in range(1 if it == 0 else 2):
+            if len(act) == 0:
+                break
+            cx, cy, cr = cur[0][s][act], cur[1][s][act], cur[2][s][act]
             rim, inside = _rim_points(img, cx, cy, cr, g_min)
             tol = np.maximum(MIN_TOL_PX, settings.rim_tolerance * cr)
-            sup = _support(rim[s], inside, cr, tol)
-            better = sup >= best["support"]  # ties: the later (refined) state
-            for key, v in (("x_px", cx), ("y_px", cy), ("r_px", cr), ("support", sup),
-                           ("inside", inside.sum(axis=1) / N_RAYS)):
-                best[key] = np.where(better, v, best[key])
+            for ss in ((0, 1) if it == 0 else (s,)):
+                on = np.abs(rim[ss] - cr[:, None]) <= tol[:, None]
+                sup = _support(rim[ss], inside, cr, tol)
+                better = sup >= best["support"][act]  # ties: the later (refined) state
+                for key, v in (("x_px", cx), ("y_px", cy), ("r_px", cr), ("support", sup),
+                               ("inside", inside.sum(axis=1) / N_RAYS), ("on", on),
+                               ("ray_inside", inside)):
+                    b = better if v.ndim == 1 else better[:, None]
+                    best[key][act] = np.where(b, v, best[key][act])
             if it == iterations:
                 continue
             if it == 0:  # candidates far from any rim are not refined further
-                hopeless = best["support"] < 0.5 * settings.min_rim_support
-            xn, yn, rn = _fit_circles(cx, cy, cr, rim[s], tol)
-            # a fit may not run away from the candidate (onto a neighbour's rim)
-            bad = hopeless | ~np.isfinite(xn + yn + rn) | (np.hypot(xn - x, yn - y) > 0.5 * r0) | (
-                np.abs(rn - r0) > np.maximum(SEARCH_BAND * r0, MIN_BAND_PX))
-            cur[0][s] = np.where(bad, cx, xn)
-            cur[1][s] = np.where(bad, cy, yn)
-            cur[2][s] = np.where(bad, cr, rn)
+                hopeful = best["support"][act] >= 0.5 * settings.min_rim_support
+                act, rim, inside, tol = act[hopeful], rim[:, hopeful], inside[hopeful], tol[
+                    hopeful]
+                cx, cy, cr = cx[hopeful], cy[hopeful], cr[hopeful]
+            for ss in ((0, 1) if it == 0 else (s,)):
+                xn, yn, rn = _fit_circles(cx, cy, cr, rim[ss], tol)
+                # a fit may not run away from the candidate (onto a neighbour's rim)
+                x0, y0, ra = x[act], y[act], r0[act]
+                bad = ~np.isfinite(xn + yn + rn) | (np.hypot(xn - x0, yn - y0) > max_shift * ra) | (
+                    np.abs(rn - ra) > np.maximum(SEARCH_BAND * ra, MIN_BAND_PX))
+                cur[0][ss][act] = np.where(bad, cx, xn)
+                cur[1][ss][act] = np.where(bad, cy, yn)
+                cur[2][ss][act] = np.where(bad, cr, rn)
     return best
+
+
+def _overlaps(x, y, r, kept, i, max_overlap) -> bool:
+    if not kept:
+        return False
+    k = np.asarray(kept)
+    return bool(np.any(np.hypot(x[k] - x[i], y[k] - y[i]) < (1 - max_overlap) * (r[k] + r[i])))
 
 
 def reject(found: dict, radii_px, *, settings: RimSettings) -> np.ndarray:
     """Indices of the disks kept by support, radius range, frame border and overlap (step 5),
-    strongest (highest support) first."""
+    strongest (highest support) first.
+
+    Then a second pass for the partly hidden: a disk under its neighbours (thick disks seen in
+    perspective, a disk tilted under another) shows its rim only where they do not cover it.
+    Of the candidates left with at least half ``min_rim_support``, one is kept if its
+    support over the rays *not* inside a kept disk (within ``rim_tolerance`` of its rim) is at
+    least ``min_rim_support``, those rays at least ``MIN_VISIBLE`` of all, and it overlaps no
+    kept disk by more than ``max_overlap`` (a circle in a gap overlaps its neighbours by far
+    more, so this never admits one).
+    """
     radii = np.asarray(radii_px, float)
     r = found["r_px"]
     lo = radii.min() * (1 - settings.radius_tolerance - 0.05)
     hi = radii.max() * (1 + settings.radius_tolerance + 0.05)
-    ok = (found["support"] >= settings.min_rim_support) & (
-        found["inside"] >= settings.min_inside) & (r >= lo) & (r <= hi)
+    plausible = (found["inside"] >= settings.min_inside) & (r >= lo) & (r <= hi)
+    ok = plausible & (found["support"] >= settings.min_rim_support)
     idx = np.flatnonzero(ok)
     idx = idx[np.argsort(-found["support"][idx], kind="stable")]
     kept: list[int] = []
     x, y = found["x_px"], found["y_px"]
     for i in idx:
-        if kept:
-            k = np.asarray(kept)
-            dist = np.hypot(x[k] - x[i], y[k] - y[i])
-            if np.any(dist < (1 - settings.max_overlap) * (r[k] + r[i])):
-                continue
-        kept.append(int(i))
+        if not _overlaps(x, y, r, kept, i, settings.max_overlap):
+            kept.append(int(i))
+    if "on" not in found:
+        return np.asarray(kept, int)
+    rest = np.flatnonzero(plausible & ~ok & (found["support"] >= 0.5 * settings.min_rim_support))
+    rest = rest[np.argsort(-found["support"][rest], kind="stable")]
+    th = np.linspace(0, 2 * np.pi, N_RAYS, endpoint=False)
+    for i in rest:
+        if not kept or _overlaps(x, y, r, kept, i, settings.max_overlap):
+            continue
+        k = np.asarray(kept)
+        near = k[np.hypot(x[k] - x[i], y[k] - y[i]) < r[k] + r[i]]
+        if len(near) == 0:
+            continue
+        tol = max(MIN_TOL_PX, settings.rim_tolerance * r[i])
+        px_, py_ = x[i] + r[i] * np.cos(th), y[i] + r[i] * np.sin(th)
+        hidden = (np.hypot(px_[:, None] - x[near], py_[:, None] - y[near]) < r[near] + tol
+                  ).any(axis=1)
+        vis = found["ray_inside"][i] & ~hidden
+        if vis.sum() >= MIN_VISIBLE * N_RAYS and found["on"][i][vis].mean() >= (
+                settings.min_rim_support):
+            kept.append(int(i))
     return np.asarray(kept, int)
 
 
@@ -317,6 +394,22 @@ def size_classes(r_px, radii_px) -> np.ndarray:
     radii = np.asarray(radii_px, float)
     r = np.asarray(r_px, float)
     return np.argmin(np.abs(np.log(r[:, None] / radii[None, :])), axis=1).astype(int)
+
+
+def _unique_candidates(cand: np.ndarray) -> np.ndarray:
+    """Candidates (x, y, r) without the repeats of the edge maps: of candidates within 0.1 r
+    of each other with radii within 10 %, the first (the strong edge map's) is kept."""
+    if len(cand) < 2:
+        return cand
+    from scipy.spatial import cKDTree
+
+    pairs = cKDTree(cand[:, :2]).query_pairs(0.1 * float(cand[:, 2].max()), output_type="ndarray")
+    i, j = pairs.min(axis=1), pairs.max(axis=1)
+    rep = (np.hypot(*(cand[i, :2] - cand[j, :2]).T) <= 0.1 * np.minimum(cand[i, 2], cand[j, 2])
+           ) & (np.abs(cand[i, 2] - cand[j, 2]) <= 0.1 * np.minimum(cand[i, 2], cand[j, 2]))
+    drop = np.zeros(len(cand), bool)
+    drop[j[rep]] = True  # j > i: the later repeat (chains of repeats: all but the first)
+    return cand[~drop]
 
 
 def detect_rims(image: np.ndarray, diameters_px, *, settings: RimSettings | None = None
@@ -336,10 +429,26 @@ def detect_rims(image: np.ndarray, diameters_px, *, settings: RimSettings | None
     st = RimSettings() if settings is None else settings
     radii = 0.5 * np.sort(np.asarray(diameters_px, float))
     img = np.asarray(image, float)
-    cand = hough_candidates(img, radii, settings=st)
+    cand = _unique_candidates(hough_candidates(img, radii, settings=st))
     found = refine_rims(img, cand[:, 0], cand[:, 1], cand[:, 2], settings=st)
+    # candidates that fail from their Hough radius: again from every class's nominal radius
+    # (unless within 3 % of it); the start of highest support is kept
+    fail = np.flatnonzero(found["support"] < st.min_rim_support)
+    starts, owner = [], []
+    for r in radii:
+        other = fail[np.abs(cand[fail, 2] - r) > 0.03 * r]
+        starts.append(np.c_[cand[other, :2], np.full(len(other), r)])
+        owner.append(other)
+    starts, owner = np.concatenate(starts), np.concatenate(owner)
+    if len(owner):
+        again = refine_rims(img, starts[:, 0], starts[:, 1], starts[:, 2], settings=st,
+                            max_shift=RESTART_SHIFT)
+        order = np.argsort(again["support"], kind="stable")  # the best last: it wins below
+        better = again["support"][order] > found["support"][owner[order]]
+        for k in found:
+            found[k][owner[order][better]] = again[k][order][better]
     keep = reject(found, radii, settings=st)
-    out = {k: v[keep] for k, v in found.items()}
+    out = {k: v[keep] for k, v in found.items() if k not in ("on", "ray_inside")}
     out["size_class"] = size_classes(out["r_px"], radii)
     out["n_candidates"] = len(cand)
     return out
