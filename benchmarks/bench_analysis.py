@@ -108,8 +108,8 @@ def bench_sizes() -> None:
     import imageio.v3 as iio
 
     from photoporo.experiment import locate_particles, synthetic
+    from photoporo.experiment.detection.locate import AUTO_RIM_MIN_PX, choose_channel
     from photoporo.experiment.detection.rim import RimSettings
-    from photoporo.experiment.locate import AUTO_RIM_MIN_PX, choose_channel
 
     px = 1e-4
     rows = []

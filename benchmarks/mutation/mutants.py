@@ -157,7 +157,7 @@ MUTANTS = [
            "return 0.5 * (gx**2 + gy**2 + gd1**2 + gd2**2)",
            "return 0.25 * (gx**2 + gy**2 + gd1**2 + gd2**2)",
            "G^2 (numpy reference): factor 1/4 instead of 1/2"),
-    Mutant("experiment", "experiment/sizeclass.py", "    return order[cls]",
+    Mutant("experiment", "experiment/detection/sizeclass.py", "    return order[cls]",
            "    return cls", "size classes indexed in sorted, not the given, order"),
     # ---- phase diagrams and statistics -------------------------------------------------------
     Mutant("phase", FITS,

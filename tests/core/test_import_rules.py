@@ -25,12 +25,13 @@ NUMERICS = ("photoporo.units", "photoporo.validation", "photoporo.parameters", "
             "photoporo.phase.groups", "photoporo.phase.fits", "photoporo.phase.crossover",
             "photoporo.phase.traces", "photoporo.phase.experiments",
             "photoporo.phase.model_sweep", "photoporo.fit.problem", "photoporo.fit.profile",
-            "photoporo.experiment.detect", "photoporo.experiment.linking",
+            "photoporo.experiment.detection.detect", "photoporo.experiment.linking",
             "photoporo.experiment.tracking", "photoporo.experiment.strain",
             "photoporo.experiment.radial", "photoporo.experiment.plausibility",
             "photoporo.experiment.photoelastic.chains", "photoporo.experiment.synthetic",
-            "photoporo.experiment.sizeclass", "photoporo.experiment.modelfit",
-            "photoporo.experiment.modelfit_numba", "photoporo.experiment.detect_numba",
+            "photoporo.experiment.detection.sizeclass", "photoporo.experiment.detection.refine",
+            "photoporo.experiment.detection.refine_numba",
+            "photoporo.experiment.detection.detect_numba", "photoporo.experiment.detection.rim",
             "photoporo.experiment.radial_numba",
             "photoporo.experiment.photoelastic.gradient_numba")
 

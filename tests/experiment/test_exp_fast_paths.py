@@ -175,7 +175,11 @@ def test_correlate_equals_padded_fftconvolve():
     """The circular correlation of I - median at a fast FFT size plus median x sum(kernel)
     = padding with the median and scipy.signal.fftconvolve (1e-10 of the map's scale), for
     zero-mean templates and for a kernel of ones (the local norm's)."""
-    from photoporo.experiment.detect import correlate, correlate_reference, flat_disk_kernel
+    from photoporo.experiment.detection.detect import (
+        correlate,
+        correlate_reference,
+        flat_disk_kernel,
+    )
 
     rng = np.random.default_rng(8)
     for shape, kernel in [((97, 131), flat_disk_kernel(20.0)), ((64, 50), flat_disk_kernel(7.0)),
@@ -193,7 +197,7 @@ def test_correlate_equals_padded_fftconvolve():
 def test_window_maxima_equal_the_maximum_filter():
     """The compiled window maxima = (map == maximum_filter(map, 2m+1, nearest)) & (map >
     threshold), pixel for pixel, on smooth maps with plateaus, ties and border maxima."""
-    from photoporo.experiment.detect_numba import window_maxima
+    from photoporo.experiment.detection.detect_numba import window_maxima
 
     rng = np.random.default_rng(9)
     for m in (1, 3, 8):
@@ -211,7 +215,7 @@ def test_trackpy_python_engine_equals_numba():
     """The automatic detector choice runs trackpy's python engine on the first frame (no
     compilation): the same features as its numba engine (1e-12)."""
     from photoporo.experiment import synthetic
-    from photoporo.experiment.locate import _locate_trackpy
+    from photoporo.experiment.detection.locate import _locate_trackpy
 
     exp = synthetic.synthetic_experiment(synthetic.uniform_dilation(0.0), amplitudes=[0.0],
                                          cell_radius_m=8e-3, colour=False,

@@ -181,8 +181,8 @@ def test_independent_large_sharp_disks(look):
 def test_compiled_model_refinement_matches_numpy(sizes_px):
     """The numba passes of refine_model against the numpy reference (float32 temporaries
     there, float64 here: agreement to 2e-3 px, 50x below the 0.1 px accuracy target)."""
-    from photoporo.experiment.detect import detect_template
-    from photoporo.experiment.modelfit import refine_model
+    from photoporo.experiment.detection.detect import detect_template
+    from photoporo.experiment.detection.refine import refine_model
 
     sizes = [s * PX for s in sizes_px]
     exp = synthetic.synthetic_experiment(
@@ -202,7 +202,7 @@ def test_compiled_model_refinement_matches_numpy(sizes_px):
 def test_compiled_symmetry_score_matches_map_coordinates():
     """The numba symmetry score against scipy.ndimage.map_coordinates (order 1, nearest),
     including features at and beyond the frame's edge: the same numbers to round-off."""
-    from photoporo.experiment.modelfit import symmetry_score
+    from photoporo.experiment.detection.refine import symmetry_score
 
     rng = np.random.default_rng(1)
     img = rng.normal(100.0, 20.0, (60, 70))
@@ -216,7 +216,7 @@ def test_compiled_symmetry_score_matches_map_coordinates():
 def test_compiled_radial_profile_matches_numpy():
     """The numba pooled radial profile against the numpy bincount, features off the edge
     included: equal to round-off."""
-    from photoporo.experiment.detect import radial_profile
+    from photoporo.experiment.detection.detect import radial_profile
 
     rng = np.random.default_rng(2)
     img = rng.normal(100.0, 20.0, (60, 70))

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from independent_frames import draw, random_pack_sizes
 
-from photoporo.experiment.sizeclass import profile_class
+from photoporo.experiment.detection.sizeclass import profile_class
 
 
 @pytest.mark.parametrize("order", [(0, 1), (1, 0)])

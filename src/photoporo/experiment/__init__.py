@@ -13,6 +13,7 @@ Needs the ``images`` extra (trackpy, scikit-image, imageio).
 from . import synthetic
 from .analysis import ExperimentAnalysis, analyze_experiment, read_analysis, write_analysis
 from .compare import model_profiles, run_radius
+from .detection.locate import locate_particles
 from .frames import FrameSequence, blue_channel, list_frames, read_frames, select_channel
 from .invasion import front_metrics, invaded_region, invasion_front, water_pixels
 from .photoelastic import (
@@ -43,7 +44,6 @@ from .tracking import (
     find_centre,
     fit_circle,
     link_particles,
-    locate_particles,
     read_positions,
 )
 

@@ -17,11 +17,11 @@ import numpy as np
 import pandas as pd
 
 from ..parameters import check_positive as _check_positive
+from .detection.locate import parse_diameters
 from .detection.rim import RimSettings
 from .frames import CHANNELS, FrameSequence
 from .invasion import invasion_front
 from .linking import estimate_search_range, frame_counts, track_gaps
-from .locate import parse_diameters
 from .photoelastic.chains import SIGN_CONFIDENCE_MIN
 from .plausibility import PAPER_PACKING_FRACTION, check_features
 from .radial import radial_average, radial_bin_edges

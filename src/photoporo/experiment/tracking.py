@@ -16,8 +16,8 @@ import numpy as np
 import pandas as pd
 
 from ..parameters import check_positive as _check_positive
+from .detection.locate import feature_diameter_px, locate_particles  # noqa: F401  (re-export)
 from .linking import _require, frame_counts, link_particles, track_gaps  # noqa: F401
-from .locate import feature_diameter_px, locate_particles  # noqa: F401  (re-export)
 
 
 def fit_circle(x, y) -> tuple[float, float, float]:

@@ -4,7 +4,7 @@
 every particle drawn with its learned radial profile (step 4 of :mod:`.detect`), which removes
 the pull of the neighbours' edges; :func:`symmetry_score` measures how centrosymmetric a disk
 is about a located centre (the quality score of :mod:`.locate`). The compiled passes are in
-:mod:`.modelfit_numba`; the numpy code here is their reference.
+:mod:`.refine_numba`; the numpy code here is their reference.
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ def symmetry_score(image: np.ndarray, x_px, y_px, *, d_px: float, compiled: bool
     A disk of any look is centrosymmetric about its true centre, so the score is near 1 for a
     well-centred feature and falls for one sitting on a rim or between particles. Patches are
     sampled with bilinear interpolation at the sub-pixel centre (``compiled``: numba,
-    :func:`.modelfit_numba.symmetry_scores`; else :func:`scipy.ndimage.map_coordinates`).
+    :func:`.refine_numba.symmetry_scores`; else :func:`scipy.ndimage.map_coordinates`).
     """
     img = np.asarray(image, float)
     r = 0.5 * d_px
@@ -40,7 +40,7 @@ def symmetry_score(image: np.ndarray, x_px, y_px, *, d_px: float, compiled: bool
     inside = np.hypot(oy, ox) <= r
     oy, ox = oy[inside], ox[inside]
     if compiled:
-        from .modelfit_numba import symmetry_scores
+        from .refine_numba import symmetry_scores
 
         return symmetry_scores(img, np.asarray(x_px, float), np.asarray(y_px, float),
                                oy.astype(float), ox.astype(float))
@@ -72,7 +72,7 @@ def refine_model(image: np.ndarray, x_px, y_px, size_class, diameters_px, profil
 
     The iterations stop (after at least two) when 90 % of the centres moved less than
     ``tol_px`` in the last one, or after ``iterations``. ``compiled`` runs the two passes of
-    each step with numba (:mod:`.modelfit_numba`, the same arithmetic in float64; the numpy
+    each step with numba (:mod:`.refine_numba`, the same arithmetic in float64; the numpy
     code below is the reference and the fallback).
 
     Returns:
@@ -103,11 +103,11 @@ def refine_model(image: np.ndarray, x_px, y_px, size_class, diameters_px, profil
         tables[c] = (rcut, oy[near], ox[near], 1.0 / step, P, dP)
     if compiled and tables:
         try:
-            from . import modelfit_numba
+            from . import refine_numba
         except ImportError:  # pragma: no cover - numba is a core dependency
-            modelfit_numba = None
-        if modelfit_numba is not None:
-            return _refine_compiled(modelfit_numba, flat_img, (H, W), x, y, amp, cls, ds,
+            refine_numba = None
+        if refine_numba is not None:
+            return _refine_compiled(refine_numba, flat_img, (H, W), x, y, amp, cls, ds,
                                     tables, iterations, tol_px)
     for it in range(iterations):
         parts = []
@@ -183,7 +183,7 @@ def _work_buffers(n: int) -> list[np.ndarray]:
 
 
 def _refine_compiled(mn, flat_img, shape, x, y, amp, cls, ds, tables, iterations, tol_px):
-    """:func:`refine_model`'s iterations with the compiled passes of :mod:`.modelfit_numba`."""
+    """:func:`refine_model`'s iterations with the compiled passes of :mod:`.refine_numba`."""
     H, W = shape
     K = len(ds)
     empty = (0.0, np.empty(0, int), np.empty(0, int), 1.0, np.zeros(1), np.zeros(1))

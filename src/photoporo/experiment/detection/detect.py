@@ -25,7 +25,8 @@ All correlations are FFT-based (:func:`correlate`: real FFTs of a fast size, the
 spectrum computed once per template), so the cost per frame does not grow with d. With
 several size classes, each particle takes the class at whose scale the pack's pooled,
 radius-normalised profile matches its own profile best
-(:func:`photoporo.experiment.sizeclass.profile_class`), and each class learns its own template.
+(:func:`photoporo.experiment.detection.sizeclass.profile_class`), and each class learns its own
+template.
 Darker-than-background particles: ``invert``.
 """
 
@@ -37,7 +38,7 @@ import math
 import numpy as np
 from scipy import fft, ndimage, signal
 
-from .modelfit import refine_model
+from .refine import refine_model
 from .sizeclass import profile_class
 
 PROFILE_STEP_PX = 0.5  # radial bin of the learned profile [px]
@@ -116,14 +117,14 @@ def radial_profile(image: np.ndarray, x_px, y_px, *, rmax_px: float,
     """Mean intensity against distance from the given centres (all particles pooled).
 
     Returns (rho_grid [px], profile [counts]); bins nobody reached are interpolated.
-    ``compiled``: the sums by :func:`.modelfit_numba.pooled_profile_sums` (else numpy).
+    ``compiled``: the sums by :func:`.refine_numba.pooled_profile_sums` (else numpy).
     """
     h = int(math.ceil(rmax_px)) + 1
     x = np.asarray(x_px, float)
     y = np.asarray(y_px, float)
     n_bins = int(math.floor(rmax_px / step_px)) + 2
     if compiled:
-        from .modelfit_numba import pooled_profile_sums
+        from .refine_numba import pooled_profile_sums
 
         s, n = pooled_profile_sums(np.asarray(image, float), x, y, h, rmax_px + step_px,
                                    step_px, n_bins)

@@ -3,7 +3,7 @@
 Detectors (``detector=``):
 
 ``"template"``
-    :mod:`photoporo.experiment.detect`: a template matched to the particles' own measured
+    :mod:`photoporo.experiment.detection.detect`: a template matched to the particles' own measured
     radial profile, refined by least squares against a model of the whole frame. Works for
     any radially symmetric look (lens spot, flat disk, dark rim, dark particle with
     ``invert``) and several size classes.
@@ -59,13 +59,13 @@ import numpy as np
 import pandas as pd
 from scipy.spatial import cKDTree
 
-from ..parameters import check_positive as _check_positive
-from ..progress import progress_bar
+from ...parameters import check_positive as _check_positive
+from ...progress import progress_bar
+from ..frames import CHANNELS, FrameSequence, select_channel
+from ..trackpy_import import trackpy_module
 from .detect import detect_template, detect_with_profiles
-from .detection.rim import RimSettings, detect_rims, rim_support
-from .frames import CHANNELS, FrameSequence, select_channel
-from .modelfit import symmetry_score
-from .trackpy_import import trackpy_module
+from .refine import symmetry_score
+from .rim import RimSettings, detect_rims, rim_support
 
 DETECTORS = ("auto", "template", "trackpy", "rim")
 AUTO_RIM_MIN_PX = 40.0  # from this d on, "auto" tries the rim detector [px]
@@ -161,7 +161,7 @@ def choose_channel(frame: np.ndarray, ds_px, rim: RimSettings) -> tuple[str, dic
     """The channel that shows the rims best (module docstring) and the total support of each."""
     if np.asarray(frame).ndim == 2:
         return "gray", {}
-    from .detection.rim import downsample
+    from .rim import downsample
 
     s = max(1, int(np.floor(min(ds_px) / rim.downsample_d_px)))  # as the Hough stage does
     total = {}
@@ -219,7 +219,7 @@ def locate_particles(frames, *, particle_diameter_m, pixel_size_m: float,
     Returns:
         One row per feature: ``frame``, ``x_px``, ``y_px`` [px], ``d_m`` [m] (the size class's
         diameter), ``size_class`` (index into the sorted classes), ``symmetry`` [-] (see
-        :func:`~photoporo.experiment.modelfit.symmetry_score`; a diagnostic),
+        :func:`~photoporo.experiment.detection.refine.symmetry_score`; a diagnostic),
         ``rim_support`` [-] (:func:`~photoporo.experiment.detection.rim.rim_support`), with
         the rim detector ``r_px`` (fitted radius) [px], and the detector's own columns.
 

@@ -1,6 +1,6 @@
-"""Compiled (numba) passes of :func:`photoporo.experiment.modelfit.refine_model`.
+"""Compiled (numba) passes of :func:`photoporo.experiment.detection.refine.refine_model`.
 
-The same arithmetic as the numpy reference in ``modelfit.refine_model`` (float64 throughout
+The same arithmetic as the numpy reference in ``refine.refine_model`` (float64 throughout
 instead of its float32 temporaries), particle by particle and without the (n, offsets)
 temporaries: the model's scatter (pass 1), the residual image with its two medians (the
 background level and the residual's scale), and each particle's 3x3 normal equations (pass 2).
