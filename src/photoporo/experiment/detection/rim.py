@@ -412,6 +412,30 @@ def _unique_candidates(cand: np.ndarray) -> np.ndarray:
     return cand[~drop]
 
 
+def outer_rims(image: np.ndarray, found: dict, radii_px, *, settings: RimSettings) -> dict:
+    """Each kept disk's outermost supported concentric rim (step 4b).
+
+    A thick disk seen in perspective shows two concentric steps, its top face's edge and, ~10 %
+    farther out, its silhouette (the side wall between them); a rim drawn as a line has two
+    steps a line width apart. The refinement may settle on the inner one, whose radius then
+    calls a large disk small. Each disk is refined again from r (1 + ``SEARCH_BAND``); the
+    result replaces it if it is concentric (centre within ``rim_tolerance`` r, at least 1 px),
+    larger by more than twice the tolerance, within the classes' radius range and supported
+    along at least ``min_rim_support``.
+    """
+    if len(found["x_px"]) == 0:
+        return found
+    x, y, r = found["x_px"], found["y_px"], found["r_px"]
+    again = refine_rims(image, x, y, r * (1 + SEARCH_BAND), settings=settings,
+                        max_shift=RESTART_SHIFT)
+    tol = np.maximum(MIN_TOL_PX, settings.rim_tolerance * r)
+    hi = np.max(radii_px) * (1 + settings.radius_tolerance + 0.05)
+    take = (np.hypot(again["x_px"] - x, again["y_px"] - y) <= tol) & (
+        again["r_px"] > r + 2 * tol) & (again["r_px"] <= hi) & (
+        again["support"] >= settings.min_rim_support)
+    return {k: (np.where(take, again[k], v) if k in again else v) for k, v in found.items()}
+
+
 def detect_rims(image: np.ndarray, diameters_px, *, settings: RimSettings | None = None
                 ) -> dict:
     """Detect disks in one greyscale frame by their rims (steps 1-5 of the module).
@@ -449,6 +473,7 @@ def detect_rims(image: np.ndarray, diameters_px, *, settings: RimSettings | None
             found[k][owner[order][better]] = again[k][order][better]
     keep = reject(found, radii, settings=st)
     out = {k: v[keep] for k, v in found.items() if k not in ("on", "ray_inside")}
+    out = outer_rims(img, out, radii, settings=st)
     out["size_class"] = size_classes(out["r_px"], radii)
     out["n_candidates"] = len(cand)
     return out
