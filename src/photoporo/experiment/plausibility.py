@@ -22,7 +22,9 @@ Checks (thresholds in brackets):
   frame; the particles' extent outside 0.75-1.3 x 2R; < 0.25 x the smaller side: much
   smaller than the frame].
 - **centring**: fraction of features whose circle is not supported by the image's rims
-  (``rim_support`` < ``min_rim_support``) [> 5 %]: features on rims, in gaps or on fringes.
+  (``rim_support`` < ``min_rim_support``; of the template's and trackpy's features, those of
+  the first frame, the only ones it is measured on) [> 5 %]: features on rims, in gaps or on
+  fringes.
   (Interior centrosymmetry is not used: real disks have scratches, JPEG blocks and asymmetric
   fringes.)
 
@@ -141,8 +143,11 @@ def check_features(features: pd.DataFrame, *, pixel_size_m: float,
         elif cell_px < 0.25 * min(frame_shape[:2]):
             warn.append(f"scale: the cell (2R = {cell_px:.0f} px) is much smaller than the "
                         f"frame {frame_shape[1]}x{frame_shape[0]} px; check --pixel-size-m.")
-    if "rim_support" in features.columns:
-        off = float(np.mean(features["rim_support"].to_numpy(float) < min_rim_support))
+    sup = (features["rim_support"].to_numpy(float) if "rim_support" in features.columns
+           else np.empty(0))
+    sup = sup[np.isfinite(sup)]  # the template's and trackpy's: first frame only
+    if len(sup):
+        off = float(np.mean(sup < min_rim_support))
         out["off_centre_fraction"] = off
         if off > 0.05:
             fix = (f"raise --min-rim-support above {min_rim_support:g} to drop them"

@@ -175,13 +175,16 @@ def choose_channel(frame: np.ndarray, ds_px, rim: RimSettings) -> tuple[str, dic
 def quality_score(img, f: pd.DataFrame, ds_px, rim: RimSettings | None = None, *,
                   with_symmetry: bool = True) -> tuple[float, float, int, float]:
     """(f_rim, f_close, n, f_sym) of a detector's features on a frame (module docstring);
-    f_sym (a diagnostic) is NaN without ``with_symmetry``."""
+    f_sym (a diagnostic) is NaN without ``with_symmetry``. Stores the features' rim support
+    in their ``rim_support`` column where it is not there (the rim detector's own)."""
     rim = RimSettings() if rim is None else rim
     ds = np.atleast_1d(np.asarray(ds_px, float))
     if len(f) == 0:
         return 0.0, 1.0, 0, 0.0
     cls = f["size_class"].to_numpy(int) if "size_class" in f else np.zeros(len(f), int)
-    sup = rim_support(img, f["x_px"], f["y_px"], 0.5 * ds[cls], settings=rim)
+    if "rim_support" not in f.columns:
+        f["rim_support"] = rim_support(img, f["x_px"], f["y_px"], 0.5 * ds[cls], settings=rim)
+    sup = f["rim_support"].to_numpy(float)
     sym = (symmetry_score(img, f["x_px"], f["y_px"], d_px=float(ds[0])) if with_symmetry
            else np.full(len(f), np.nan))
     xy = f[["x_px", "y_px"]].to_numpy(float)
@@ -220,7 +223,10 @@ def locate_particles(frames, *, particle_diameter_m, pixel_size_m: float,
         One row per feature: ``frame``, ``x_px``, ``y_px`` [px], ``d_m`` [m] (the size class's
         diameter), ``size_class`` (index into the sorted classes), ``symmetry`` [-] (see
         :func:`~photoporo.experiment.detection.refine.symmetry_score`; a diagnostic),
-        ``rim_support`` [-] (:func:`~photoporo.experiment.detection.rim.rim_support`), with
+        ``rim_support`` [-] (:func:`~photoporo.experiment.detection.rim.rim_support`; with
+        the template or trackpy on the first frame only, where the detector is chosen and
+        the centring warning measured, NaN on later frames: on 20-px disks it costs 4 x the
+        locating itself), with
         the rim detector ``r_px`` (fitted radius) [px], and the detector's own columns.
 
     Raises:
@@ -310,9 +316,8 @@ def locate_particles(frames, *, particle_diameter_m, pixel_size_m: float,
             sym[sel] = symmetry_score(img, f["x_px"].to_numpy()[sel],
                                       f["y_px"].to_numpy()[sel], d_px=ds_px[c])
         f["symmetry"] = sym
-        if "rim_support" not in f.columns:
-            f["rim_support"] = rim_support(img, f["x_px"], f["y_px"],
-                                           0.5 * np.asarray(ds_px)[cls], settings=rim)
+        if "rim_support" not in f.columns:  # later frames of the template or trackpy
+            f["rim_support"] = np.nan
         f["d_m"] = np.asarray(ds_m)[cls]
         f["frame"] = i
         return f[[c for c in FEATURE_COLUMNS if c in f.columns]]
