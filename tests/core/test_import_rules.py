@@ -32,6 +32,7 @@ NUMERICS = ("photoporo.units", "photoporo.validation", "photoporo.parameters", "
             "photoporo.experiment.detection.sizeclass", "photoporo.experiment.detection.refine",
             "photoporo.experiment.detection.refine_numba",
             "photoporo.experiment.detection.detect_numba", "photoporo.experiment.detection.rim",
+            "photoporo.experiment.detection.rimfit",
             "photoporo.experiment.radial_numba",
             "photoporo.experiment.photoelastic.gradient_numba")
 

@@ -17,13 +17,8 @@ from scipy.spatial import cKDTree
 
 from photoporo.cli.experiment import RIM_DEFAULTS
 from photoporo.experiment import locate_particles, synthetic
-from photoporo.experiment.detection.rim import (
-    N_RAYS,
-    RimSettings,
-    _fit_circles,
-    detect_rims,
-    rim_support,
-)
+from photoporo.experiment.detection.rim import RimSettings, detect_rims, rim_support
+from photoporo.experiment.detection.rimfit import N_RAYS, _fit_circles
 from photoporo.experiment.plausibility import check_features
 
 PX = 1e-4  # [m/px]
