@@ -28,7 +28,7 @@ from .linking import (
     read_positions,
     track_gaps,
 )
-from .locate import locate_particles
+from .detection.locate import locate_particles
 from .photoelastic.chains import SIGN_CONFIDENCE_MIN
 from .plausibility import check_features
 from .radial import radial_average, radial_bin_edges

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from ..checks.validation import check_positive
 from .detection.rim import RimSettings
 from .frames import CHANNELS
-from .locate import DETECTORS, parse_diameters
+from .detection.locate import DETECTORS, parse_diameters
 from .photoelastic.pegs import IMAGING_MODES, PegsSettings
 from .plausibility import PAPER_PACKING_FRACTION
 

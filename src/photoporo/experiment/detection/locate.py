@@ -3,7 +3,7 @@
 Detectors (``detector=``):
 
 ``"template"``
-    :mod:`photoporo.experiment.detect`: a template matched to the particles' own measured
+    :mod:`photoporo.experiment.detection.detect`: a template matched to the particles' own measured
     radial profile, refined by least squares against a model of the whole frame. Works for
     any radially symmetric look (lens spot, flat disk, dark rim, dark particle with
     ``invert``) and several size classes.
@@ -59,13 +59,13 @@ import numpy as np
 import pandas as pd
 from scipy.spatial import cKDTree
 
-from ..parameters import check_positive as _check_positive
-from ..progress import progress_bar
+from ...parameters import check_positive as _check_positive
+from ...progress import progress_bar
+from ..frames import CHANNELS, FrameSequence, select_channel
+from ..trackpy_import import trackpy_module
 from .detect import detect_template, detect_with_profiles
-from .detection.rim import RimSettings, detect_rims, rim_support
-from .frames import CHANNELS, FrameSequence, select_channel
-from .modelfit import symmetry_score
-from .trackpy_import import trackpy_module
+from .refine import symmetry_score
+from .rim import RimSettings, detect_rims, rim_support
 
 DETECTORS = ("auto", "template", "trackpy", "rim")
 AUTO_RIM_MIN_PX = 40.0  # from this d on, "auto" tries the rim detector [px]
@@ -161,7 +161,7 @@ def choose_channel(frame: np.ndarray, ds_px, rim: RimSettings) -> tuple[str, dic
     """The channel that shows the rims best (module docstring) and the total support of each."""
     if np.asarray(frame).ndim == 2:
         return "gray", {}
-    from .detection.rim import downsample
+    from .rim import downsample
 
     s = max(1, int(np.floor(min(ds_px) / rim.downsample_d_px)))  # as the Hough stage does
     total = {}
@@ -175,13 +175,16 @@ def choose_channel(frame: np.ndarray, ds_px, rim: RimSettings) -> tuple[str, dic
 def quality_score(img, f: pd.DataFrame, ds_px, rim: RimSettings | None = None, *,
                   with_symmetry: bool = True) -> tuple[float, float, int, float]:
     """(f_rim, f_close, n, f_sym) of a detector's features on a frame (module docstring);
-    f_sym (a diagnostic) is NaN without ``with_symmetry``."""
+    f_sym (a diagnostic) is NaN without ``with_symmetry``. Stores the features' rim support
+    in their ``rim_support`` column where it is not there (the rim detector's own)."""
     rim = RimSettings() if rim is None else rim
     ds = np.atleast_1d(np.asarray(ds_px, float))
     if len(f) == 0:
         return 0.0, 1.0, 0, 0.0
     cls = f["size_class"].to_numpy(int) if "size_class" in f else np.zeros(len(f), int)
-    sup = rim_support(img, f["x_px"], f["y_px"], 0.5 * ds[cls], settings=rim)
+    if "rim_support" not in f.columns:
+        f["rim_support"] = rim_support(img, f["x_px"], f["y_px"], 0.5 * ds[cls], settings=rim)
+    sup = f["rim_support"].to_numpy(float)
     sym = (symmetry_score(img, f["x_px"], f["y_px"], d_px=float(ds[0])) if with_symmetry
            else np.full(len(f), np.nan))
     xy = f[["x_px", "y_px"]].to_numpy(float)
@@ -219,8 +222,11 @@ def locate_particles(frames, *, particle_diameter_m, pixel_size_m: float,
     Returns:
         One row per feature: ``frame``, ``x_px``, ``y_px`` [px], ``d_m`` [m] (the size class's
         diameter), ``size_class`` (index into the sorted classes), ``symmetry`` [-] (see
-        :func:`~photoporo.experiment.modelfit.symmetry_score`; a diagnostic),
-        ``rim_support`` [-] (:func:`~photoporo.experiment.detection.rim.rim_support`), with
+        :func:`~photoporo.experiment.detection.refine.symmetry_score`; a diagnostic),
+        ``rim_support`` [-] (:func:`~photoporo.experiment.detection.rim.rim_support`; with
+        the template or trackpy on the first frame only, where the detector is chosen and
+        the centring warning measured, NaN on later frames: on 20-px disks it costs 4 x the
+        locating itself), with
         the rim detector ``r_px`` (fitted radius) [px], and the detector's own columns.
 
     Raises:
@@ -310,9 +316,8 @@ def locate_particles(frames, *, particle_diameter_m, pixel_size_m: float,
             sym[sel] = symmetry_score(img, f["x_px"].to_numpy()[sel],
                                       f["y_px"].to_numpy()[sel], d_px=ds_px[c])
         f["symmetry"] = sym
-        if "rim_support" not in f.columns:
-            f["rim_support"] = rim_support(img, f["x_px"], f["y_px"],
-                                           0.5 * np.asarray(ds_px)[cls], settings=rim)
+        if "rim_support" not in f.columns:  # later frames of the template or trackpy
+            f["rim_support"] = np.nan
         f["d_m"] = np.asarray(ds_m)[cls]
         f["frame"] = i
         return f[[c for c in FEATURE_COLUMNS if c in f.columns]]
