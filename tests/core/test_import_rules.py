@@ -52,9 +52,23 @@ def _imports(path: Path) -> set[str]:
     return _imports_of(path.read_text(encoding="utf-8"), _module_name(path)[1])
 
 
+def _runtime_nodes(tree: ast.AST):
+    """Every node but those under ``if TYPE_CHECKING:`` (imports for annotations only)."""
+    stack = [tree]
+    while stack:
+        node = stack.pop()
+        yield node
+        for child in ast.iter_child_nodes(node):
+            if (isinstance(child, ast.If) and isinstance(child.test, ast.Name)
+                    and child.test.id == "TYPE_CHECKING"):
+                stack.extend(child.orelse)
+                continue
+            stack.append(child)
+
+
 def _imports_of(source: str, package: str) -> set[str]:
     found: set[str] = set()
-    for node in ast.walk(ast.parse(source)):
+    for node in _runtime_nodes(ast.parse(source)):
         if isinstance(node, ast.Import):
             found.update(alias.name for alias in node.names)
         elif isinstance(node, ast.ImportFrom):
@@ -215,15 +229,19 @@ def test_the_input_layer_flows_one_way():
         assert not graph[name] & later, f"{name} imports {sorted(graph[name] & later)}"
 
 
-def test_no_import_cycle_outside_the_model():
-    """No two modules import each other, directly or in a circle (lazy imports count).
-
-    model/ is exempt while the lead rewrites its time loop (engine_numba, finite_strain_step
-    and time_loop import each other lazily today); the exemption goes with that rewrite.
-    """
-    bad = [c for c in _cycles(_graph()) if not all(_is(m, ("photoporo.model",)) for m in c)]
+def test_no_import_cycle():
+    """No two modules import each other, directly or in a circle (lazy imports count; imports
+    under ``if TYPE_CHECKING:``, for annotations only, do not)."""
+    bad = _cycles(_graph())
     assert not bad, bad
 
 
 def test_the_cycle_finder_sees_a_cycle():
     assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+
+
+def test_type_checking_imports_are_not_runtime_imports():
+    src = ("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from .a import X\n"
+           "else:\n    from .b import Y\n")
+    found = _imports_of(src, "photoporo.pkg")
+    assert "photoporo.pkg.b" in found and "photoporo.pkg.a" not in found

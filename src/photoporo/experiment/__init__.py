@@ -18,7 +18,6 @@ from .frames import FrameSequence, blue_channel, list_frames, read_frames, selec
 from .invasion import front_metrics, invaded_region, invasion_front, water_pixels
 from .kinematics import displacements, find_centre, fit_circle
 from .linking import link_particles, read_positions
-from .detection.locate import locate_particles
 from .photoelastic import (
     Calibration,
     calibrate_F,

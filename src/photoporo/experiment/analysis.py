@@ -17,6 +17,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from .detection.locate import locate_particles
 from .frames import FrameSequence
 from .invasion import invasion_front
 from .kinematics import displacements, find_centre
@@ -28,7 +29,6 @@ from .linking import (
     read_positions,
     track_gaps,
 )
-from .detection.locate import locate_particles
 from .photoelastic.chains import SIGN_CONFIDENCE_MIN
 from .plausibility import check_features
 from .radial import radial_average, radial_bin_edges

@@ -14,9 +14,9 @@ import math
 from dataclasses import dataclass, field
 
 from ..checks.validation import check_positive
+from .detection.locate import DETECTORS, parse_diameters
 from .detection.rim import RimSettings
 from .frames import CHANNELS
-from .detection.locate import DETECTORS, parse_diameters
 from .photoelastic.pegs import IMAGING_MODES, PegsSettings
 from .plausibility import PAPER_PACKING_FRACTION
 
