@@ -232,7 +232,7 @@ def _own_detection_g2(name):
     f["particle"] = np.arange(len(f))
     res = particle_intensity(img[None], f, particle_diameter_m=ds[0] * PX, pixel_size_m=PX,
                              channel="green")
-    s = score(f["x_px"], f["y_px"], t, min(ds))
+    s = score(f["x_px"], f["y_px"], t)  # each disk judged by its own class diameter
     assert s["found"] >= 0.95, s
     g = res["G2_pegs"].to_numpy()[s["idx"]][s["ok"]]
     return g, t["g2"].to_numpy()[s["ok"]], set(res["imaging"])
