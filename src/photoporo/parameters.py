@@ -56,6 +56,8 @@ INJECTION_MOBILITIES = ("water", "cell")
 COUPLINGS = ("implicit", "sequential")
 WATER_STORAGE_FORMS = ("conservative", "paper")
 ENGINES = ("numba", "numpy")
+GEOMETRIES = ("radial", "plane")  # plane: the two-dimensional model (docs/plane_model.md)
+FRACTURE_MODELS = ("off", "phase-field")
 
 
 def _field_doc(default: Any, unit: str, doc: str) -> Any:
@@ -92,9 +94,27 @@ class Parameters:
     a_w: float = _field_doc(2.0, "1", "Corey exponent of water")
     a_o: float = _field_doc(5.0, "1", "Corey exponent of oil")
     S_wi: float = _field_doc(0.0, "1", "initial water saturation of the pack")
+    # the two-dimensional model only (geometry = "plane"; docs/plane_model.md)
+    k0_heterogeneity: float = _field_doc(
+        0.0, "1", "relative standard deviation of the random k0 field (plane model; 0: uniform)")
+    heterogeneity_seed: int = _field_doc(0, "1", "seed of the random k0 field (plane model)")
+    heterogeneity_length: float = _field_doc(
+        2.0e-3, "m", "correlation length of the random k0 field (plane model; grain size d)")
+    dispersion_length: float = _field_doc(
+        2.0e-3, "m", "dispersivity regularising the fingers (plane model; grain size d)")
+    fracture: str = _field_doc("off", "", "'off' or 'phase-field' (plane model)")
+    sigma_c: float = _field_doc(
+        300.0e3, "Pa", "tensile strength of the pack (plane model; sigma_c_from_polymer)")
+    fracture_energy: float = _field_doc(
+        1.0, "J/m^2", "fracture energy G_f of the cohesive law (plane model)")
+    damage_length: float = _field_doc(
+        2.0e-3, "m", "phase-field regularisation length ell (plane model)")
+    damaged_permeability_ratio: float = _field_doc(
+        100.0, "1", "k / k0 of fully damaged pack (plane model)")
 
     def __post_init__(self) -> None:
         convert_fields(self)
+        self._check_plane()
         for name in ("Q", "eta_w", "eta_o", "k0", "K", "M", "r0", "R", "h"):
             _check_range(name, getattr(self, name), 0.0, None, unit=_unit(type(self), name))
         for name in ("a_w", "a_o"):  # below 1, dk_r/dS is infinite at the residual saturation
@@ -115,6 +135,23 @@ class Parameters:
         if self.r0 >= self.R:
             msg = (f"r0 = {self.r0:g} m is out of range; valid range is (0, R) = (0, {self.R:g}) m "
                    "(the port must be inside the cell).")
+            raise ValueError(msg)
+
+    def _check_plane(self) -> None:
+        _check_range("k0_heterogeneity", self.k0_heterogeneity, 0.0, 2.0, lo_open=False)
+        v = self.heterogeneity_seed
+        if isinstance(v, bool) or not isinstance(v, int | np.integer) or not 0 <= v < 2**32:
+            msg = f"heterogeneity_seed = {v!r} is out of range; valid range is integers in [0, 2^32)."
+            raise ValueError(msg)
+        for name in ("heterogeneity_length", "sigma_c", "fracture_energy", "damage_length"):
+            _check_range(name, getattr(self, name), 0.0, None, unit=_unit(type(self), name))
+        _check_range("dispersion_length", self.dispersion_length, 0.0, None, lo_open=False,
+                     unit="m")
+        _check_range("damaged_permeability_ratio", self.damaged_permeability_ratio, 1.0, 1e12,
+                     lo_open=False)
+        if self.fracture not in FRACTURE_MODELS:
+            msg = (f"fracture = {self.fracture!r} is not valid; "
+                   f"choose one of {', '.join(FRACTURE_MODELS)}.")
             raise ValueError(msg)
 
     # ---- presets -------------------------------------------------------------------------
@@ -236,9 +273,21 @@ class Numerics:
         5.0, "1", "stop when a strain magnitude exceeds this (the model left its range)")
     pore_volume_limit: float = _field_doc(
         -2.0, "1", "stop when the Biot pore volume phi + b eps_kk + p/M falls below this")
+    geometry: str = _field_doc(
+        "radial", "", "'radial' (the paper's axisymmetric model) or 'plane' (two-dimensional, "
+        "docs/plane_model.md)")
+    cells_theta: int = _field_doc(128, "1", "angular cells of the plane model (geometry='plane')")
 
     def __post_init__(self) -> None:
         convert_fields(self)
+        if self.geometry not in GEOMETRIES:
+            msg = (f"geometry = {self.geometry!r} is not valid; "
+                   f"choose one of {', '.join(GEOMETRIES)}.")
+            raise ValueError(msg)
+        v = self.cells_theta
+        if isinstance(v, bool) or not isinstance(v, int | np.integer) or not 4 <= v <= 100_000:
+            msg = f"cells_theta = {v!r} is out of range; valid range is integers in [4, 10^5]."
+            raise ValueError(msg)
         if isinstance(self.cells, bool) or not isinstance(self.cells, int | np.integer):
             msg = f"cells = {self.cells!r} is not an integer; valid range is [4, 10^6]."
             raise ValueError(msg)

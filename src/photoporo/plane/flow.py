@@ -1,0 +1,146 @@
+"""Sub-problem 1 of the plane model: p, u_r, u_theta and P_inj together, S_w and damage frozen.
+
+One backward-Euler step of (paper eqs. 18, 20, 22 in two dimensions)
+
+.. math::
+    b\\,\\dot\\epsilon_{kk} + \\frac{\\dot p}{M} - \\nabla\\cdot(k\\lambda_t\\nabla p) = 0,
+    \\qquad \\nabla\\cdot(\\sigma' - b p I) = 0,
+    \\qquad \\oint_{r_0} q_t\\,h\\,r_0\\,d\\theta = Q - c_{sys}V_{sys}\\dot P_{inj},
+
+with p(R) = 0, u(R) = 0 and the total traction sigma_rr(r0) = -P_inj. Two-point fluxes:
+a radial face at node k of sector j has transmissibility r_k dtheta lambda / d_k (the radial
+model's distances d_k), an angular face of ring i has dr_i lambda / (r_c,i dtheta); lambda is
+the upwind total mobility times the face permeability (harmonic mean of the two cells'
+k / k0; the injection face takes the injected water's mobility, as the radial model's default).
+Unknowns x = [P_inj, u / s_u, p], one sparse LU (SuperLU) per solve, rows equilibrated.
+Everything is per unit height h.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.linalg import splu
+
+from ..parameters import Parameters
+from .grid import PolarGrid
+from .mechanics import MechanicsOperators
+
+
+@dataclass
+class FlowSolution:
+    """The unknowns after sub-problem 1 (SI units)."""
+
+    P_inj: float  # [Pa]
+    u: np.ndarray  # [u_r, u_theta] (2 N M,) [m]
+    p: np.ndarray  # cell pressures, flat (N M,) [Pa]
+    F_r: np.ndarray  # total flux per unit height through radial faces (N+1, M) [m^2/s]
+    F_t: np.ndarray  # through angular faces j+1/2 (N, M), positive toward +theta [m^2/s]
+
+
+class Transmissibility:
+    """Face geometry factors of the two-point fluxes (area / distance) [-]."""
+
+    def __init__(self, grid: PolarGrid) -> None:
+        g, dth = grid.radial, grid.dtheta
+        rn, rc = g.r_node, g.r
+        self.dist = np.concatenate([[rc[0] - rn[0]], np.diff(rc), [rn[-1] - rc[-1]]])
+        self.radial = (rn * dth / self.dist)[:, None] * np.ones(grid.M)  # (N+1, M)
+        self.angular = (g.dr / (rc * dth))[:, None] * np.ones(grid.M)  # (N, M)
+        self.area_r = (rn * dth)[:, None]  # radial face areas per unit height [m]
+        self.area_t = g.dr[:, None]  # angular face areas per unit height [m]
+
+
+def harmonic(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """2 a b / (a + b), the face value of a cell property in series [same unit]."""
+    return 2.0 * a * b / (a + b)
+
+
+class FlowMechanics:
+    """Assembles and solves sub-problem 1 on a polar grid."""
+
+    def __init__(self, grid: PolarGrid, params: Parameters, ops: MechanicsOperators) -> None:
+        self.grid, self.params, self.ops = grid, params, ops
+        self.tr = Transmissibility(grid)
+        N, M = grid.N, grid.M
+        self.n = 1 + ops.nu + N * M
+        self.s_u = float(np.mean(grid.radial.dr)) / params.oedometric_modulus
+        self.c_hat = params.c_sys * params.V_sys / params.h  # [m^2/Pa]
+        self.Q_hat = params.Q / params.h  # [m^2/s]
+        self.A = grid.area.ravel()
+        self.Dvol = (sp.diags(self.A) @ (ops.Err + ops.Ett)).tocsr()  # area * eps_kk
+        self._K = None
+
+    def set_moduli(self, lam: np.ndarray, G: np.ndarray) -> None:
+        """(Re)build the elastic block for cell Lame constants [Pa] (flat arrays)."""
+        self._K = self.ops.stiffness(lam, G) * self.s_u
+
+    def face_mobilities(self, lam_cell: np.ndarray, k_cell: np.ndarray, lam_inj: float,
+                        sign_r: np.ndarray, sign_t: np.ndarray):
+        """Upwind total mobility times face permeability [m^2/(Pa s)] on radial, angular faces.
+
+        Args:
+            lam_cell: total mobility / k of each cell (N, M) [1/(Pa s)] times k0, i.e.
+                k0 (k_rw/eta_w + k_ro/eta_o) [m^2/(Pa s)].
+            k_cell: k / k0 of each cell (heterogeneity and damage) (N, M) [-].
+            lam_inj: mobility of the injected water k0/eta_w [m^2/(Pa s)].
+            sign_r, sign_t: flow directions of the last solve (>= 0: outward / +theta).
+        """
+        N = lam_cell.shape[0]
+        mr = np.empty((N + 1, lam_cell.shape[1]))
+        kf = harmonic(k_cell[:-1], k_cell[1:])
+        mr[1:N] = kf * np.where(sign_r[1:N] >= 0.0, lam_cell[:-1], lam_cell[1:])
+        mr[0] = lam_inj * k_cell[0]
+        mr[N] = lam_cell[-1] * k_cell[-1]
+        kt = harmonic(k_cell, np.roll(k_cell, -1, axis=1))
+        mt = kt * np.where(sign_t >= 0.0, lam_cell, np.roll(lam_cell, -1, axis=1))
+        return mr, mt
+
+    def solve(self, *, dt: float, mob_r: np.ndarray, mob_t: np.ndarray, p_old: np.ndarray,
+              eps_old: np.ndarray, P_old: float) -> FlowSolution:
+        """One backward-Euler step [SI]; eps_old, p_old flat (N M,)."""
+        g, prm = self.grid, self.params
+        N, M = g.N, g.M
+        nc = N * M
+        Tr = self.tr.radial * mob_r  # (N+1, M)
+        Tt = self.tr.angular * mob_t  # (N, M)
+        c = np.arange(nc).reshape(N, M)
+        rows, cols, vals = [], [], []
+        # pressure rows: A/M p + dt sum T (p - p_nb) + b A eps(u)
+        diag = self.A / prm.M + dt * (Tr[:-1] + Tr[1:] + Tt + np.roll(Tt, 1, axis=1)).ravel()
+        rows += [c.ravel(), c[1:].ravel(), c[:-1].ravel(), c.ravel(), c.ravel()]
+        cols += [c.ravel(), c[:-1].ravel(), c[1:].ravel(), np.roll(c, -1, 1).ravel(),
+                 np.roll(c, 1, 1).ravel()]
+        vals += [diag, -dt * Tr[1:N].ravel(), -dt * Tr[1:N].ravel(), -dt * Tt.ravel(),
+                 -dt * np.roll(Tt, 1, axis=1).ravel()]
+        App = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                            shape=(nc, nc))
+        ApP = sp.csr_matrix((-dt * Tr[0], (c[0], np.zeros(M, dtype=int))), shape=(nc, 1))
+        Apu = prm.b * self.Dvol * self.s_u
+        # injection row: dt sum T0 (P - p_0j) + c_hat (P - P_old) = dt Q_hat
+        a_PP = sp.csr_matrix([[dt * Tr[0].sum() + self.c_hat]])
+        a_Pp = sp.csr_matrix((-dt * Tr[0], (np.zeros(M, dtype=int), c[0])), shape=(1, nc))
+        # mechanics rows: K u - b Dp p + r0 P (port rows) = 0
+        a_uP = sp.csr_matrix((np.full(M, self.ops.r0), (self.ops.port_rows, np.zeros(M, dtype=int))),
+                             shape=(self.ops.nu, 1))
+        a_up = -prm.b * self.ops.Dp
+        Amat = sp.bmat([[a_PP, None, a_Pp], [a_uP, self._K, a_up], [ApP, Apu, App]],
+                       format="csr")
+        rhs = np.concatenate([[dt * self.Q_hat + self.c_hat * P_old], np.zeros(self.ops.nu),
+                              self.A * (prm.b * eps_old + p_old / prm.M)])
+        # row equilibration (largest entry of each row = 1)
+        scale = 1.0 / abs(Amat).max(axis=1).toarray().ravel()
+        Amat = sp.diags(scale) @ Amat
+        x = splu(Amat.tocsc()).solve(rhs * scale)
+        P = float(x[0])
+        u = x[1:1 + self.ops.nu] * self.s_u
+        p = x[1 + self.ops.nu:]
+        p2 = p.reshape(N, M)
+        F_r = np.empty((N + 1, M))
+        F_r[0] = Tr[0] * (P - p2[0])
+        F_r[1:N] = Tr[1:N] * (p2[:-1] - p2[1:])
+        F_r[N] = Tr[N] * p2[-1]
+        F_t = Tt * (p2 - np.roll(p2, -1, axis=1))
+        return FlowSolution(P_inj=P, u=u, p=p, F_r=F_r, F_t=F_t)
