@@ -1,0 +1,232 @@
+"""One split step of the plane model, kept apart from the time loop (a *stepper*).
+
+``initial_state()``, ``step(state, dt) -> state`` (raises :class:`StepRejected` with a reason,
+a residual and a step factor when the step fails, so a controller retries smaller) and the
+queries a controller needs: :meth:`outlet_saturation` (breakthrough), :meth:`hoop_at_port`,
+:meth:`injection_pressure`. A step is the paper's split, as the radial model's
+``coupling="sequential"``: (1) p, u, P_inj with S_w and damage frozen (:mod:`.flow`),
+(2) water transport with p, u fixed (:mod:`.transport`), the splitting error measured by
+solving (1) again with the new saturation, (3) with ``fracture="phase-field"`` the damage
+(:mod:`.damage`) from the new strains, which degrades the stiffness and raises the
+permeability of the next step (staggered).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..model.transport import RelativePermeability
+from ..parameters import Numerics, Parameters
+from . import damage as dmg
+from .flow import FlowMechanics, Transmissibility
+from .grid import PolarGrid
+from .heterogeneity import permeability_multiplier
+from .mechanics import MechanicsOperators
+from .transport import PlaneTransport
+
+MAX_DAMAGE_CHANGE = 0.5  # largest damage change of a cell in one accepted step [-]
+
+
+class StepRejected(Exception):
+    """A failed step: why, the residual, and the factor by which to shrink dt."""
+
+    def __init__(self, reason: str, residual: float, factor: float = 0.5) -> None:
+        super().__init__(reason)
+        self.reason, self.residual, self.factor = reason, residual, factor
+
+
+@dataclass
+class PlaneState:
+    """The state of the plane model (cell fields (N, M), u flat (2 N M,)) in SI units."""
+
+    t: float
+    P: float
+    p: np.ndarray
+    u: np.ndarray
+    S: np.ndarray
+    eps: np.ndarray
+    d: np.ndarray
+    H: np.ndarray  # damage history [J/m^3]
+    sign_r: np.ndarray  # flow directions of the last step (radial, angular faces)
+    sign_t: np.ndarray
+    V_w_produced: float = 0.0  # [m^3]
+    V_o_produced: float = 0.0
+    V_w_stored: float = 0.0
+    V_o_system: float = 0.0
+    split: float = 0.0  # splitting error of the step that made this state [-]
+    newton_iterations: int = 0
+    info: dict = field(default_factory=dict)
+
+
+class PlaneStepper:
+    """The plane model's step for a parameter set and numerical settings."""
+
+    def __init__(self, params: Parameters, numerics: Numerics) -> None:
+        self.params, self.num = params, numerics
+        self.grid = g = PolarGrid(params.r0, params.R, numerics.cells, numerics.cells_theta)
+        self.ops = MechanicsOperators(g)
+        self.fm = FlowMechanics(g, params, self.ops)
+        self.trans = Transmissibility(g)
+        self.kr = RelativePermeability(params)
+        self.transport = PlaneTransport(g.area, self.kr, tol=numerics.newton_tol,
+                                        max_iterations=numerics.max_newton_iterations)
+        self.lam_inj = float(self.kr.mobility_total(1.0))
+        self.k_het = permeability_multiplier(g, cv=params.k0_heterogeneity,
+                                             length=params.heterogeneity_length,
+                                             seed=params.heterogeneity_seed)
+        self.fracture = params.fracture == "phase-field"
+        K, G = params.K, params.G
+        self.E0 = 9.0 * K * G / (3.0 * K + G)
+        self.damage = dmg.CohesiveDamage(E0=self.E0, sigma_c=params.sigma_c,
+                                         G_f=params.fracture_energy, ell=params.damage_length)
+        self.laplacian = dmg.laplacian_matrix(self.trans.radial, self.trans.angular)
+        self.P_floor = 0.1 * params.Q * math.log(params.R / params.r0) / (
+            2.0 * math.pi * params.h * self.lam_inj)
+        self._moduli_key = None
+
+    # ---- state --------------------------------------------------------------------------
+    def initial_state(self) -> PlaneState:
+        g, prm = self.grid, self.params
+        z = np.zeros((g.N, g.M))
+        return PlaneState(t=0.0, P=0.0, p=z.copy(), u=np.zeros(self.ops.nu),
+                          S=np.full((g.N, g.M), prm.S_wi), eps=z.copy(), d=z.copy(),
+                          H=np.full((g.N, g.M), self.damage.H0), sign_r=np.ones((g.N + 1, g.M)),
+                          sign_t=np.ones((g.N, g.M)))
+
+    def outlet_saturation(self, st: PlaneState) -> float:
+        """Largest S_w in the ring of cells at the wall [-] (breakthrough when > S_wc)."""
+        return float(np.max(st.S[-1]))
+
+    def injection_pressure(self, st: PlaneState) -> float:
+        """P_inj [Pa]."""
+        return st.P
+
+    def hoop_at_port(self, st: PlaneState) -> float:
+        """Largest hoop effective stress at r = r0 over theta [Pa].
+
+        sigma'_rr(r0) = -(1 - b) P_inj (the traction with p(r0) = P_inj, as the radial model),
+        eps_tt(r0) = (u_r(r0) + d u_theta / d theta)/r0 with u_theta of the first ring, and
+        plane strain: sigma'_tt = lambda/(lambda+2G) sigma'_rr + 4G(lambda+G)/(lambda+2G) eps_tt.
+        """
+        prm, g = self.params, self.grid
+        M = g.M
+        n = g.size
+        ur0 = st.u[:M]
+        ut0 = st.u[n:n + M]
+        eps_tt = (ur0 + (ut0 - np.roll(ut0, 1)) / g.dtheta) / g.r0
+        lam, G = prm.lam, prm.G
+        H = lam + 2.0 * G
+        s_rr = -(1.0 - prm.b) * st.P
+        return float(np.max(lam / H * s_rr + 4.0 * G * (lam + G) / H * eps_tt))
+
+    # ---- fields of a state -------------------------------------------------------------
+    def k_cell(self, d: np.ndarray) -> np.ndarray:
+        """k / k0 of each cell (heterogeneity, damage) [-]."""
+        if not self.fracture:
+            return self.k_het
+        return dmg.damaged_permeability(self.k_het, d, self.params.damaged_permeability_ratio)
+
+    def moduli(self, st: PlaneState) -> tuple[np.ndarray, np.ndarray]:
+        """Cell Lame constants (lambda, G) [Pa], flat, degraded by damage in tension."""
+        prm = self.params
+        n = self.grid.size
+        if not self.fracture or not np.any(st.d > 0.0):
+            return np.full(n, prm.lam), np.full(n, prm.G)
+        gd = self.damage.g(st.d.ravel())
+        return dmg.degraded_moduli(prm.K, prm.G, gd, st.eps.ravel() > 0.0)
+
+    def effective_stresses(self, st: PlaneState):
+        """(sigma'_rr, sigma'_tt, sigma'_rt) at the cells [Pa], flat, with the degraded moduli."""
+        err, ett, gam = self.ops.strains(st.u)
+        lam, G = self.moduli(st)
+        ekk = err + ett
+        return lam * ekk + 2.0 * G * err, lam * ekk + 2.0 * G * ett, G * gam
+
+    def _undamaged_sigma1(self, u: np.ndarray) -> np.ndarray:
+        prm = self.params
+        err, ett, gam = self.ops.strains(u)
+        ekk = err + ett
+        return dmg.principal_max(prm.lam * ekk + 2 * prm.G * err,
+                                 prm.lam * ekk + 2 * prm.G * ett, prm.G * gam)
+
+    # ---- the step ------------------------------------------------------------------------
+    def _pressure(self, st: PlaneState, dt: float, S: np.ndarray, sign_r, sign_t):
+        lam_cell = self.kr.mobility_total(S)
+        kc = self.k_cell(st.d)
+        for _ in range(4):
+            mr, mt = self.fm.face_mobilities(lam_cell, kc, self.lam_inj, sign_r, sign_t)
+            sol = self.fm.solve(dt=dt, mob_r=mr, mob_t=mt, p_old=st.p.ravel(),
+                                eps_old=st.eps.ravel(), P_old=st.P)
+            nr, nt = np.sign(sol.F_r), np.sign(sol.F_t)
+            flip_r = (nr * np.sign(sign_r) < 0) & (np.abs(sol.F_r) > 0)
+            flip_t = (nt * np.sign(sign_t) < 0) & (np.abs(sol.F_t) > 0)
+            if not flip_r[1:-1].any() and not flip_t.any():
+                break
+            sign_r = np.where(nr == 0, sign_r, nr)
+            sign_t = np.where(nt == 0, sign_t, nt)
+        return sol, sign_r, sign_t
+
+    def _phi_star(self, st: PlaneState) -> np.ndarray:
+        prm = self.params
+        if self.num.water_storage == "conservative":
+            return prm.phi + prm.b * st.eps + st.p / prm.M
+        return np.full_like(st.S, prm.phi)
+
+    def step(self, st: PlaneState, dt: float) -> PlaneState:
+        """One split step from ``st`` over ``dt`` [s]; raises :class:`StepRejected`."""
+        prm, g = self.params, self.grid
+        key = self._moduli_key
+        fresh = key is not None and key[0] is st.d and key[1] is st.eps
+        if self.fm._K is None or (self.fracture and not fresh):
+            self.fm.set_moduli(*self.moduli(st))
+            self._moduli_key = (st.d, st.eps)  # held, so identity is a valid cache key
+        phi_star = self._phi_star(st)
+        sol, sign_r, sign_t = self._pressure(st, dt, st.S, st.sign_r, st.sign_t)
+        eps = self.ops.volumetric_strain(sol.u).reshape(g.N, g.M)
+        p = sol.p.reshape(g.N, g.M)
+        dzeta = prm.b * (eps - st.eps) + (p - st.p) / prm.M
+        c = phi_star + dzeta
+        if not np.all(c > 0.0):
+            if self.num.water_storage == "conservative":
+                from ..model.errors import ModelValidityError
+                msg = (f"the Biot pore volume phi + b eps_kk + p/M = {float(c.min()):.3g} <= 0 at "
+                       f"t = {st.t + dt:.4g} s: the linear small-strain model is invalid here")
+                raise ModelValidityError(msg)
+            raise StepRejected("storage coefficient phi + d zeta <= 0", float(c.min()), 0.5)
+        Dr, Dt = self.transport.dispersion(sol.F_r, sol.F_t, self.trans, prm.dispersion_length)
+        tr = self.transport.solve(S_old=st.S, F_r=sol.F_r, F_t=sol.F_t, Dr=Dr, Dt=Dt, dt=dt,
+                                  phi_star=phi_star, dzeta=dzeta)
+        if not tr.converged:
+            raise StepRejected("transport Newton did not converge", tr.residual, 0.25)
+        # splitting error: sub-problem 1 again with the new mobilities (as the radial split)
+        sol2, _, _ = self._pressure(st, dt, tr.S, sign_r, sign_t)
+        dFr, dFt = np.abs(sol2.F_r - sol.F_r), np.abs(sol2.F_t - sol.F_t)
+        around = dFr[:-1] + dFr[1:] + dFt + np.roll(dFt, 1, axis=1)
+        split_S = float(np.max(dt * around / (g.area * phi_star)))
+        split_P = abs(sol2.P_inj - sol.P_inj) / max(abs(sol.P_inj), self.P_floor)
+        d, H = st.d, st.H
+        if self.fracture:
+            H = self.damage.history(st.H.ravel(), self._undamaged_sigma1(sol.u))
+            d_new, _, res, ok = self.damage.solve(H, st.d.ravel(), g.area.ravel(),
+                                                  self.laplacian)
+            if not ok:
+                raise StepRejected("damage Newton did not converge", res, 0.5)
+            dd = float(np.max(d_new - st.d.ravel()))
+            if dd > MAX_DAMAGE_CHANGE:
+                raise StepRejected("damage change per step", dd, 0.5)
+            d, H = d_new.reshape(g.N, g.M), H.reshape(g.N, g.M)
+        h = prm.h
+        stored = h * float(np.sum(g.area * (phi_star * (tr.S - st.S) + tr.S * dzeta)))
+        F0, FN = sol.F_r[0], sol.F_r[-1]
+        return PlaneState(
+            t=st.t + dt, P=sol.P_inj, p=p, u=sol.u, S=tr.S, eps=eps, d=d, H=H,
+            sign_r=np.where(np.sign(sol.F_r) == 0, sign_r, np.sign(sol.F_r)),
+            sign_t=np.where(np.sign(sol.F_t) == 0, sign_t, np.sign(sol.F_t)),
+            V_w_stored=st.V_w_stored + stored,
+            V_o_system=st.V_o_system + dt * h * float(np.sum(tr.Fw_in - F0)),
+            V_w_produced=st.V_w_produced + dt * h * float(np.sum(tr.Fw_out)),
+            V_o_produced=st.V_o_produced + dt * h * float(np.sum(FN - tr.Fw_out)),
+            split=max(split_S, split_P), newton_iterations=tr.iterations)
