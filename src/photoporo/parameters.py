@@ -105,8 +105,9 @@ class Parameters:
     fracture: str = _field_doc("off", "", "'off' or 'phase-field' (plane model)")
     sigma_c: float = _field_doc(
         300.0e3, "Pa", "tensile strength of the pack (plane model; sigma_c_from_polymer)")
-    fracture_energy: float = _field_doc(
-        1.0, "J/m^2", "fracture energy G_f of the cohesive law (plane model)")
+    fracture_energy: float | None = _field_doc(
+        None, "J/m^2", "fracture energy G_f of the cohesive law (plane model; None: "
+        "pi damage_length sigma_c^2 / E, the ductile end of the valid range)")
     damage_length: float = _field_doc(
         2.0e-3, "m", "phase-field regularisation length ell (plane model)")
     damaged_permeability_ratio: float = _field_doc(
@@ -143,8 +144,16 @@ class Parameters:
         if isinstance(v, bool) or not isinstance(v, int | np.integer) or not 0 <= v < 2**32:
             msg = f"heterogeneity_seed = {v!r} is out of range; valid range is integers in [0, 2^32)."
             raise ValueError(msg)
-        for name in ("heterogeneity_length", "sigma_c", "fracture_energy", "damage_length"):
+        for name in ("heterogeneity_length", "sigma_c", "damage_length"):
             _check_range(name, getattr(self, name), 0.0, None, unit=_unit(type(self), name))
+        if self.fracture_energy is not None:
+            _check_range("fracture_energy", self.fracture_energy, 0.0, None, unit="J/m^2")
+            G_min = 0.5 * math.pi * self.damage_length * self.sigma_c**2 / self.young_modulus
+            if self.fracture == "phase-field" and self.fracture_energy < G_min:
+                msg = (f"fracture_energy = {self.fracture_energy:g} J/m^2 is out of range; valid "
+                       f"range is >= pi damage_length sigma_c^2 / (2 E) = {G_min:.4g} J/m^2 "
+                       "(below it the cohesive law snaps back at this damage_length).")
+                raise ValueError(msg)
         _check_range("dispersion_length", self.dispersion_length, 0.0, None, lo_open=False,
                      unit="m")
         _check_range("damaged_permeability_ratio", self.damaged_permeability_ratio, 1.0, 1e12,
@@ -174,6 +183,18 @@ class Parameters:
     def G(self) -> float:
         """Drained shear modulus G = 3 K (1 - 2 nu) / (2 (1 + nu)) [Pa]."""
         return 1.5 * self.K * (1.0 - 2.0 * self.nu) / (1.0 + self.nu)
+
+    @property
+    def young_modulus(self) -> float:
+        """Drained Young modulus E = 9 K G / (3 K + G) [Pa]."""
+        return 9.0 * self.K * self.G / (3.0 * self.K + self.G)
+
+    @property
+    def fracture_energy_value(self) -> float:
+        """G_f [J/m^2]: ``fracture_energy``, or pi damage_length sigma_c^2 / E if None."""
+        if self.fracture_energy is not None:
+            return self.fracture_energy
+        return math.pi * self.damage_length * self.sigma_c**2 / self.young_modulus
 
     @property
     def oedometric_modulus(self) -> float:

@@ -85,13 +85,15 @@ class CohesiveDamage:
         out = 0.5 * (lo + hi)
         return np.where(H <= self.H0 * (1.0 + 1e-14), 0.0, out)
 
-    def solve(self, H, d_old, area, laplacian: sp.csr_matrix, *, tol: float = 1e-10,
+    def solve(self, H, d_old, area, laplacian: sp.csr_matrix, *, tol: float = 1e-9,
               max_iterations: int = 50):
         """The damage field [-] for the history H (flat) by projected Newton.
 
         Residual per cell: A (g'(d) H + 2 c1 (1 - d)) + c2 L d = 0, L the FV Laplacian
         (positive semi-definite, zero flux at the port and the wall), d in [d_old, 1).
-        Returns (d, iterations, residual, converged); the residual is scaled by A c1.
+        Returns (d, iterations, residual, converged); the residual is scaled by 2 A c1.
+        Converged when that residual is below ``tol`` or the Newton update below 1e-13 (the
+        round-off floor of the residual).
         """
         d = np.maximum(d_old, np.minimum(self.local_damage(H), D_MAX))
         active = H > self.H0 * (1.0 + 1e-12)
@@ -112,7 +114,10 @@ class CohesiveDamage:
             dd = spsolve(Jf.tocsc(), -R[free])
             d_new = d.copy()
             d_new[free] = np.clip(d[free] + np.clip(dd, -0.25, 0.25), d_old[free], D_MAX)
+            change = float(np.max(np.abs(d_new - d)))
             d = d_new
+            if change < 1e-13:
+                return d, it, res, True
         return d, max_iterations, res, False
 
 

@@ -72,10 +72,44 @@ class FlowMechanics:
         self.A = grid.area.ravel()
         self.Dvol = (sp.diags(self.A) @ (ops.Err + ops.Ett)).tocsr()  # area * eps_kk
         self._K = None
+        self.permc = "COLAMD"
 
     def set_moduli(self, lam: np.ndarray, G: np.ndarray) -> None:
-        """(Re)build the elastic block for cell Lame constants [Pa] (flat arrays)."""
-        self._K = self.ops.stiffness(lam, G) * self.s_u
+        """(Re)build the static blocks for cell Lame constants [Pa] (flat arrays).
+
+        The matrix pattern is fixed: the static entries (elastic block, Biot couplings, port
+        traction) and the flow entries (injection row, pressure block) are put in one COO
+        list once; :meth:`solve` only refills the values, summed into the CSC data by a
+        precomputed map (no sparse construction per solve).
+        """
+        g, prm, ops = self.grid, self.params, self.ops
+        nc, nu = g.size, ops.nu
+        M = g.M
+        K = (ops.stiffness(lam, G) * self.s_u).tocoo()
+        Dp = ops.Dp.tocoo()
+        Dv = self.Dvol.tocoo()
+        s_rows = [1 + K.row, 1 + ops.port_rows, 1 + Dp.row, 1 + nu + Dv.row]
+        s_cols = [1 + K.col, np.zeros(M, dtype=int), 1 + nu + Dp.col, 1 + Dv.col]
+        self._static_vals = np.concatenate([K.data, np.full(M, ops.r0), -prm.b * Dp.data,
+                                            prm.b * self.s_u * Dv.data])
+        c = np.arange(nc).reshape(g.N, M)
+        pr = 1 + nu + c
+        pc = 1 + nu + c
+        d_rows = [np.zeros(1, dtype=int), np.zeros(M, dtype=int), pr.ravel(), pr[1:].ravel(),
+                  pr[:-1].ravel(), pr.ravel(), pr.ravel(), pr[0]]
+        d_cols = [np.zeros(1, dtype=int), pc[0], pc.ravel(), pc[:-1].ravel(), pc[1:].ravel(),
+                  np.roll(pc, -1, 1).ravel(), np.roll(pc, 1, 1).ravel(),
+                  np.zeros(M, dtype=int)]
+        rows = np.concatenate(s_rows + d_rows)
+        cols = np.concatenate(s_cols + d_cols)
+        key = cols.astype(np.int64) * self.n + rows
+        uniq, inv = np.unique(key, return_inverse=True)
+        self._inv = inv
+        self._indices = (uniq % self.n).astype(np.int32)
+        self._indptr = np.searchsorted(uniq // self.n, np.arange(self.n + 1)).astype(np.int32)
+        self._rows_of_data = self._indices
+        self._nnz = uniq.size
+        self._K = K
 
     def face_mobilities(self, lam_cell: np.ndarray, k_cell: np.ndarray, lam_inj: float,
                         sign_r: np.ndarray, sign_t: np.ndarray):
@@ -106,34 +140,22 @@ class FlowMechanics:
         nc = N * M
         Tr = self.tr.radial * mob_r  # (N+1, M)
         Tt = self.tr.angular * mob_t  # (N, M)
-        c = np.arange(nc).reshape(N, M)
-        rows, cols, vals = [], [], []
-        # pressure rows: A/M p + dt sum T (p - p_nb) + b A eps(u)
         diag = self.A / prm.M + dt * (Tr[:-1] + Tr[1:] + Tt + np.roll(Tt, 1, axis=1)).ravel()
-        rows += [c.ravel(), c[1:].ravel(), c[:-1].ravel(), c.ravel(), c.ravel()]
-        cols += [c.ravel(), c[:-1].ravel(), c[1:].ravel(), np.roll(c, -1, 1).ravel(),
-                 np.roll(c, 1, 1).ravel()]
-        vals += [diag, -dt * Tr[1:N].ravel(), -dt * Tr[1:N].ravel(), -dt * Tt.ravel(),
-                 -dt * np.roll(Tt, 1, axis=1).ravel()]
-        App = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
-                            shape=(nc, nc))
-        ApP = sp.csr_matrix((-dt * Tr[0], (c[0], np.zeros(M, dtype=int))), shape=(nc, 1))
-        Apu = prm.b * self.Dvol * self.s_u
-        # injection row: dt sum T0 (P - p_0j) + c_hat (P - P_old) = dt Q_hat
-        a_PP = sp.csr_matrix([[dt * Tr[0].sum() + self.c_hat]])
-        a_Pp = sp.csr_matrix((-dt * Tr[0], (np.zeros(M, dtype=int), c[0])), shape=(1, nc))
-        # mechanics rows: K u - b Dp p + r0 P (port rows) = 0
-        a_uP = sp.csr_matrix((np.full(M, self.ops.r0), (self.ops.port_rows, np.zeros(M, dtype=int))),
-                             shape=(self.ops.nu, 1))
-        a_up = -prm.b * self.ops.Dp
-        Amat = sp.bmat([[a_PP, None, a_Pp], [a_uP, self._K, a_up], [ApP, Apu, App]],
-                       format="csr")
+        dyn = np.concatenate([
+            [dt * Tr[0].sum() + self.c_hat], -dt * Tr[0], diag, -dt * Tr[1:N].ravel(),
+            -dt * Tr[1:N].ravel(), -dt * Tt.ravel(), -dt * np.roll(Tt, 1, axis=1).ravel(),
+            -dt * Tr[0]])
+        data = np.bincount(self._inv, np.concatenate([self._static_vals, dyn]),
+                           minlength=self._nnz)
+        # row equilibration (largest entry of each row = 1)
+        rowmax = np.zeros(self.n)
+        np.maximum.at(rowmax, self._rows_of_data, np.abs(data))
+        scale = 1.0 / rowmax
+        data *= scale[self._rows_of_data]
+        Amat = sp.csc_matrix((data, self._indices, self._indptr), shape=(self.n, self.n))
         rhs = np.concatenate([[dt * self.Q_hat + self.c_hat * P_old], np.zeros(self.ops.nu),
                               self.A * (prm.b * eps_old + p_old / prm.M)])
-        # row equilibration (largest entry of each row = 1)
-        scale = 1.0 / abs(Amat).max(axis=1).toarray().ravel()
-        Amat = sp.diags(scale) @ Amat
-        x = splu(Amat.tocsc()).solve(rhs * scale)
+        x = splu(Amat, permc_spec=self.permc).solve(rhs * scale)
         P = float(x[0])
         u = x[1:1 + self.ops.nu] * self.s_u
         p = x[1 + self.ops.nu:]

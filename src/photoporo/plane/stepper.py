@@ -78,10 +78,9 @@ class PlaneStepper:
                                              length=params.heterogeneity_length,
                                              seed=params.heterogeneity_seed)
         self.fracture = params.fracture == "phase-field"
-        K, G = params.K, params.G
-        self.E0 = 9.0 * K * G / (3.0 * K + G)
+        self.E0 = params.young_modulus
         self.damage = dmg.CohesiveDamage(E0=self.E0, sigma_c=params.sigma_c,
-                                         G_f=params.fracture_energy, ell=params.damage_length)
+                                         G_f=params.fracture_energy_value, ell=params.damage_length)
         self.laplacian = dmg.laplacian_matrix(self.trans.radial, self.trans.angular)
         self.P_floor = 0.1 * params.Q * math.log(params.R / params.r0) / (
             2.0 * math.pi * params.h * self.lam_inj)
