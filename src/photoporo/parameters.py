@@ -142,7 +142,8 @@ class Parameters:
         _check_range("k0_heterogeneity", self.k0_heterogeneity, 0.0, 2.0, lo_open=False)
         v = self.heterogeneity_seed
         if isinstance(v, bool) or not isinstance(v, int | np.integer) or not 0 <= v < 2**32:
-            msg = f"heterogeneity_seed = {v!r} is out of range; valid range is integers in [0, 2^32)."
+            msg = (f"heterogeneity_seed = {v!r} is out of range; "
+                   "valid range is integers in [0, 2^32).")
             raise ValueError(msg)
         for name in ("heterogeneity_length", "sigma_c", "damage_length"):
             _check_range(name, getattr(self, name), 0.0, None, unit=_unit(type(self), name))

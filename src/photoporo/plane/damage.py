@@ -173,6 +173,7 @@ def sigma_c_from_polymer(C: float, K: float) -> float:
         K: drained bulk modulus [Pa].
     """
     if not 0.0 <= C <= 0.1:
-        msg = f"C = {C!r} is out of range; valid range is [0, 0.1] (a mass fraction: 4.4 % is 0.044)."
+        msg = (f"C = {C!r} is out of range; valid range is [0, 0.1] "
+               "(a mass fraction: 4.4 % is 0.044).")
         raise ValueError(msg)
     return K * (28.23 * C + 0.37)

@@ -20,7 +20,7 @@ import numpy as np
 from ..model.guards import CRAWL_WINDOW, gave_up
 from ..model.time_loop import EVENT_TIME_TOL
 from ..parameters import Numerics, Parameters
-from .stepper import PlaneStepper, PlaneState, StepRejected
+from .stepper import PlaneState, PlaneStepper, StepRejected
 
 
 @dataclass

@@ -27,6 +27,7 @@ from .heterogeneity import permeability_multiplier
 from .mechanics import MechanicsOperators
 from .transport import PlaneTransport
 
+RESIDUAL_STIFFNESS = 1e-3  # k_res: a broken cell keeps this fraction of its tensile stiffness
 MAX_DAMAGE_CHANGE = 0.5  # largest damage change of a cell in one accepted step [-]
 
 
@@ -134,7 +135,7 @@ class PlaneStepper:
         n = self.grid.size
         if not self.fracture or not np.any(st.d > 0.0):
             return np.full(n, prm.lam), np.full(n, prm.G)
-        gd = self.damage.g(st.d.ravel())
+        gd = self.damage.g(st.d.ravel()) + RESIDUAL_STIFFNESS
         return dmg.degraded_moduli(prm.K, prm.G, gd, st.eps.ravel() > 0.0)
 
     def effective_stresses(self, st: PlaneState):

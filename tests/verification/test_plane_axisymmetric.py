@@ -1,0 +1,64 @@
+"""Plane model, the axisymmetric limit (issue 18, test 1): the radial model's split, exactly.
+
+With k0_heterogeneity = 0, fracture = "off" and no dispersion, the plane model's discrete
+equations on each ray are the radial model's with ``coupling="sequential"`` (same radial grid,
+same split, same step control): its stress-divergence force balance reduces, for
+theta-independent data and uniform moduli, to the radial model's (lambda + 2G) eps_kk - b p
+balance (the midpoint form is exact for the Lame solution), its face transmissibilities are the
+radial ones times dtheta, and its transport is the radial transport on each ray. The runs then
+take the same steps and agree to round-off.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from photoporo.model.time_loop import Simulator
+from photoporo.parameters import Numerics, Parameters
+from photoporo.plane.run import run_plane
+
+
+@pytest.fixture(scope="module")
+def runs():
+    prm = Parameters.paper(dispersion_length=0.0)
+    kw = dict(cells=16, t_end=2.2, output_interval=0.55, coupling="sequential", engine="numpy")
+    radial = Simulator(prm, Numerics(**kw)).run()
+    plane = run_plane(prm, Numerics(**kw, geometry="plane", cells_theta=4))
+    return radial, plane
+
+
+@pytest.mark.filterwarnings("ignore::photoporo.model.errors.ModelValidityWarning")
+def test_plane_equals_radial_split_to_round_off(runs):
+    """P_inj(t), S_w(r, t), u_r(r, t), breakthrough and the step count equal the radial model's.
+
+    Tolerances: 1e-11 relative for P_inj, 1e-9 relative for the displacements, 1e-10 absolute
+    for S_w, 1e-9 s for the breakthrough time. Measured: 2e-13 (P_inj), 1.6e-11 (u_r), 4e-12
+    (S_w). They are round-off of two
+    different sparse / banded LU factorisations of systems with condition numbers ~1e8
+    (a discretisation difference, O(dr^2), would be ~1e-3 at 16 cells).
+    """
+    radial, plane = runs
+    assert plane.steps == radial.steps and plane.rejected_steps == radial.rejected_steps
+    assert np.isfinite(radial.breakthrough_time)
+    assert abs(plane.breakthrough_time - radial.breakthrough_time) < 1e-9
+    n = plane.stepper.grid.size
+    for k, st in enumerate(plane.outputs):
+        assert st.t == pytest.approx(radial.out_t[k], abs=1e-12)
+        assert abs(st.P - radial.out_P[k]) <= 1e-11 * max(abs(radial.out_P[k]), 1.0)
+        assert np.max(np.abs(st.S - radial.out_S[k][:, None])) < 1e-10
+        ur = st.u[:n].reshape(st.S.shape)
+        u_ref = radial.out_u[k][:-1, None]
+        assert np.max(np.abs(ur - u_ref)) <= 1e-9 * max(np.max(np.abs(u_ref)), 1e-30)
+        assert np.max(np.abs(st.u[n:])) <= 1e-9 * max(np.max(np.abs(u_ref)), 1e-30)
+    series = np.array(plane.series_P)
+    assert np.max(np.abs(series - np.array(radial.series_P))) <= 1e-11 * series.max()
+
+
+@pytest.mark.filterwarnings("ignore::photoporo.model.errors.ModelValidityWarning")
+def test_plane_axisymmetric_run_keeps_exact_symmetry(runs):
+    """Every output field is theta-independent to round-off (no seed of asymmetry)."""
+    _, plane = runs
+    for st in plane.outputs:
+        assert np.max(np.ptp(st.S, axis=1)) < 1e-12
+        assert np.max(np.ptp(st.p, axis=1)) <= 1e-11 * max(np.max(np.abs(st.p)), 1.0)
