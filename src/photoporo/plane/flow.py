@@ -136,7 +136,7 @@ class FlowMechanics:
               eps_old: np.ndarray, P_old: float) -> FlowSolution:
         """One backward-Euler step [SI]; eps_old, p_old flat (N M,)."""
         g, prm = self.grid, self.params
-        N = g.N
+        N, M = g.N, g.M
         Tr = self.tr.radial * mob_r  # (N+1, M)
         Tt = self.tr.angular * mob_t  # (N, M)
         diag = self.A / prm.M + dt * (Tr[:-1] + Tr[1:] + Tt + np.roll(Tt, 1, axis=1)).ravel()
