@@ -32,7 +32,11 @@ NUMERICS = ("photoporo.units", "photoporo.validation", "photoporo.parameters", "
             "photoporo.experiment.sizeclass", "photoporo.experiment.modelfit",
             "photoporo.experiment.modelfit_numba", "photoporo.experiment.detect_numba",
             "photoporo.experiment.radial_numba",
-            "photoporo.experiment.photoelastic.gradient_numba")
+            "photoporo.experiment.photoelastic.gradient_numba",
+            "photoporo.plane.grid", "photoporo.plane.mechanics", "photoporo.plane.flow",
+            "photoporo.plane.transport", "photoporo.plane.damage", "photoporo.plane.heterogeneity",
+            "photoporo.plane.stepper", "photoporo.plane.run", "photoporo.plane.metrics",
+            "photoporo.plane.dataset")
 
 
 def _module_name(path: Path) -> tuple[str, str]:

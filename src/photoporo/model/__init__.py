@@ -13,7 +13,7 @@ from .time_loop import Simulator
 
 def simulate(params: Parameters, numerics: Numerics | None = None, *,
              progress: Callable[[float], None] | None = None) -> xr.Dataset:
-    """Run the radial two-phase poroelastic injection model.
+    """Run the two-phase poroelastic injection model (radial, or plane with geometry="plane").
 
     Args:
         params: physical parameters (SI units), e.g. ``Parameters.paper()``.
@@ -36,6 +36,11 @@ def simulate(params: Parameters, numerics: Numerics | None = None, *,
 
     warn_if_implausible(params)  # PlausibilityWarning: a likely unit mistake, before the run
     numerics = numerics or Numerics()
+    if numerics.geometry == "plane":  # the two-dimensional model (docs/plane_model.md)
+        from ..plane.dataset import to_plane_dataset
+        from ..plane.run import run_plane
+
+        return to_plane_dataset(run_plane(params, numerics, progress=progress))
     rec = Simulator(params, numerics).run(progress=progress)
     return to_dataset(rec)
 

@@ -28,7 +28,8 @@ from .mechanics import MechanicsOperators
 from .transport import PlaneTransport
 
 RESIDUAL_STIFFNESS = 1e-3  # k_res: a broken cell keeps this fraction of its tensile stiffness
-MAX_DAMAGE_CHANGE = 0.5  # largest damage change of a cell in one accepted step [-]
+MAX_DAMAGE_CHANGE = 0.5
+FLIP_FLOOR = 1e-9  # relative size below which an angular flux's direction is not re-iterated  # largest damage change of a cell in one accepted step [-]
 
 
 class StepRejected(Exception):
@@ -161,8 +162,11 @@ class PlaneStepper:
             sol = self.fm.solve(dt=dt, mob_r=mr, mob_t=mt, p_old=st.p.ravel(),
                                 eps_old=st.eps.ravel(), P_old=st.P)
             nr, nt = np.sign(sol.F_r), np.sign(sol.F_t)
-            flip_r = (nr * np.sign(sign_r) < 0) & (np.abs(sol.F_r) > 0)
-            flip_t = (nt * np.sign(sign_t) < 0) & (np.abs(sol.F_t) > 0)
+            # a flip counts where the flux is above the round-off of the largest one: angular
+            # fluxes of a nearly axisymmetric state are noise whose sign changes every solve
+            floor = FLIP_FLOOR * float(np.max(np.abs(sol.F_r)))
+            flip_r = (nr * np.sign(sign_r) < 0) & (np.abs(sol.F_r) > floor)
+            flip_t = (nt * np.sign(sign_t) < 0) & (np.abs(sol.F_t) > floor)
             if not flip_r[1:-1].any() and not flip_t.any():
                 break
             sign_r = np.where(nr == 0, sign_r, nr)
