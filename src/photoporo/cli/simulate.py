@@ -113,7 +113,11 @@ def cmd_simulate(args: argparse.Namespace) -> int:
                 ds = simulate(params, numerics, progress=progress)
         write_run(ds, txn.stage / "run.nc")
         write_summary(ds, txn.stage / "summary.json")
-        if not args.no_figures:
+        if not args.no_figures and ds.attrs.get("geometry") == "plane":
+            from ..plotting_plane import write_plane_figures
+
+            write_plane_figures(ds, txn.stage, fmt=args.figure_format)
+        elif not args.no_figures:
             from ..plotting import write_run_figures
 
             write_run_figures(ds, txn.stage, fmt=args.figure_format)

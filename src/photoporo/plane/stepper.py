@@ -28,8 +28,8 @@ from .mechanics import MechanicsOperators
 from .transport import PlaneTransport
 
 RESIDUAL_STIFFNESS = 1e-3  # k_res: a broken cell keeps this fraction of its tensile stiffness
-MAX_DAMAGE_CHANGE = 0.5
-FLIP_FLOOR = 1e-9  # relative size below which an angular flux's direction is not re-iterated  # largest damage change of a cell in one accepted step [-]
+MAX_DAMAGE_CHANGE = 0.5  # largest damage change of a cell in one accepted step [-]
+FLIP_FLOOR = 1e-9  # relative size below which a flux's direction is not re-iterated
 
 
 class StepRejected(Exception):

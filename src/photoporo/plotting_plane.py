@@ -1,0 +1,74 @@
+"""Figures of a plane-model run: invasion snapshots (brightfield-like), damage, delta sigma'.
+
+Like :mod:`photoporo.plotting`, every function returns a :class:`matplotlib.figure.Figure`
+made without pyplot. The invasion snapshots imitate the paper's brightfield frames (Fig. 3a,
+4a): water light blue over dark oil, the saturation blended between the two colours; the
+delta sigma' panels imitate its darkfield frames with a diverging map (positive: hoop
+dominated, red; negative: radial dominated, blue).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+from matplotlib.colors import LinearSegmentedColormap, TwoSlopeNorm
+from matplotlib.figure import Figure
+
+from .figures import DEFAULT_DPI, DEFAULT_FORMAT, save_figure
+
+BRIGHTFIELD = LinearSegmentedColormap.from_list("brightfield", ["#1b1208", "#8fd3ff"])
+N_SNAPSHOTS = 4
+
+
+def _snapshot_times(ds: xr.Dataset, n: int = N_SNAPSHOTS) -> list[int]:
+    k = len(ds.t)
+    return sorted(set(np.linspace(max(k - 1, 0) / n, k - 1, n).round().astype(int).tolist()))
+
+
+def _polar_mesh(ds: xr.Dataset):
+    rn = ds.r_node.values
+    th = np.concatenate([[0.0], ds.theta_face.values])
+    T, Rr = np.meshgrid(th, rn)
+    return Rr * np.cos(T) * 1e3, Rr * np.sin(T) * 1e3  # [mm]
+
+
+def figure_snapshots(ds: xr.Dataset, name: str, *, cmap, norm=None, label: str,
+                     scale: float = 1.0, title: str) -> Figure:
+    """A row of snapshots of the cell field ``name`` on the annulus (axes in mm)."""
+    X, Y = _polar_mesh(ds)
+    ks = _snapshot_times(ds)
+    fig = Figure(figsize=(3.0 * len(ks) + 0.8, 3.3))
+    axes = fig.subplots(1, len(ks), squeeze=False)[0]
+    mesh = None
+    for ax, k in zip(axes, ks, strict=True):
+        v = ds[name].isel(t=k).values * scale
+        mesh = ax.pcolormesh(X, Y, v, cmap=cmap, norm=norm, shading="flat")
+        ax.set_aspect("equal")
+        ax.set_title(f"t = {float(ds.t[k]):.2f} s", fontsize=9)
+        ax.set_xticks([])
+        ax.set_yticks([])
+        ax.set_facecolor("0.5")
+    fig.colorbar(mesh, ax=list(axes), label=label, shrink=0.8)
+    pattern = ds.attrs.get("pattern", "")
+    fig.suptitle(f"{title} ({pattern})" if pattern else title, fontsize=10)
+    return fig
+
+
+def write_plane_figures(ds: xr.Dataset, out_dir: str | Path, *, fmt: str = DEFAULT_FORMAT,
+                        dpi: float = DEFAULT_DPI) -> list[Path]:
+    """Write the invasion, damage and delta sigma' snapshots of a plane run; return the paths."""
+    out_dir = Path(out_dir)
+    ds_max = float(np.nanmax(np.abs(ds.delta_sigma_eff.values))) * 1e-3 or 1.0
+    figs = [
+        ("plane_invasion", figure_snapshots(ds, "S_w", cmap=BRIGHTFIELD, label="$S_w$",
+                                            title="invasion pattern (water light, oil dark)")),
+        ("plane_damage", figure_snapshots(ds, "damage", cmap="magma", label="damage d",
+                                          title="phase-field damage")),
+        ("plane_delta_sigma", figure_snapshots(
+            ds, "delta_sigma_eff", cmap="RdBu_r", scale=1e-3,
+            norm=TwoSlopeNorm(0.0, -ds_max, ds_max), label=r"$\delta\sigma'$ [kPa]",
+            title="signed effective stress difference")),
+    ]
+    return [save_figure(f, out_dir / stem, fmt=fmt, dpi=dpi, tight=False) for stem, f in figs]
