@@ -92,7 +92,7 @@ def _mode_rows(r, n: int, ks, alphas, betas, lam: float, G: float, r0: float, R:
 
 
 def michell_mode(r, theta, n: int, *, r0: float, R: float, p_n: float, lam: float,
-                 G: float) -> dict[str, np.ndarray]:
+                 G: float, tau_n: float = 0.0) -> dict[str, np.ndarray]:
     """The Fourier mode n >= 2 of the clamped annulus with inner traction -p_n cos n theta.
 
     .. math::
@@ -109,7 +109,8 @@ def michell_mode(r, theta, n: int, *, r0: float, R: float, p_n: float, lam: floa
     :math:`\\gamma_{r\\theta} = \\partial_\\theta u_r / r + \\partial_r u_\\theta - u_\\theta / r`,
     Hooke's law :math:`\\sigma = \\lambda\\,\\mathrm{tr}\\,\\varepsilon\\,I + 2G\\varepsilon`,
     and the four amplitudes :math:`c_k` solved from :math:`u_r(R) = u_\\theta(R) = 0`,
-    :math:`\\sigma_{rr}(r_0) = -p_n \\cos n\\theta`, :math:`\\sigma_{r\\theta}(r_0) = 0`.
+    :math:`\\sigma_{rr}(r_0) = -p_n \\cos n\\theta`,
+    :math:`\\sigma_{r\\theta}(r_0) = -\\tau_n \\sin n\\theta` (0 by default).
 
     Args:
         r: radii [m] in [r0, R] (broadcast against ``theta``).
@@ -119,6 +120,8 @@ def michell_mode(r, theta, n: int, *, r0: float, R: float, p_n: float, lam: floa
         r0: inner radius [m], > 0.
         R: outer radius [m], > r0.
         p_n: amplitude of the inner pressure mode [Pa] (positive: compression at theta = 0).
+        tau_n: amplitude of a tangential traction tau_n sin n theta applied to the inner wall
+            in the +theta direction [Pa] (default 0).
         lam: Lame's first constant [Pa], > -2G/3.
         G: shear modulus [Pa], > 0.
 
@@ -135,7 +138,7 @@ def michell_mode(r, theta, n: int, *, r0: float, R: float, p_n: float, lam: floa
     ur_R, ut_R, _, _, _ = _mode_rows(R, n, *terms, lam, G, r0, R)
     _, _, srr_0, _, srt_0 = _mode_rows(r0, n, *terms, lam, G, r0, R)
     A = np.array([ur_R / R, ut_R / R, srr_0 / G, srt_0 / G])  # rows of order one
-    c = np.linalg.solve(A, np.array([0.0, 0.0, -p_n / G, 0.0]))
+    c = np.linalg.solve(A, np.array([0.0, 0.0, -p_n / G, -tau_n / G]))
     ur, ut, srr, stt, srt = (row @ c for row in _mode_rows(r, n, *terms, lam, G, r0, R))
     cos, sin = np.cos(n * theta), np.sin(n * theta)
     return {"u_r": ur * cos, "u_theta": ut * sin, "sigma_rr": srr * cos, "sigma_tt": stt * cos,
@@ -198,3 +201,32 @@ def michell_annulus(r, theta, *, r0: float, R: float, p0: float, p2: float, lam:
     axi = lame_annulus(np.broadcast_to(np.asarray(r, dtype=float), mode["u_r"].shape),
                        r0=r0, R=R, p0=p0, lam=lam, G=G)
     return {key: axi[key] + mode[key] for key in mode}
+
+
+def lame_onset_pressure(sigma_c: float, *, r0: float, R: float, lam: float, G: float) -> float:
+    """Inner pressure [Pa] at which the Lame hoop stress at the hole reaches ``sigma_c``.
+
+    The hoop stress of :func:`lame_annulus` is largest at r0, where it is the largest principal
+    stress (sigma_rr(r0) = -p0 < 0), and is proportional to p0:
+
+    .. math::
+        \\frac{\\sigma_{\\theta\\theta}(r_0)}{p_0}
+        = \\frac{2 G R^2/r_0^2 - 2(\\lambda + G)}{2 G R^2/r_0^2 + 2(\\lambda + G)},
+        \\qquad p_c = \\sigma_c \\frac{p_0}{\\sigma_{\\theta\\theta}(r_0)}.
+
+    A damage law with strength sigma_c driven by the largest principal stress therefore starts
+    to damage the clamped annulus at p_c (issue 18, item 2.4). If the clamped wall is so close
+    (G R^2 / r0^2 <= lambda + G) that the hoop stress is never tensile, p_c is ``math.inf``.
+
+    Args:
+        sigma_c: tensile strength [Pa], > 0.
+        r0, R: inner and outer radii [m]. lam: Lame's first constant [Pa]. G: shear modulus [Pa].
+    """
+    _check(r0=r0, R=R, lam=lam, G=G)
+    if not (np.isfinite(sigma_c) and sigma_c > 0.0):
+        msg = f"sigma_c = {sigma_c!r} Pa is not valid; the strength must be finite and > 0"
+        raise ValueError(msg)
+    a, b = 2.0 * G * (R / r0) ** 2, 2.0 * (lam + G)
+    if a <= b:
+        return float("inf")
+    return sigma_c * (a + b) / (a - b)
