@@ -92,6 +92,49 @@ def cmd_model(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_plane(args: argparse.Namespace) -> int:
+    """``photoporo phase-diagram plane``: classify plane-model runs over (q~, sigma~'_c)."""
+    import numpy as np
+
+    from ..parameters import Numerics
+    from ..phase import plane_sweep as ps
+    from ..sweeps import sweep
+
+    out = Path(args.out)
+    base = params_from(args.param).replace(fracture="phase-field",
+                                           k0_heterogeneity=args.heterogeneity)
+    cases = ps.plane_cases(base, q_points=args.q_points, sigma_points=args.sigma_points,
+                           t_end_factor=args.t_end_factor)
+    numerics = Numerics(cells=args.cells, cells_theta=args.cells_theta, geometry="plane")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", category=UserWarning)
+        table = sweep(base, cases, numerics=numerics, out_dir=out / "sweep",
+                      workers=args.workers, scheduler=args.scheduler, quiet=args.quiet)
+    table["sigma_tilde_c"] = np.round(table["sigma_c"] / base.K, 12)
+    if "pattern" not in table.columns:
+        table["pattern"] = ""
+    cols = ["case_id", "status", "Q", "sigma_c", "sigma_tilde_c", "q_tilde", "pattern",
+            "pattern_fracture_length_m", "pattern_finger_count", "pattern_invaded_area_m2",
+            "max_hoop_effective_stress_Pa"]
+    slim = table[[c for c in cols if c in table.columns]].copy()
+    write_csv_atomic(slim, out / "plane_phase_diagram.csv")
+    points = ps.crossover_points(table)
+    fit = ps.fit_crossover(points)
+    write_json_atomic(out / "plane_crossover_fit.json",
+                      {"points": points.to_dict(orient="records"),
+                       "fit": None if fit is None else fit.to_dict(),
+                       "numerics": {"cells": args.cells, "cells_theta": args.cells_theta}})
+    from ..plotting_plane import plot_plane_phase_diagram
+
+    fig = plot_plane_phase_diagram(slim, fit)
+    path = save_figure(fig, out / "fig10_plane_phase_diagram.png", fmt=figure_format(args),
+                       tight=False)
+    n_frac = int((slim["pattern"] == "fracturing").sum())
+    _say(args, f"{len(slim)} runs: {n_frac} fracturing, {len(slim) - n_frac} fingering or "
+               f"failed; wrote {out / 'plane_phase_diagram.csv'} and {path}")
+    return 0
+
+
 def cmd_tensile(args: argparse.Namespace) -> int:
     """``photoporo phase-diagram tensile``: P_inj^frac from traces, fit Fig. 9c."""
     import pandas as pd
@@ -219,7 +262,8 @@ def add_commands(subparsers) -> None:
     """Add ``phase-diagram`` and its subcommands to the subparsers of ``photoporo``."""
     ph = subparsers.add_parser("phase-diagram", help="fingering-to-fracturing phase diagram",
                                description="The paper's Figs. 9 and 10.")
-    sub = ph.add_subparsers(dest="phase_command", metavar="{model,tensile,classify,capillary}")
+    sub = ph.add_subparsers(dest="phase_command",
+                            metavar="{model,plane,tensile,classify,capillary}")
     sub.required = True
 
     m = sub.add_parser("model", help="sweep the model over the experiments' range, fit Fig. 9b")
@@ -237,6 +281,24 @@ def add_commands(subparsers) -> None:
     add_dask_options(m)
     add_figure_format_option(m)
     m.set_defaults(func=cmd_model)
+
+    pl = sub.add_parser("plane", help="classify plane-model runs over q~, sigma~'_c (Fig. 10)")
+    pl.add_argument("--out", required=True, help="output folder (resumable)")
+    pl.add_argument("--q-points", type=positive_int, default=5,
+                    help="flow rates, log-spaced over 5-220 mL/min at 300 kcSt (default 5)")
+    pl.add_argument("--sigma-points", type=positive_int, default=4,
+                    help="strengths sigma~'_c over [0.37, 1.67] (default 4)")
+    pl.add_argument("--cells", type=positive_int, default=24, help="radial cells (default 24)")
+    pl.add_argument("--cells-theta", type=positive_int, default=48,
+                    help="angular cells (default 48)")
+    pl.add_argument("--heterogeneity", type=float, default=0.3,
+                    help="k0_heterogeneity of every run (default 0.3)")
+    pl.add_argument("--t-end-factor", type=float, default=1.0,
+                    help="run length t_end = factor x (100 mL/min / Q) s (default 1)")
+    add_param_option(pl)
+    add_dask_options(pl)
+    add_figure_format_option(pl)
+    pl.set_defaults(func=cmd_plane)
 
     t = sub.add_parser("tensile", help="fracture-onset pressures from traces, fit Fig. 9c")
     t.add_argument("table", help="CSV with columns trace (path of a pressure-trace CSV, relative "

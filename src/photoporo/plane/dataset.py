@@ -162,6 +162,7 @@ def to_plane_dataset(rec: PlaneRecord) -> xr.Dataset:
         "max_abs_strain_r_m": float(g.radial.r[k_max[1]]),
         "q_tilde": prm.q_tilde, "T_pe_s": prm.T_pe,
         "damage_decreased": int(rec.d_decreased),
+        "pattern_fracturing": int(metrics["pattern"] == "fracturing"),
         **{f"pattern_{k}" if k != "pattern" else "pattern": v for k, v in metrics.items()},
     }
     for name, value in prm.to_dict().items():
@@ -176,4 +177,4 @@ def to_plane_dataset(rec: PlaneRecord) -> xr.Dataset:
 PLANE_SUMMARY_KEYS = ("geometry", "pattern", "pattern_invaded_area_m2",
                       "pattern_invaded_fraction", "pattern_finger_count",
                       "pattern_fractal_dimension", "pattern_fracture_length_m",
-                      "volume_balance_relative_error", "cells_theta")
+                      "pattern_fracturing", "volume_balance_relative_error", "cells_theta")
