@@ -139,3 +139,28 @@ def run_seeded_mode(params: Parameters, *, cells: int, cells_theta: int, n: int,
         steps += 1
     return SeededModeRun(n=n, t=np.array(t), r_front=np.array(rm), amplitude=np.array(amp),
                          S_front=S_f, steps=steps)
+
+
+def growth_ratio(run: SeededModeRun, params: Parameters, *, r_a: float, r_b: float) -> float:
+    """Measured over predicted growth exponent of the mode between mean front radii r_a, r_b [m].
+
+    The least-squares slope of ln(amplitude) against the linear theory's exponent
+    Phi(r_f) = ln(eps(r_f) / eps(r_a)) (:func:`photoporo.exact.radial_stability.amplitude_ratio`,
+    uniform port pressure as the model's single P_inj, lambda_in = k0 / eta_w the water's
+    end-point mobility, lambda_out = k0 / eta_o) over the recorded states with
+    r_a <= r_f <= r_b: 1 when the model grows the mode at the theory's rate.
+    """
+    from ..exact.radial_stability import amplitude_ratio
+
+    w = (run.r_front >= r_a) & (run.r_front <= r_b)
+    if np.count_nonzero(w) < 3:
+        msg = (f"r_a, r_b = {r_a!r}, {r_b!r} m hold {np.count_nonzero(w)} recorded states; "
+               "the fit needs >= 3 (widen the window or refine the steps)")
+        raise ValueError(msg)
+    phi = np.array([math.log(amplitude_ratio(run.n, r_start=r_a, r_end=float(r), R=params.R,
+                                             r0=params.r0, lambda_in=params.k0 / params.eta_w,
+                                             lambda_out=params.k0 / params.eta_o,
+                                             inner="pressure"))
+                    for r in run.r_front[w]])
+    slope, _ = np.polyfit(phi, np.log(run.amplitude[w]), 1)
+    return float(slope)
