@@ -1,0 +1,203 @@
+"""Regenerate docs/plane_model.md: the plane model, its verification 3 and 6, the two experiments.
+
+Run:  python examples/plane_model.py [stability] [convergence] [experiments] [write]
+      (default: all four; --work DIR keeps the runs, default build/plane_model)
+
+- stability: verification 3, the seeded mode n = 3 of the front on three grids against the
+  linear stability of a sharp radial front (tests/verification/test_plane_front_stability.py);
+  ~4 min of CPU.
+- convergence: verification 6, pattern statistics on three grids at fixed physical lengths
+  (a fingering case at breakthrough, a fracturing case at a fixed time); ~15 min of CPU.
+- experiments: the paper's two representative experiments (Q = 100 mL/min, 300 kcSt;
+  C = 4.4 % and 1.2 %) at the preview grid, to t = 2.4 s; snapshots under docs/figures/;
+  ~30 min of CPU.
+- write: docs/plane_model.md from the cached results (each section caches its numbers as JSON
+  in the work directory; a section not run reuses its cache).
+
+Nothing is tuned: the parameters are Table 1's, the paper's sigma~'_c(C) fit, and the plane
+model's documented defaults, or the stated verification regimes.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from photoporo import ModelValidityWarning, Numerics, Parameters, simulate
+from photoporo.files import write_text_atomic
+from photoporo.plane.damage import sigma_c_from_polymer
+from photoporo.plane.seeded_mode import growth_ratio, run_seeded_mode
+from photoporo.plane.statistics import statistics_at, statistics_at_breakthrough
+
+warnings.simplefilter("ignore", ModelValidityWarning)
+
+ROOT = Path(__file__).resolve().parents[1]
+DOC = ROOT / "docs" / "plane_model.md"
+FIGS = ROOT / "docs" / "figures"
+
+# ---- verification 3 ------------------------------------------------------------------------
+STAB_GRIDS = [(32, 16), (64, 32), (128, 64)]
+STAB = dict(n=3, r_seed=0.010, r_a=0.014, r_b=0.030, eps=1e-9)
+
+
+def stability_params() -> Parameters:
+    return Parameters.paper(a_w=1.5, a_o=1.0, b=0.0, M=1e12, c_sys=0.0, dispersion_length=0.0)
+
+
+def section_stability(work: Path) -> dict:
+    prm = stability_params()
+    rows = []
+    for N, M in STAB_GRIDS:
+        t0 = time.process_time()
+        run = run_seeded_mode(prm, cells=N, cells_theta=M, n=STAB["n"], r_seed=STAB["r_seed"],
+                              r_end=STAB["r_b"] + 0.001, eps=STAB["eps"], courant=1.0)
+        ratio = growth_ratio(run, prm, r_a=STAB["r_a"], r_b=STAB["r_b"])
+        rows.append({"cells": N, "cells_theta": M, "steps": run.steps, "ratio": ratio,
+                     "cpu_s": time.process_time() - t0})
+        print(rows[-1], flush=True)
+    return {"rows": rows}
+
+
+# ---- verification 6 ------------------------------------------------------------------------
+CONV_GRIDS = [(12, 24), (24, 48), (48, 96)]
+LENGTH = 3.0e-3  # the fixed physical lengths (heterogeneity, dispersion, damage) [m]
+T_FRACTURE = 0.3  # time of the fracturing case's statistics [s]
+
+
+def convergence_params(case: str) -> Parameters:
+    common = dict(r0=2e-3, R=20e-3, k0_heterogeneity=0.5, heterogeneity_length=LENGTH,
+                  dispersion_length=LENGTH, damage_length=LENGTH)
+    if case == "fingering":
+        return Parameters.paper(**common, fracture="off")
+    return Parameters.paper(**common, fracture="phase-field", sigma_c=20e3)
+
+
+def section_convergence(work: Path) -> dict:
+    out = {}
+    for case, t_end in (("fingering", 0.6), ("fracturing", T_FRACTURE)):
+        prm = convergence_params(case)
+        rows = []
+        for N, M in CONV_GRIDS:
+            t0 = time.process_time()
+            ds = simulate(prm, Numerics(cells=N, cells_theta=M, geometry="plane",
+                                        coupling="sequential", t_end=t_end,
+                                        output_interval=0.01))
+            st = (statistics_at_breakthrough(ds) if case == "fingering"
+                  else statistics_at(ds, T_FRACTURE))
+            st.update(cells=N, cells_theta=M, steps=int(ds.attrs["steps"]),
+                      cpu_s=time.process_time() - t0)
+            rows.append(st)
+            print(case, st, flush=True)
+        out[case] = rows
+    return out
+
+
+# ---- the two experiments -------------------------------------------------------------------
+EXPERIMENTS = {"C044": (0.044, "viscous fingering"), "C012": (0.012, "fracturing with leak-off")}
+EXP_GRID = (32, 64)
+EXP_T_END = 2.4
+EXP_HETEROGENEITY = 0.1
+
+
+def experiment_params(C: float, beta: float = 1.0) -> Parameters:
+    """Table 1 with the phase-field damage, sigma_c = beta K (28.23 C + 0.37)."""
+    base = Parameters.paper()
+    return Parameters.paper(fracture="phase-field",
+                            sigma_c=beta * sigma_c_from_polymer(C, base.K),
+                            k0_heterogeneity=EXP_HETEROGENEITY)
+
+
+def experiment_numerics() -> Numerics:
+    return Numerics(cells=EXP_GRID[0], cells_theta=EXP_GRID[1], geometry="plane",
+                    coupling="sequential", t_end=EXP_T_END, output_interval=0.4)
+
+
+def run_experiment(work: Path, tag: str, C: float, beta: float = 1.0):
+    """simulate() one experiment, or load its run.nc from the work directory if there."""
+    import xarray as xr
+
+    path = work / f"{tag}.nc"
+    if path.exists():
+        return xr.load_dataset(path)
+    ds = simulate(experiment_params(C, beta), experiment_numerics())
+    from photoporo.files import write_atomic
+
+    write_atomic(path, ds.to_netcdf)
+    return ds
+
+
+def calibrated_beta(hoop_max: float) -> tuple[float, float, float]:
+    """The calibration: the interval of beta that makes C = 1.2 % fracture and C = 4.4 % not,
+    beta in (hoop / sigma_c(4.4 %), hoop / sigma_c(1.2 %)), and its geometric midpoint."""
+    K = Parameters.paper().K
+    lo = hoop_max / sigma_c_from_polymer(0.044, K)
+    hi = hoop_max / sigma_c_from_polymer(0.012, K)
+    return lo, hi, float(np.sqrt(lo * hi))
+
+
+def _summary(ds, figs_tag: str, work: Path) -> dict:
+    from photoporo.plotting_plane import write_plane_figures
+
+    paths = write_plane_figures(ds, work / figs_tag, fmt="png", dpi=60)
+    FIGS.mkdir(parents=True, exist_ok=True)
+    figs = []
+    for p in paths:
+        dest = FIGS / f"{p.stem}_{figs_tag}.png"
+        dest.write_bytes(p.read_bytes())
+        figs.append(dest.name)
+    keys = ("pattern", "pattern_fracture_length_m", "pattern_finger_count",
+            "pattern_invaded_fraction", "max_hoop_effective_stress_Pa",
+            "max_hoop_effective_stress_time_s", "peak_P_inj_Pa", "breakthrough_time_s",
+            "sigma_c", "steps")
+    out = {k: (ds.attrs[k].item() if hasattr(ds.attrs[k], "item") else ds.attrs[k])
+           for k in keys}
+    out.update(figures=figs, damage_max=float(ds.damage.isel(t=-1).max()),
+               ring_std_S=float(ds.S_w.isel(t=-1).std(dim="theta").max()))
+    return out
+
+
+def section_experiments(work: Path) -> dict:
+    out = {"uncalibrated": {}, "calibrated": {}}
+    for tag, (C, paper) in EXPERIMENTS.items():
+        ds = run_experiment(work, tag, C)
+        out["uncalibrated"][tag] = {"C": C, "paper": paper, **_summary(ds, tag, work)}
+    hoop = max(v["max_hoop_effective_stress_Pa"] for v in out["uncalibrated"].values())
+    lo, hi, beta = calibrated_beta(hoop)
+    out["calibration"] = {"hoop_max_Pa": hoop, "beta_lo": lo, "beta_hi": hi, "beta": beta}
+    for tag, (C, paper) in EXPERIMENTS.items():
+        ds = run_experiment(work, f"{tag}_cal", C, beta)
+        out["calibrated"][tag] = {"C": C, "paper": paper, **_summary(ds, f"{tag}_cal", work)}
+    print(json.dumps(out, indent=1, default=float), flush=True)
+    return out
+
+
+# ---- the document --------------------------------------------------------------------------
+def main(argv: list[str]) -> None:
+    work = ROOT / "build" / "plane_model"
+    if "--work" in argv:
+        work = Path(argv[argv.index("--work") + 1])
+        argv = [a for a in argv if a not in ("--work", str(work))]
+    work.mkdir(parents=True, exist_ok=True)
+    sections = argv or ["stability", "convergence", "experiments", "write"]
+    runners = {"stability": section_stability, "convergence": section_convergence,
+               "experiments": section_experiments}
+    for name in sections:
+        if name in runners:
+            res = runners[name](work)
+            write_text_atomic(work / f"{name}.json", json.dumps(res, indent=1, default=float))
+    if "write" in sections:
+        from plane_model_doc import render  # examples/plane_model_doc.py
+
+        cache = {n: json.loads((work / f"{n}.json").read_text())
+                 for n in runners if (work / f"{n}.json").exists()}
+        write_text_atomic(DOC, render(cache))
+        print(f"wrote {DOC}")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
