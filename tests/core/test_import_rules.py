@@ -36,7 +36,7 @@ NUMERICS = ("photoporo.units", "photoporo.validation", "photoporo.parameters", "
             "photoporo.plane.grid", "photoporo.plane.mechanics", "photoporo.plane.flow",
             "photoporo.plane.transport", "photoporo.plane.damage", "photoporo.plane.heterogeneity",
             "photoporo.plane.stepper", "photoporo.plane.run", "photoporo.plane.metrics",
-            "photoporo.plane.dataset")
+            "photoporo.plane.dataset", "photoporo.plane.seeded_mode", "photoporo.plane.statistics")
 
 
 def _module_name(path: Path) -> tuple[str, str]:
