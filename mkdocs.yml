@@ -50,6 +50,7 @@ nav:
       - Parameter sweeps: sweeps.md
       - Fitting a measured trace: fitting.md
       - Finite strain: finite_strain.md
+      - The plane model: plane_model.md
       - Design and numerical method: design.md
   - Verification:
       - Exact-solution tests: verification.md

@@ -1,7 +1,8 @@
 """Regenerate docs/plane_model.md: the plane model, its verification 3 and 6, the two experiments.
 
 Run:  python examples/plane_model.py [stability] [convergence] [experiments] [write]
-      (default: all four; --work DIR keeps the runs, default build/plane_model)
+      (default: all four; "convergence:fingering" runs one case; --work DIR keeps the
+      runs, default build/plane_model)
 
 - stability: verification 3, the seeded mode n = 3 of the front on three grids against the
   linear stability of a sharp radial front (tests/verification/test_plane_front_stability.py);
@@ -77,15 +78,19 @@ def convergence_params(case: str) -> Parameters:
     return Parameters.paper(**common, fracture="phase-field", sigma_c=20e3)
 
 
-def section_convergence(work: Path) -> dict:
+CONV_CASES = {"fingering": 0.6, "fracturing": T_FRACTURE}  # case: t_end [s]
+
+
+def section_convergence(work: Path, cases=tuple(CONV_CASES)) -> dict:
+    """Each case's three grids; a case is cached in convergence_<case>.json."""
     out = {}
-    for case, t_end in (("fingering", 0.6), ("fracturing", T_FRACTURE)):
+    for case in cases:
         prm = convergence_params(case)
         rows = []
         for N, M in CONV_GRIDS:
             t0 = time.process_time()
             ds = simulate(prm, Numerics(cells=N, cells_theta=M, geometry="plane",
-                                        coupling="sequential", t_end=t_end,
+                                        coupling="sequential", t_end=CONV_CASES[case],
                                         output_interval=0.01))
             st = (statistics_at_breakthrough(ds) if case == "fingering"
                   else statistics_at(ds, T_FRACTURE))
@@ -94,6 +99,8 @@ def section_convergence(work: Path) -> dict:
             rows.append(st)
             print(case, st, flush=True)
         out[case] = rows
+        write_text_atomic(work / f"convergence_{case}.json",
+                          json.dumps(rows, indent=1, default=float))
     return out
 
 
@@ -184,17 +191,21 @@ def main(argv: list[str]) -> None:
         argv = [a for a in argv if a not in ("--work", str(work))]
     work.mkdir(parents=True, exist_ok=True)
     sections = argv or ["stability", "convergence", "experiments", "write"]
-    runners = {"stability": section_stability, "convergence": section_convergence,
-               "experiments": section_experiments}
+    runners = {"stability": section_stability, "experiments": section_experiments}
     for name in sections:
         if name in runners:
             res = runners[name](work)
             write_text_atomic(work / f"{name}.json", json.dumps(res, indent=1, default=float))
+        elif name.startswith("convergence"):  # "convergence" or "convergence:<case>"
+            section_convergence(work, name.split(":")[1:] or tuple(CONV_CASES))
     if "write" in sections:
         from plane_model_doc import render  # examples/plane_model_doc.py
 
         cache = {n: json.loads((work / f"{n}.json").read_text())
                  for n in runners if (work / f"{n}.json").exists()}
+        conv = {c: json.loads((work / f"convergence_{c}.json").read_text())
+                for c in CONV_CASES if (work / f"convergence_{c}.json").exists()}
+        cache["convergence"] = conv or None
         write_text_atomic(DOC, render(cache))
         print(f"wrote {DOC}")
 
