@@ -32,10 +32,12 @@ every ray, to round-off (verification 1).
   at a rate ~ n, section "verification 3"). The model adds mechanical dispersion to the water
   equation, a flux D grad S_w with D = alpha |q| (isotropic, per face), dispersivity
   alpha = `dispersion_length`, default **2 mm = the grain diameter d**: it damps a mode of
-  wavenumber k = n / r_f by ~ alpha |q| k^2 against its growth ~ |q| k / r_f ... so fingers
-  narrower than ~ alpha do not grow. A capillary front tension with the real interfacial
-  tension would not do it: with gamma = 0.03 N/m the fastest mode at r_f = 1 cm is n ~ 6700,
-  a wavelength of ~10 um (docs/verification_exact.md, section D), far below the grain.
+  wavenumber k = n / r_f at a rate ~ alpha |q| k^2 / phi against its growth ~ |q| k / phi,
+  so modes with k alpha of order 1 or more (fingers narrower than a few alpha) do not grow,
+  and finger widths are set by alpha, not by the grid. A capillary front tension with the
+  real interfacial tension would not do it: with gamma = 0.03 N/m the fastest mode at
+  r_f = 1 cm is n ~ 6700, a wavelength of ~10 um (docs/verification_exact.md, section D),
+  far below the grain.
 - **Heterogeneity.** k = k0 exp(s Z - s^2/2), Z a Gaussian random field of correlation length
   `heterogeneity_length` (default 2 mm) drawn on a Cartesian lattice from
   `heterogeneity_seed` (so refining the grid resolves the same map), s^2 = ln(1 + CV^2),
