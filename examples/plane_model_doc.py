@@ -103,16 +103,16 @@ regularisation off (`dispersion_length = 0`, its sharp-interface limit; at alpha
 damping ~ alpha n / r_f is 0.6 for n = 3 at 1 cm), the paper's fluids (eta_o/eta_w = 2.9e5)
 with a_w = 1.5, a_o = 1, so that the shock (S_w 0 -> 0.2031) already carries a total-mobility
 jump of 72 and the mobility keeps rising behind it: the theory's bracket then lies within
-3.6 % of its infinite-contrast value (with the paper's a_w = 2, a_o = 5, 94 % of the invaded
-area has less than 100 times the oil's mobility, a graded front the sharp theory does not
-describe; a_w = 1 has a kink in f_w at S_wc that stalls the transport Newton). The
+4.1 % of its infinite-contrast value over 14-30 mm (with the paper's a_w = 2, a_o = 5,
+94 % of the invaded area has less than 100 times the oil's mobility, a graded front the sharp
+theory does not describe; a_w = 1 has a kink in f_w at S_wc that stalls the transport Newton). The
 amplitude must be tiny: the discrete shock has cells just above S_wc where df_w/dS ~ 1e4, and
 eps = 1e-5 m is already nonlinear on 64 x 32 cells (0.57 against 0.84).
 
 {chr(10).join(lines)}
 
 Self-convergence order {p:.2f}; Richardson extrapolation **{rich:.3f}**, inside the theory's own
-band [0.964, 1] for an inner mobility between 72 lambda_o and k0/eta_w. The finest grid is
+band [0.959, 1] for an inner mobility between 72 lambda_o and k0/eta_w. The finest grid is
 within {100 * e[2]:.1f} % (issue 18: 10 %). The error is first order (the shock is smeared
 over a few cells; upwind transport, backward Euler with dt ~ dr).
 """

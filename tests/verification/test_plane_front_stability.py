@@ -13,7 +13,8 @@ The regime, and why the linear theory applies there:
   saturation S_f = 0.2031, where the total mobility is already 72 times the oil's, and rises
   behind it; so the inner region is nearly equipotential and the theory's bracket
   n (lambda_in - lambda_out) T_in T_out / (lambda_in T_in + lambda_out T_out) - 1 lies
-  between its values at lambda_in / lambda_out = 72 and 2.9e5, at most 3.6 % apart for n = 3
+  between its values at lambda_in / lambda_out = 72 and 2.9e5, whose growth exponents over
+  14-30 mm differ by 4.1 % for n = 3
   (a_w = 1, the largest contrast, has a kink in f_w at S_wc that stalls the transport Newton;
   the paper's a_w = 2, a_o = 5 leaves 94 % of the invaded area below 100 times the oil's
   mobility, a graded front the sharp theory does not describe);
@@ -116,7 +117,7 @@ def test_seeded_mode_growth_converges_to_paterson():
 
     Measured: 0.7147, 0.8526, 0.9155 (errors 0.285, 0.147, 0.085: orders 0.95, 0.80 against
     the theory; self-convergence order 1.13), Richardson extrapolation 0.968, which is inside
-    the theory's own band [0.964, 1] for an inner mobility between 72 lambda_o (the shock) and
+    the theory's own band [0.959, 1] for an inner mobility between 72 lambda_o (the shock) and
     k0 / eta_w (module docstring). About 4 min of CPU, 12 min wall on a loaded machine.
     """
     ratios = [_ratio(32, 16), _ratio(64, 32), _ratio(128, 64)]
