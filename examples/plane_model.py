@@ -65,7 +65,7 @@ def section_stability(work: Path) -> dict:
 
 
 # ---- verification 6 ------------------------------------------------------------------------
-CONV_GRIDS = [(12, 24), (24, 48), (48, 96)]
+CONV_GRIDS = [(8, 16), (16, 32), (32, 64)]
 LENGTH = 3.0e-3  # the fixed physical lengths (heterogeneity, dispersion, damage) [m]
 T_FRACTURE = 0.3  # time of the fracturing case's statistics [s]
 

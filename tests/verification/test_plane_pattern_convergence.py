@@ -2,7 +2,7 @@
 
 The cases are examples/plane_model.py's (one definition, imported here): a small cell
 (r0 = 2 mm, R = 20 mm) with the heterogeneity correlation length, the dispersivity and the
-damage length all fixed at 3 mm, k0_heterogeneity = 0.5, on 12 x 24, 24 x 48 and 48 x 96
+damage length all fixed at 3 mm, k0_heterogeneity = 0.5, on 8 x 16, 16 x 32 and 32 x 64
 cells (dr and dtheta halved together). The fingering case (fracture off) is measured at
 breakthrough, the fracturing case (sigma_c = 20 kPa) at t = 0.3 s.
 
@@ -10,7 +10,7 @@ Convergence criterion (no exact value exists): the change between successive gri
 |x2 - x3| < |x1 - x2|, for the continuous statistics (breakthrough time, invaded area,
 fracture length), the relative change between the two finest grids is below a stated bound,
 and integer finger counts agree on the two finest grids. The observed orders are reported in
-docs/plane_model.md. Slow: ~30 min of CPU (the 48 x 96 runs take ~1500 steps).
+docs/plane_model.md. Slow: ~10 min of CPU (the 32 x 64 runs take ~1000 steps).
 """
 
 from __future__ import annotations
