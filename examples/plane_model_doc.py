@@ -128,10 +128,14 @@ A small cell (r0 = 2 mm, R = 20 mm, Table 1 otherwise) with the three lengths fi
 3 mm (heterogeneity correlation, dispersivity, damage length), k0_heterogeneity = 0.5, seed 0,
 on three grids that halve dr and dtheta together. The fingering case (fracture off) is
 measured at breakthrough (invaded area interpolated between the outputs bracketing it); the
-fracturing case (phase-field, sigma_c = 20 kPa) at t = 0.3 s. Convergence criterion: the
-change between successive grids falls (ratio < 1) and, where three non-zero differences
-exist, the observed order p = log2(|x1 - x2| / |x2 - x3|); integer counts must agree on the
-two finest grids.
+fracturing case (phase-field, sigma_c = 20 kPa) at t = 0.3 s. Convergence criterion
+(`tests/verification/test_plane_pattern_convergence.py`, slow): the change between
+successive grids falls, at an observed order p = log2(|x1 - x2| / |x2 - x3|) above 0.5, and
+the finger counts agree on the two finest grids. Asserted for the breakthrough time, the
+invaded area at breakthrough, the fracture length and the finger counts. Not asserted, and a
+finding: the fracturing case's invaded area at 0.3 s falls with dr (the water has barely left
+the port ring while the band breaks, so the invaded set is the first ring or two of cells, a
+grid-scale quantity); its breakthrough lies beyond the run.
 """]
     for case, rows in res.items():
         keys = [("breakthrough_time_s", "breakthrough [s]"),
