@@ -124,13 +124,16 @@ def experiment_numerics() -> Numerics:
                     coupling="sequential", t_end=EXP_T_END, output_interval=0.4)
 
 
-def run_experiment(work: Path, tag: str, C: float, beta: float = 1.0):
-    """simulate() one experiment, or load its run.nc from the work directory if there."""
+def run_experiment(work: Path, tag: str, C: float, beta: float = 1.0, cached_only=False):
+    """simulate() one experiment, or load its run.nc from the work directory if there
+    (None if it is not there and ``cached_only``)."""
     import xarray as xr
 
     path = work / f"{tag}.nc"
     if path.exists():
         return xr.load_dataset(path)
+    if cached_only:
+        return None
     ds = simulate(experiment_params(C, beta), experiment_numerics())
     from photoporo.files import write_atomic
 
@@ -168,7 +171,7 @@ def _summary(ds, figs_tag: str, work: Path) -> dict:
     return out
 
 
-def section_experiments(work: Path) -> dict:
+def section_experiments(work: Path, cached_only: bool = False) -> dict:
     out = {"uncalibrated": {}, "calibrated": {}}
     for tag, (C, paper) in EXPERIMENTS.items():
         ds = run_experiment(work, tag, C)
@@ -177,8 +180,9 @@ def section_experiments(work: Path) -> dict:
     lo, hi, beta = calibrated_beta(hoop)
     out["calibration"] = {"hoop_max_Pa": hoop, "beta_lo": lo, "beta_hi": hi, "beta": beta}
     for tag, (C, paper) in EXPERIMENTS.items():
-        ds = run_experiment(work, f"{tag}_cal", C, beta)
-        out["calibrated"][tag] = {"C": C, "paper": paper, **_summary(ds, f"{tag}_cal", work)}
+        ds = run_experiment(work, f"{tag}_cal", C, beta, cached_only)
+        out["calibrated"][tag] = ({"C": C, "paper": paper, **_summary(ds, f"{tag}_cal", work)}
+                                  if ds is not None else {"C": C, "paper": paper})
     print(json.dumps(out, indent=1, default=float), flush=True)
     return out
 
@@ -196,6 +200,9 @@ def main(argv: list[str]) -> None:
         if name in runners:
             res = runners[name](work)
             write_text_atomic(work / f"{name}.json", json.dumps(res, indent=1, default=float))
+        elif name == "experiments:cached":  # only the runs already in the work directory
+            res = section_experiments(work, cached_only=True)
+            write_text_atomic(work / "experiments.json", json.dumps(res, indent=1, default=float))
         elif name.startswith("convergence"):  # "convergence" or "convergence:<case>"
             section_convergence(work, name.split(":")[1:] or tuple(CONV_CASES))
     if "write" in sections:

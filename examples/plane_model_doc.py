@@ -135,7 +135,10 @@ the finger counts agree on the two finest grids. Asserted for the breakthrough t
 invaded area at breakthrough, the fracture length and the finger counts. Not asserted, and a
 finding: the fracturing case's invaded area at 0.3 s falls with dr (the water has barely left
 the port ring while the band breaks, so the invaded set is the first ring or two of cells, a
-grid-scale quantity); its breakthrough lies beyond the run. The reason is in the damage law:
+grid-scale quantity); its breakthrough lies beyond the run. Note also that at these lengths
+(dispersivity 3 mm in a 20 mm cell, CV 0.5) the front stays compact on every grid (finger
+count 0, fractal dimension ~1.9), so the finger-count check is met trivially: a case with
+several resolved fingers needs alpha well below R / n and grids beyond this budget. The reason is in the damage law:
 with Amor's volumetric-deviatoric split the shear modulus is degraded in compression too, so
 a broken ring around the port, loaded by the effective pressure (1 - b) P_inj with p ~ P_inj,
 can no longer stretch in hoop and compacts (eps_kk < 0 in every cell of the 12 x 24 run with
@@ -208,6 +211,10 @@ k0_heterogeneity = 0.1 (seed 0), every plane default (2 mm lengths), at the prev
                  "max damage | fracture length [mm] | fingers | breakthrough [s] |",
                  "|---|---|---|---|---|---|---|---|---|"]
         for v in rows.values():
+            if "pattern" not in v:
+                lines.append(f"| {100 * v['C']:.1f} % | {v['paper']} | (not run in the "
+                             "budget) | | | | | | |")
+                continue
             lines.append(
                 f"| {100 * v['C']:.1f} % | {v['paper']} | **{v['pattern']}** | "
                 f"{v['sigma_c'] / 1e3:.1f} | {v['max_hoop_effective_stress_Pa'] / 1e3:.1f} "
@@ -218,7 +225,7 @@ k0_heterogeneity = 0.1 (seed 0), every plane default (2 mm lengths), at the prev
         for tag, v in rows.items():
             lines.append(f"C = {100 * v['C']:.1f} %, paper: {PAPER[tag]}")
             lines.append("")
-            for fig in v["figures"]:
+            for fig in v.get("figures", []):
                 lines.append(f"![{fig}](figures/{fig})")
             lines.append("")
         out.append("\n".join(lines))
