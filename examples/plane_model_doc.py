@@ -135,10 +135,7 @@ the finger counts agree on the two finest grids. Asserted for the breakthrough t
 invaded area at breakthrough, the fracture length and the finger counts. Not asserted, and a
 finding: the fracturing case's invaded area at 0.3 s falls with dr (the water has barely left
 the port ring while the band breaks, so the invaded set is the first ring or two of cells, a
-grid-scale quantity); its breakthrough lies beyond the run. Note also that at these lengths
-(dispersivity 3 mm in a 20 mm cell, CV 0.5) the front stays compact on every grid (finger
-count 0, fractal dimension ~1.9), so the finger-count check is met trivially: a case with
-several resolved fingers needs alpha well below R / n and grids beyond this budget. The reason is in the damage law:
+grid-scale quantity); its breakthrough lies beyond the run. The reason is in the damage law:
 with Amor's volumetric-deviatoric split the shear modulus is degraded in compression too, so
 a broken ring around the port, loaded by the effective pressure (1 - b) P_inj with p ~ P_inj,
 can no longer stretch in hoop and compacts (eps_kk < 0 in every cell of the 12 x 24 run with
@@ -146,6 +143,11 @@ sigma_c = 20 kPa from 0.2 s) instead of opening: the oil-saturated pack beyond i
 so no room is made for the water, and P_inj rises at Q / (c_sys V_sys) as if the port were
 closed. A crack that opens under a compressive mean strain needs a split on the principal
 strains (Miehe's spectral split) or a crack-opening term; it is not fixed here.
+
+At these lengths (dispersivity 3 mm in a 20 mm cell, CV 0.5) the fingering case's front
+stays compact on every grid (finger count 0, fractal dimension ~1.9), so its finger-count
+check is met trivially: a case with several resolved fingers needs alpha well below R / n
+and grids beyond this budget.
 """]
     for case, rows in res.items():
         keys = [("breakthrough_time_s", "breakthrough [s]"),
