@@ -108,6 +108,7 @@ def test_seeded_mode_grows_linearly_fast():
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(3600)  # minutes of CPU, above the suite's 300 s default
 @pytest.mark.filterwarnings("ignore::photoporo.model.errors.ModelValidityWarning")
 def test_seeded_mode_growth_converges_to_paterson():
     """Three grids (32 x 16, 64 x 32, 128 x 64 cells, shock Courant number 1, so dt ~ dr):

@@ -61,6 +61,7 @@ def _converging(rows, key):
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(3600)  # minutes of CPU, above the suite's 300 s default
 @pytest.mark.filterwarnings("ignore::photoporo.model.errors.ModelValidityWarning")
 def test_fingering_statistics_converge_at_fixed_lengths():
     """Breakthrough time and invaded area at breakthrough converge; the finger count agrees
@@ -72,6 +73,7 @@ def test_fingering_statistics_converge_at_fixed_lengths():
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(3600)  # minutes of CPU, above the suite's 300 s default
 @pytest.mark.filterwarnings("ignore::photoporo.model.errors.ModelValidityWarning")
 def test_fracturing_statistics_converge_at_fixed_lengths():
     """The fracture length at t = 0.3 s converges (a broken band on every grid); the finger
