@@ -255,11 +255,28 @@ dispersion damp at this resolution.
 
 **Calibration (one parameter, stated procedure, these two experiments only).** A factor
 beta on the strength, sigma_c = beta K (28.23 C + 0.37), the only damage-law parameter the
-two experiments constrain through the pattern: C = 1.2 % fractures and C = 4.4 % does not iff
-beta lies in (hoop / sigma_c(4.4 %), hoop / sigma_c(1.2 %)) = ({cal['beta_lo']:.3f},
+two experiments constrain through the pattern: by the onset criterion (hoop stress at the
+port above sigma_c), C = 1.2 % fractures and C = 4.4 % does not when beta lies in
+(hoop / sigma_c(4.4 %), hoop / sigma_c(1.2 %)) = ({cal['beta_lo']:.3f},
 {cal['beta_hi']:.3f}), with hoop the uncalibrated maximum hoop stress at the port; beta is
 the interval's geometric midpoint, {cal['beta']:.3f}, fixed here and not re-tuned. No
 parameter of the regularisation is calibrated (no experiment here measures a finger width).
+""")
+    c = res["calibrated"]
+    if "pattern" in c.get("C012", {}):
+        f, g = c["C012"], c["C044"]
+        out.append(f"""
+**Calibrated result.** C = 1.2 % gives **{f['pattern']}** (a broken band of
+{1e3 * f['pattern_fracture_length_m']:.1f} mm from the port, max damage {f['damage_max']:.2f},
+breakthrough at {_f(f['breakthrough_time_s'], '.2f')} s against
+{_f(u['C012']['breakthrough_time_s'], '.2f')} s uncalibrated, the water invading the pack
+around the band: leak-off) and C = 4.4 % gives **{g['pattern']}** (max damage
+{g['damage_max']:.2f}). The pair matches the paper by construction of beta at the onset; not
+built in is that the band propagates past the 10 mm criterion. Unlike the paper, P_inj does
+not drop from a peak to a plateau after the fracture: it rises to
+{f['peak_P_inj_Pa'] / 1e3:.0f} kPa at the end of the run (the broken ring compacts under the
+Amor split, as in verification 6), and the fingering run's front stays compact at this grid
+(no viscous fingers: see the uncalibrated finding).
 """)
     return "\n".join(out)
 
