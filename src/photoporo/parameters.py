@@ -69,6 +69,8 @@ INJECTION_MOBILITIES = ("water", "cell")
 COUPLINGS = ("implicit", "sequential")
 WATER_STORAGE_FORMS = ("conservative", "paper")
 ENGINES = ("numba", "numpy")
+GEOMETRIES = ("radial", "plane")  # plane: the two-dimensional model (docs/plane_model.md)
+FRACTURE_MODELS = ("off", "phase-field")
 
 
 def _field_doc(default: Any, unit: str, doc: str) -> Any:
@@ -105,9 +107,28 @@ class Parameters:
     a_w: float = _field_doc(2.0, "1", "Corey exponent of water")
     a_o: float = _field_doc(5.0, "1", "Corey exponent of oil")
     S_wi: float = _field_doc(0.0, "1", "initial water saturation of the pack")
+    # the two-dimensional model only (geometry = "plane"; docs/plane_model.md)
+    k0_heterogeneity: float = _field_doc(
+        0.0, "1", "relative standard deviation of the random k0 field (plane model; 0: uniform)")
+    heterogeneity_seed: int = _field_doc(0, "1", "seed of the random k0 field (plane model)")
+    heterogeneity_length: float = _field_doc(
+        2.0e-3, "m", "correlation length of the random k0 field (plane model; grain size d)")
+    dispersion_length: float = _field_doc(
+        2.0e-3, "m", "dispersivity regularising the fingers (plane model; grain size d)")
+    fracture: str = _field_doc("off", "", "'off' or 'phase-field' (plane model)")
+    sigma_c: float = _field_doc(
+        300.0e3, "Pa", "tensile strength of the pack (plane model; sigma_c_from_polymer)")
+    fracture_energy: float | None = _field_doc(
+        None, "J/m^2", "fracture energy G_f of the cohesive law (plane model; None: "
+        "pi damage_length sigma_c^2 / E, the ductile end of the valid range)")
+    damage_length: float = _field_doc(
+        2.0e-3, "m", "phase-field regularisation length ell (plane model)")
+    damaged_permeability_ratio: float = _field_doc(
+        100.0, "1", "k / k0 of fully damaged pack (plane model)")
 
     def __post_init__(self) -> None:
         convert_fields(self)
+        self._check_plane()
         for name in ("Q", "eta_w", "eta_o", "k0", "K", "M", "r0", "R", "h"):
             _check_range(name, getattr(self, name), 0.0, None, unit=_unit(type(self), name))
         for name in ("a_w", "a_o"):  # below 1, dk_r/dS is infinite at the residual saturation
@@ -130,6 +151,32 @@ class Parameters:
                    "(the port must be inside the cell).")
             raise ValueError(msg)
 
+    def _check_plane(self) -> None:
+        _check_range("k0_heterogeneity", self.k0_heterogeneity, 0.0, 2.0, lo_open=False)
+        v = self.heterogeneity_seed
+        if isinstance(v, bool) or not isinstance(v, int | np.integer) or not 0 <= v < 2**32:
+            msg = (f"heterogeneity_seed = {v!r} is out of range; "
+                   "valid range is integers in [0, 2^32).")
+            raise ValueError(msg)
+        for name in ("heterogeneity_length", "sigma_c", "damage_length"):
+            _check_range(name, getattr(self, name), 0.0, None, unit=_unit(type(self), name))
+        if self.fracture_energy is not None:
+            _check_range("fracture_energy", self.fracture_energy, 0.0, None, unit="J/m^2")
+            G_min = 0.5 * math.pi * self.damage_length * self.sigma_c**2 / self.young_modulus
+            if self.fracture == "phase-field" and self.fracture_energy < G_min:
+                msg = (f"fracture_energy = {self.fracture_energy:g} J/m^2 is out of range; valid "
+                       f"range is >= pi damage_length sigma_c^2 / (2 E) = {G_min:.4g} J/m^2 "
+                       "(below it the cohesive law snaps back at this damage_length).")
+                raise ValueError(msg)
+        _check_range("dispersion_length", self.dispersion_length, 0.0, None, lo_open=False,
+                     unit="m")
+        _check_range("damaged_permeability_ratio", self.damaged_permeability_ratio, 1.0, 1e12,
+                     lo_open=False)
+        if self.fracture not in FRACTURE_MODELS:
+            msg = (f"fracture = {self.fracture!r} is not valid; "
+                   f"choose one of {', '.join(FRACTURE_MODELS)}.")
+            raise ValueError(msg)
+
     # ---- presets -------------------------------------------------------------------------
     @classmethod
     def paper(cls, **changes: Any) -> Parameters:
@@ -150,6 +197,18 @@ class Parameters:
     def G(self) -> float:
         """Drained shear modulus G = 3 K (1 - 2 nu) / (2 (1 + nu)) [Pa]."""
         return 1.5 * self.K * (1.0 - 2.0 * self.nu) / (1.0 + self.nu)
+
+    @property
+    def young_modulus(self) -> float:
+        """Drained Young modulus E = 9 K G / (3 K + G) [Pa]."""
+        return 9.0 * self.K * self.G / (3.0 * self.K + self.G)
+
+    @property
+    def fracture_energy_value(self) -> float:
+        """G_f [J/m^2]: ``fracture_energy``, or pi damage_length sigma_c^2 / E if None."""
+        if self.fracture_energy is not None:
+            return self.fracture_energy
+        return math.pi * self.damage_length * self.sigma_c**2 / self.young_modulus
 
     @property
     def oedometric_modulus(self) -> float:
@@ -255,9 +314,21 @@ class Numerics:
         5.0, "1", "stop when a strain magnitude exceeds this (the model left its range)")
     pore_volume_limit: float = _field_doc(
         -2.0, "1", "stop when the Biot pore volume phi + b eps_kk + p/M falls below this")
+    geometry: str = _field_doc(
+        "radial", "", "'radial' (the paper's axisymmetric model) or 'plane' (two-dimensional, "
+        "docs/plane_model.md)")
+    cells_theta: int = _field_doc(128, "1", "angular cells of the plane model (geometry='plane')")
 
     def __post_init__(self) -> None:
         convert_fields(self)
+        if self.geometry not in GEOMETRIES:
+            msg = (f"geometry = {self.geometry!r} is not valid; "
+                   f"choose one of {', '.join(GEOMETRIES)}.")
+            raise ValueError(msg)
+        v = self.cells_theta
+        if isinstance(v, bool) or not isinstance(v, int | np.integer) or not 4 <= v <= 100_000:
+            msg = f"cells_theta = {v!r} is out of range; valid range is integers in [4, 10^5]."
+            raise ValueError(msg)
         if isinstance(self.cells, bool) or not isinstance(self.cells, int | np.integer):
             msg = f"cells = {self.cells!r} is not an integer; valid range is [4, 10^6]."
             raise ValueError(msg)

@@ -37,7 +37,11 @@ NUMERICS = ("photoporo.units", "photoporo.checks", "photoporo.parameters", "phot
             "photoporo.experiment.detection.detect_numba", "photoporo.experiment.detection.rim",
             "photoporo.experiment.detection.rimfit",
             "photoporo.experiment.radial_numba",
-            "photoporo.experiment.photoelastic.gradient_numba")
+            "photoporo.experiment.photoelastic.gradient_numba",
+            "photoporo.plane.grid", "photoporo.plane.mechanics", "photoporo.plane.flow",
+            "photoporo.plane.transport", "photoporo.plane.damage", "photoporo.plane.heterogeneity",
+            "photoporo.plane.stepper", "photoporo.plane.run", "photoporo.plane.metrics",
+            "photoporo.plane.dataset", "photoporo.plane.seeded_mode", "photoporo.plane.statistics")
 
 
 def _module_name(path: Path) -> tuple[str, str]:

@@ -88,7 +88,11 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         s = summary(ds)  # once: written, then printed
         write_run(ds, txn.stage / "run.nc")
         write_summary(ds, txn.stage / "summary.json", s)
-        if not args.no_figures:
+        if not args.no_figures and ds.attrs.get("geometry") == "plane":
+            from photoporo.plotting.plane_figures import write_plane_figures
+
+            write_plane_figures(ds, txn.stage, fmt=args.figure_format)
+        elif not args.no_figures:
             from photoporo.plotting.run_figures import write_run_figures
 
             write_run_figures(ds, txn.stage, fmt=args.figure_format)
