@@ -15,7 +15,8 @@ import xarray as xr
 from . import __version__
 from .constitutive import delta_sigma_eff, effective_stresses, hoop_stress_at_port
 from .files import write_atomic, write_json_atomic
-from .model.time_loop import RunRecord, validity_messages
+from .model.controller import RunRecord
+from .model.guards import validity_messages
 from .parameters import Numerics, Parameters, from_mapping
 from .validation import check_input_file
 
@@ -106,13 +107,14 @@ def to_dataset(rec: RunRecord) -> xr.Dataset:
     # pandas indexes, not arrays: xarray then has nothing to convert, and does not import pint
     # (~0.2 s, to look for pint arrays) when the Dataset is built
     coords = {
-        "t": ("t", pd.Index(t), {"units": "s", "long_name": "time", "standard_name": "time",
-                                 "axis": "T"}),
+        # t is the time since the start of injection, a duration: CF's standard_name "time"
+        # (and axis T) would need units "s since <a calendar date>", which an experiment's
+        # clock does not have, so neither is given (a CF checker accepts a plain "s")
+        "t": ("t", pd.Index(t), {"units": "s", "long_name": "time since the start of injection"}),
         "r": ("r", pd.Index(rc), {"units": "m", "long_name": "radius of cell centres"}),
         "r_node": ("r_node", pd.Index(rn), {"units": "m", "long_name": "radius of nodes"}),
-        "t_series": ("t_series", pd.Index(ts), {"units": "s",
-                                                "long_name": "time of accepted steps",
-                                                "standard_name": "time"}),
+        "t_series": ("t_series", pd.Index(ts), {
+            "units": "s", "long_name": "time of accepted steps since the start of injection"}),
     }
     ds = xr.Dataset(data_vars, coords=coords)
     i_peak = int(np.argmax(rec.series_P))
@@ -139,6 +141,7 @@ def to_dataset(rec: RunRecord) -> xr.Dataset:
         "coupling_iterations": rec.coupling_iterations,
         "newton_iterations": rec.newton_iterations,
         "wall_time_s": rec.wall_time,
+        "kernel_load_s": rec.kernel_load_s,
         "min_phi_eff": rec.min_phi_eff,
         "min_phi_eff_time_s": rec.min_phi_eff_where[0],
         "min_phi_eff_r_m": rec.min_phi_eff_where[1],
@@ -194,8 +197,12 @@ NETCDF_COMPRESSION = {"zlib": True, "complevel": 4}
 
 
 def netcdf_encoding(ds: xr.Dataset) -> dict[str, dict[str, Any]]:
-    """The netCDF encoding of :func:`write_run`: zlib on every data variable."""
-    return {name: dict(NETCDF_COMPRESSION) for name in ds.data_vars}
+    """The netCDF encoding of :func:`write_run`: zlib on every data variable, and no
+    ``_FillValue`` on the coordinates (CF 2.5.1: a coordinate has no missing values; xarray
+    would otherwise give every float one of NaN)."""
+    enc: dict[str, dict[str, Any]] = {name: dict(NETCDF_COMPRESSION) for name in ds.data_vars}
+    enc.update({name: {"_FillValue": None} for name in ds.coords})
+    return enc
 
 
 def parameters_of(ds: xr.Dataset) -> Parameters:
@@ -218,6 +225,7 @@ def summary(ds: xr.Dataset) -> dict[str, Any]:
               "min_phi_eff_time_s", "min_phi_eff_r_m", "max_abs_strain", "max_abs_strain_time_s",
               "max_abs_strain_r_m", "q_tilde", "T_pe_s", "photoporo_version"):
         out[k] = ds.attrs[k]
+    out["kernel_load_s"] = ds.attrs.get("kernel_load_s", 0.0)  # not in runs before 2026-12
     K = parameters_of(ds).K
     out["max_hoop_effective_stress_over_K"] = out["max_hoop_effective_stress_Pa"] / K
     out["validity_warnings"] = validity_warnings(ds)
@@ -369,9 +377,12 @@ SUMMARY_NULL_MEANS = {
 }
 
 
-def write_summary(ds: xr.Dataset, path: str | Path) -> Path:
-    """Write :func:`summary` as strict JSON (a null says what it means under null_means)."""
+def write_summary(ds: xr.Dataset, path: str | Path, s: dict[str, Any] | None = None) -> Path:
+    """Write :func:`summary` as strict JSON (a null says what it means under null_means).
+
+    ``s``: the summary of ``ds`` if the caller has it already (it is then not computed again).
+    """
     generic = "not a finite number"
-    s = summary(ds)
+    s = summary(ds) if s is None else s
     notes = {k: SUMMARY_NULL_MEANS.get(k, generic) for k in s}
     return write_json_atomic(path, s, null_means=notes)

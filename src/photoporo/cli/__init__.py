@@ -97,7 +97,23 @@ def run_command(argv: list[str]) -> int:
     """
     argv, _ = _split_debug(list(argv))
     args = build_parser().parse_args(argv)
-    return int(args.func(args) or 0)
+    return _call(args)
+
+
+def _call(args: argparse.Namespace) -> int:
+    """Run the parsed command; with ``--quiet`` also without the numba compile note (in the
+    command's worker processes too: ``PHOTOPORO_QUIET=1`` while it runs)."""
+    if not getattr(args, "quiet", False):
+        return int(args.func(args) or 0)
+    before = os.environ.get("PHOTOPORO_QUIET")
+    os.environ["PHOTOPORO_QUIET"] = "1"
+    try:
+        return int(args.func(args) or 0)
+    finally:
+        if before is None:
+            os.environ.pop("PHOTOPORO_QUIET", None)
+        else:
+            os.environ["PHOTOPORO_QUIET"] = before
 
 
 def failure_message(exc: BaseException) -> tuple[int, str]:
@@ -115,6 +131,13 @@ def failure_message(exc: BaseException) -> tuple[int, str]:
 
     if isinstance(exc, ConvergenceError | ModelValidityError):
         return EXIT_FAILURE, str(exc)
+    if isinstance(exc, RecursionError):  # a file nested thousands of levels deep
+        return EXIT_USAGE, ("the input nests its tables, arrays or objects too deeply to read; "
+                            "give a flat file (see the command's --help).")
+    if type(exc) is RuntimeError and str(exc).startswith("Symlink loop from"):
+        where = str(exc).removeprefix("Symlink loop from").strip()  # pathlib's resolve()
+        return EXIT_USAGE, (f"the path {where} is a loop of symbolic links; give a real file "
+                            "or folder.")
     if isinstance(exc, RuntimeError):  # netCDF4/HDF5 errors and friends
         return EXIT_FAILURE, f"{exc} ({type(exc).__name__})"
     return EXIT_FAILURE, (f"internal error {type(exc).__name__}: {exc} (run again with --debug "
@@ -162,11 +185,11 @@ def main(argv: list[str] | None = None) -> int:
     if whole_process:  # the backend is chosen here only: figures are files, never windows
         os.environ.setdefault("MPLBACKEND", "Agg")
     if debug:
-        return int(args.func(args) or 0)
+        return _call(args)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("default")
         try:
-            code = int(args.func(args) or 0)
+            code = _call(args)
         except KeyboardInterrupt:
             print("photoporo: interrupted", file=sys.stderr)
             return EXIT_INTERRUPTED
