@@ -69,7 +69,7 @@ def test_breakthrough_event_and_outputs_are_exact():
     assert abs(rec.breakthrough_time - t_star) <= EVENT_TIME_TOL
     np.testing.assert_array_equal(rec.out_t, sim.num.times())
     # the saturation of every output is the closed form at the output time
-    for t, S in zip(rec.out_t, rec.out_S):
+    for t, S in zip(rec.out_t, rec.out_S, strict=True):
         np.testing.assert_allclose(S, prm.S_wi + a * t, rtol=0, atol=1e-14)
     # away from the event and the landings, the step is what the limits allow
     dts = np.asarray(rec.series_dt[1:])

@@ -20,6 +20,7 @@ import pandas as pd
 import xarray as xr
 
 from .. import __version__
+from ..model.guards import validity_messages
 from ..parameters import Numerics, Parameters
 from .damage import principal_max
 from .metrics import pattern_metrics
@@ -133,10 +134,6 @@ def to_plane_dataset(rec: PlaneRecord) -> xr.Dataset:
     i_hoop = int(np.argmax(rec.series_hoop))
     last = outs[-1]
     metrics = pattern_metrics(g, last.S, last.d, S_wc=prm.S_wc)
-    phi_eff = prm.phi + prm.b * (err + ett) + p / prm.M
-    k_min = np.unravel_index(int(np.argmin(phi_eff)), phi_eff.shape)
-    strain = np.maximum(np.maximum(np.abs(err), np.abs(ett)), np.abs(err + ett))
-    k_max = np.unravel_index(int(np.argmax(strain)), strain.shape)
     attrs: dict[str, Any] = {
         "Conventions": "CF-1.10",
         "title": "photoporo plane (r, theta) two-phase poroelastic injection run",
@@ -154,12 +151,14 @@ def to_plane_dataset(rec: PlaneRecord) -> xr.Dataset:
         "water_balance_relative_error": float(np.max(np.abs(water))),
         "volume_balance_relative_error": float(np.max(np.abs(total))),
         "cells": N, "cells_theta": M, "steps": rec.steps,
-        "rejected_steps": rec.rejected_steps, "coupling_iterations": rec.steps,
+        "rejected_steps": rec.rejected_steps, "coupling_iterations": rec.coupling_iterations,
         "newton_iterations": rec.newton_iterations, "wall_time_s": rec.wall_time,
-        "min_phi_eff": float(phi_eff[k_min]), "min_phi_eff_time_s": float(t[k_min[0]]),
-        "min_phi_eff_r_m": float(g.radial.r[k_min[1]]),
-        "max_abs_strain": float(strain[k_max]), "max_abs_strain_time_s": float(t[k_max[0]]),
-        "max_abs_strain_r_m": float(g.radial.r[k_max[1]]),
+        # tracked after every accepted step by the loop (:class:`.run.PlaneControl`)
+        "min_phi_eff": rec.min_phi_eff, "min_phi_eff_time_s": rec.min_phi_eff_where[0],
+        "min_phi_eff_r_m": rec.min_phi_eff_where[1],
+        "max_abs_strain": rec.max_abs_strain,
+        "max_abs_strain_time_s": rec.max_abs_strain_where[0],
+        "max_abs_strain_r_m": rec.max_abs_strain_where[1],
         "q_tilde": prm.q_tilde, "T_pe_s": prm.T_pe,
         "damage_decreased": int(rec.d_decreased),
         "pattern_fracturing": int(metrics["pattern"] == "fracturing"),
@@ -168,8 +167,10 @@ def to_plane_dataset(rec: PlaneRecord) -> xr.Dataset:
     for name, value in prm.to_dict().items():
         attrs[name] = value if not isinstance(value, type(None)) else math.nan
     ds.attrs.update(attrs)
-    ds.attrs["validity_warnings"] = ""
-    ds.attrs["validity_warning_count"] = 0
+    warn = validity_messages(rec.min_phi_eff, rec.min_phi_eff_where, rec.max_abs_strain,
+                             rec.max_abs_strain_where, rec.numerics.strain_warning)
+    ds.attrs["validity_warnings"] = "\n".join(warn)  # one message a line; "" if none
+    ds.attrs["validity_warning_count"] = len(warn)
     return ds
 
 

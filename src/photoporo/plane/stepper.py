@@ -1,9 +1,10 @@
 """One split step of the plane model, kept apart from the time loop (a *stepper*).
 
-``initial_state()``, ``step(state, dt) -> state`` (raises :class:`StepRejected` with a reason,
-a residual and a step factor when the step fails, so a controller retries smaller) and the
-queries a controller needs: :meth:`outlet_saturation` (breakthrough), :meth:`hoop_at_port`,
-:meth:`injection_pressure`. A step is the paper's split, as the radial model's
+``initial_state()``, ``step(state, dt) -> state`` (raises the controller's
+:class:`~photoporo.model.controller.StepRejected` with a reason, a residual and a step factor
+when the step fails, so it retries smaller) and the queries a controller needs:
+:meth:`outlet_saturation` (breakthrough), :meth:`hoop_at_port`, :meth:`injection_pressure`.
+A step is the paper's split, as the radial model's
 ``coupling="sequential"``: (1) p, u, P_inj with S_w and damage frozen (:mod:`.flow`),
 (2) water transport with p, u fixed (:mod:`.transport`), the splitting error measured by
 solving (1) again with the new saturation, (3) with ``fracture="phase-field"`` the damage
@@ -18,6 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..model.controller import StepRejected  # the controller's: it retries these smaller
 from ..model.transport import RelativePermeability
 from ..parameters import Numerics, Parameters
 from . import damage as dmg
@@ -30,14 +32,6 @@ from .transport import PlaneTransport
 RESIDUAL_STIFFNESS = 1e-3  # k_res: a broken cell keeps this fraction of its tensile stiffness
 MAX_DAMAGE_CHANGE = 0.5  # largest damage change of a cell in one accepted step [-]
 FLIP_FLOOR = 1e-9  # relative size below which a flux's direction is not re-iterated
-
-
-class StepRejected(Exception):
-    """A failed step: why, the residual, and the factor by which to shrink dt."""
-
-    def __init__(self, reason: str, residual: float, factor: float = 0.5) -> None:
-        super().__init__(reason)
-        self.reason, self.residual, self.factor = reason, residual, factor
 
 
 @dataclass

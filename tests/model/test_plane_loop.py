@@ -1,0 +1,66 @@
+"""The plane model runs in the package's one step controller (issue 17's rule, issue 18 item 1).
+
+Small grids (6 x 8 cells), a few steps each: the guards give up with the controller's own
+one-line messages, the outputs land on the output times, the progress callback sees the
+simulated time, and the damage-irreversibility flag of the record is set by the loop.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from photoporo.model.errors import ConvergenceError
+from photoporo.parameters import Numerics, Parameters
+from photoporo.plane.run import PlaneControl, run_plane
+from photoporo.plane.stepper import PlaneStepper
+
+
+def _case(**num):
+    prm = Parameters.paper(k0_heterogeneity=0.2, heterogeneity_seed=3)
+    kw = dict(cells=6, cells_theta=8, t_end=0.02, output_interval=0.01, geometry="plane")
+    kw.update(num)
+    return prm, Numerics(**kw)
+
+
+def test_plane_run_lands_on_outputs_and_reports_progress():
+    prm, num = _case()
+    seen: list[float] = []
+    rec = run_plane(prm, num, progress=seen.append)
+    assert [st.t for st in rec.outputs] == pytest.approx([0.0, 0.01, 0.02], abs=1e-15)
+    assert rec.outputs[-1].t == 0.02  # landed exactly
+    assert len(seen) == rec.steps and np.all(np.diff(seen) > 0) and seen[-1] == 0.02
+    assert len(rec.series_t) == rec.steps + 1 == len(rec.series_S_out)
+    assert rec.coupling_iterations == rec.steps
+    assert rec.min_phi_eff < np.inf and rec.max_abs_strain > 0.0
+    assert not rec.d_decreased
+
+
+def test_plane_run_gives_up_with_the_controllers_message():
+    prm, num = _case(max_steps=3)
+    with pytest.raises(ConvergenceError, match=r"^gave up at t = .*: passed the step budget max_steps = 3; "):
+        run_plane(prm, num)
+
+
+def test_damage_decrease_is_flagged_by_the_loop():
+    """A stepper whose damage falls after the first step: the record says so."""
+    prm, num = _case()
+    num = num.resolved(prm)
+
+    class Healing(PlaneStepper):
+        def step(self, st, dt):
+            new = super().step(st, dt)
+            new.d = np.full_like(new.d, 0.5 if st.t == 0.0 else 0.25)
+            return new
+
+    rec = run_plane(prm, num, stepper=Healing(prm, num))
+    assert rec.d_decreased
+
+
+def test_outlet_saturation_is_the_wall_rings_largest():
+    prm, num = _case()
+    stp = PlaneStepper(prm, num.resolved(prm))
+    st = stp.initial_state()
+    st.S[-1, 3] = 0.7
+    st.S[-2, 0] = 0.9  # not at the wall
+    assert PlaneControl(stp).outlet_saturation(st) == 0.7
