@@ -36,7 +36,7 @@ NUMERICS = ("photoporo.units", "photoporo.validation", "photoporo.parameters", "
             "photoporo.plane.grid", "photoporo.plane.mechanics", "photoporo.plane.flow",
             "photoporo.plane.transport", "photoporo.plane.damage", "photoporo.plane.heterogeneity",
             "photoporo.plane.stepper", "photoporo.plane.run", "photoporo.plane.metrics",
-            "photoporo.plane.dataset")
+            "photoporo.plane.dataset", "photoporo.plane.linear_solver")
 
 
 def _module_name(path: Path) -> tuple[str, str]:

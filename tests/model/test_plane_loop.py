@@ -38,7 +38,8 @@ def test_plane_run_lands_on_outputs_and_reports_progress():
 
 def test_plane_run_gives_up_with_the_controllers_message():
     prm, num = _case(max_steps=3)
-    with pytest.raises(ConvergenceError, match=r"^gave up at t = .*: passed the step budget max_steps = 3; "):
+    msg = r"^gave up at t = .*: passed the step budget max_steps = 3; "
+    with pytest.raises(ConvergenceError, match=msg):
         run_plane(prm, num)
 
 
@@ -64,3 +65,25 @@ def test_outlet_saturation_is_the_wall_rings_largest():
     st.S[-1, 3] = 0.7
     st.S[-2, 0] = 0.9  # not at the wall
     assert PlaneControl(stp).outlet_saturation(st) == 0.7
+
+
+def test_reused_lu_run_equals_direct_run():
+    """A whole run with the reused LU forced on (min_size = 0) against factorising at every
+    solve: P_inj at every step within 1e-9 relative, the same steps, balances to 1e-10."""
+    from photoporo.plane.dataset import balances
+
+    prm, num = _case(t_end=0.1, output_interval=0.05)
+    num = num.resolved(prm)
+    recs = []
+    for reuse in (True, False):
+        stp = PlaneStepper(prm, num)
+        stp.fm.solver.reuse, stp.fm.solver.min_size = reuse, 0
+        recs.append(run_plane(prm, num, stepper=stp))
+        if reuse:
+            assert stp.fm.solver.factorisations < stp.fm.solver.solves / 2
+    fast, ref = recs
+    assert fast.steps == ref.steps
+    P, P_ref = np.array(fast.series_P), np.array(ref.series_P)
+    assert np.max(np.abs(P - P_ref)) <= 1e-9 * np.max(P_ref)
+    water, total = balances(fast)
+    assert np.max(np.abs(water)) < 1e-10 and np.max(np.abs(total)) < 1e-10

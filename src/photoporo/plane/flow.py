@@ -12,7 +12,8 @@ a radial face at node k of sector j has transmissibility r_k dtheta lambda / d_k
 model's distances d_k), an angular face of ring i has dr_i lambda / (r_c,i dtheta); lambda is
 the upwind total mobility times the face permeability (harmonic mean of the two cells'
 k / k0; the injection face takes the injected water's mobility, as the radial model's default).
-Unknowns x = [P_inj, u / s_u, p], one sparse LU (SuperLU) per solve, rows equilibrated.
+Unknowns x = [P_inj, u / s_u, p], rows equilibrated, solved with a reused sparse LU
+(:mod:`.linear_solver`).
 Everything is per unit height h.
 """
 
@@ -22,10 +23,10 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.linalg import splu
 
 from ..parameters import Parameters
 from .grid import PolarGrid
+from .linear_solver import ReusedLU
 from .mechanics import MechanicsOperators
 
 
@@ -72,7 +73,7 @@ class FlowMechanics:
         self.A = grid.area.ravel()
         self.Dvol = (sp.diags(self.A) @ (ops.Err + ops.Ett)).tocsr()  # area * eps_kk
         self._K = None
-        self.permc = "COLAMD"
+        self.solver = ReusedLU()  # one LU reused over solves (:mod:`.linear_solver`)
 
     def set_moduli(self, lam: np.ndarray, G: np.ndarray) -> None:
         """(Re)build the static blocks for cell Lame constants [Pa] (flat arrays).
@@ -109,7 +110,7 @@ class FlowMechanics:
         self._indptr = np.searchsorted(uniq // self.n, np.arange(self.n + 1)).astype(np.int32)
         self._rows_of_data = self._indices
         self._nnz = uniq.size
-        self._K = K
+        self._K = K  # the old LU stays the preconditioner: GMRES decides when to refactorise
 
     def face_mobilities(self, lam_cell: np.ndarray, k_cell: np.ndarray, lam_inj: float,
                         sign_r: np.ndarray, sign_t: np.ndarray):
@@ -154,7 +155,7 @@ class FlowMechanics:
         Amat = sp.csc_matrix((data, self._indices, self._indptr), shape=(self.n, self.n))
         rhs = np.concatenate([[dt * self.Q_hat + self.c_hat * P_old], np.zeros(self.ops.nu),
                               self.A * (prm.b * eps_old + p_old / prm.M)])
-        x = splu(Amat, permc_spec=self.permc).solve(rhs * scale)
+        x = self.solver.solve(Amat, rhs * scale)
         P = float(x[0])
         u = x[1:1 + self.ops.nu] * self.s_u
         p = x[1 + self.ops.nu:]

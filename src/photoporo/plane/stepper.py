@@ -81,6 +81,7 @@ class PlaneStepper:
         self.P_floor = 0.1 * params.Q * math.log(params.R / params.r0) / (
             2.0 * math.pi * params.h * self.lam_inj)
         self._moduli_key = None
+        self._moduli = None  # the cell moduli of the assembled elastic block
 
     # ---- state --------------------------------------------------------------------------
     def initial_state(self) -> PlaneState:
@@ -179,7 +180,11 @@ class PlaneStepper:
         key = self._moduli_key
         fresh = key is not None and key[0] is st.d and key[1] is st.eps
         if self.fm._K is None or (self.fracture and not fresh):
-            self.fm.set_moduli(*self.moduli(st))
+            lam, G = self.moduli(st)
+            old = self._moduli
+            if old is None or not (np.array_equal(lam, old[0]) and np.array_equal(G, old[1])):
+                self.fm.set_moduli(lam, G)  # rebuilt only when a modulus changed
+                self._moduli = (lam, G)
             self._moduli_key = (st.d, st.eps)  # held, so identity is a valid cache key
         phi_star = self._phi_star(st)
         sol, sign_r, sign_t = self._pressure(st, dt, st.S, st.sign_r, st.sign_t)

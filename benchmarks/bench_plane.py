@@ -1,0 +1,138 @@
+"""Benchmark of the plane model: cost per step and per cell, and how it grows with the grid.
+
+The case is the paper's fracturing experiment (Table 1, Q = 100 mL/min, 300 kcSt, C = 1.2 %:
+sigma_c from the paper's fit, :func:`photoporo.plane.damage.sigma_c_from_polymer`), with
+k0_heterogeneity = 0.3 and fracture = "phase-field".
+
+Part 1, for each grid of ``--grids`` (cells x cells_theta): ``--steps`` steps from t = 0 with
+dt = 1e-3 s; CPU seconds (``time.process_time``: the machine is shared) per step, per step and
+cell, and the parts of a step: sub-problem 1 (:mod:`photoporo.plane.flow`, solved by
+:mod:`photoporo.plane.linear_solver`), the transport Newton, the damage solve, the sub-problem
+1 solves per step, and the fitted growth of the step cost with the cell count.
+
+Part 2, for each grid of ``--run-grids``: the real loop (:func:`photoporo.plane.run.run_plane`,
+the package's step controller) to ``--run-t-end`` seconds, with the linear solver's counters
+(factorisations, GMRES iterations per solve), CPU time and the peak resident memory of the
+process; ``--direct`` factorises at every solve instead (the reference, for the comparison).
+
+Run:  PYTHONPATH=src python benchmarks/bench_plane.py [--grids 16x32,32x64,64x128] [--steps 5]
+          [--run-grids 32x64 --run-t-end 0.5] [--direct]
+"""
+
+from __future__ import annotations
+
+import argparse
+import resource
+import time
+
+import numpy as np
+
+import photoporo.plane.damage as dmg
+import photoporo.plane.flow as flow
+import photoporo.plane.transport as transport
+from photoporo.parameters import Numerics, Parameters
+from photoporo.plane.damage import sigma_c_from_polymer
+from photoporo.plane.run import run_plane
+from photoporo.plane.stepper import PlaneStepper
+
+TIMERS: dict[str, float] = {}
+COUNTS: dict[str, int] = {}
+
+
+def _wrap(cls, name, key):
+    orig = getattr(cls, name)
+
+    def timed(self, *a, **k):
+        t = time.process_time()
+        try:
+            return orig(self, *a, **k)
+        finally:
+            TIMERS[key] = TIMERS.get(key, 0.0) + time.process_time() - t
+            COUNTS[key] = COUNTS.get(key, 0) + 1
+
+    setattr(cls, name, timed)
+
+
+_wrap(flow.FlowMechanics, "solve", "flow")
+_wrap(transport.PlaneTransport, "solve", "transport")
+_wrap(dmg.CohesiveDamage, "solve", "damage")
+
+
+def case(N: int, M: int, **num) -> tuple[Parameters, Numerics]:
+    """The paper's fracturing case (C = 1.2 %) on an N x M grid."""
+    prm = Parameters.paper(k0_heterogeneity=0.3, fracture="phase-field")
+    prm = prm.replace(sigma_c=sigma_c_from_polymer(0.012, prm.K))
+    return prm, Numerics(cells=N, cells_theta=M, geometry="plane", **num).resolved(prm)
+
+
+def stepper(prm: Parameters, num: Numerics, direct: bool) -> PlaneStepper:
+    stp = PlaneStepper(prm, num)
+    stp.fm.solver.reuse = not direct
+    return stp
+
+
+def bench_grid(N: int, M: int, steps: int, direct: bool) -> dict:
+    prm, num = case(N, M)
+    t0 = time.process_time()
+    stp = stepper(prm, num, direct)
+    st = stp.initial_state()
+    st = stp.step(st, 1e-3)  # builds the matrix pattern and the first factorisation
+    setup = time.process_time() - t0
+    TIMERS.clear()
+    COUNTS.clear()
+    t0 = time.process_time()
+    for _ in range(steps):
+        st = stp.step(st, 1e-3)
+    per_step = (time.process_time() - t0) / steps
+    return {"grid": f"{N}x{M}", "cells": N * M, "setup_s": setup, "step_s": per_step,
+            "us_per_cell_step": 1e6 * per_step / (N * M),
+            "flow_s": TIMERS.get("flow", 0.0) / steps,
+            "transport_s": TIMERS.get("transport", 0.0) / steps,
+            "damage_s": TIMERS.get("damage", 0.0) / steps,
+            "solves_per_step": COUNTS.get("flow", 0) / steps}
+
+
+def bench_run(N: int, M: int, t_end: float, direct: bool) -> None:
+    prm, num = case(N, M, t_end=t_end, output_interval=t_end)
+    stp = stepper(prm, num, direct)
+    TIMERS.clear()
+    t0 = time.process_time()
+    rec = run_plane(prm, num, stepper=stp)
+    cpu = time.process_time() - t0
+    s = stp.fm.solver
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # kB -> MB (Linux)
+    print(f"run {N}x{M} to {t_end:g} s ({'direct' if direct else 'reused LU'}): {rec.steps} "
+          f"steps, {rec.rejected_steps} rejected, {cpu:.1f} CPU s ({cpu / max(rec.steps, 1):.3f}"
+          f" s/step; sub-problem 1 {TIMERS.get('flow', 0.0):.1f} s), {s.solves} solves, "
+          f"{s.factorisations} factorisations, {s.iterations / max(s.solves, 1):.1f} GMRES "
+          f"iterations/solve; peak RSS {rss:.0f} MB")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--grids", default="16x32,32x64,64x128")
+    ap.add_argument("--steps", type=int, default=5)
+    ap.add_argument("--run-grids", default="", help="grids run by the real loop, e.g. 32x64")
+    ap.add_argument("--run-t-end", type=float, default=0.5, help="end time of those runs [s]")
+    ap.add_argument("--direct", action="store_true", help="factorise at every solve")
+    args = ap.parse_args()
+    rows = [bench_grid(*map(int, g.split("x")), args.steps, args.direct)
+            for g in args.grids.split(",") if g]
+    if rows:
+        print(f"{'grid':>8} {'cells':>6} {'setup s':>8} {'step s':>8} {'us/cell/step':>13} "
+              f"{'flow s':>8} {'transp s':>9} {'damage s':>9} {'solves':>7}")
+    for r in rows:
+        print(f"{r['grid']:>8} {r['cells']:>6} {r['setup_s']:8.3f} {r['step_s']:8.3f} "
+              f"{r['us_per_cell_step']:13.1f} {r['flow_s']:8.3f} {r['transport_s']:9.3f} "
+              f"{r['damage_s']:9.3f} {r['solves_per_step']:7.2f}")
+    if len(rows) >= 2:
+        c = np.log([r["cells"] for r in rows])
+        s = np.log([r["step_s"] for r in rows])
+        print(f"cost per step grows as cells^{np.polyfit(c, s, 1)[0]:.2f}")
+    for g in args.run_grids.split(","):
+        if g:
+            bench_run(*map(int, g.split("x")), args.run_t_end, args.direct)
+
+
+if __name__ == "__main__":
+    main()

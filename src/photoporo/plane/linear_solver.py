@@ -1,0 +1,98 @@
+"""Sparse solves of sub-problem 1 with a reused LU factorisation (measured choice, issue 18 §4).
+
+Sub-problem 1's matrix changes at every solve (the step dt and the upwind mobilities), but
+little: the same pattern, the same elastic block while the damage is unchanged, and
+transmissibilities that differ by at most the step's growth factor. :class:`ReusedLU` keeps the
+SuperLU factorisation of an earlier matrix and solves the current one by GMRES preconditioned
+with it, to a relative residual ``rtol`` = 1e-14 of the right-hand side in the equilibrated rows
+(a solution within ~1e-11 relative of the direct solve's in P_inj; 1e-12 and 1e-13 left
+2e-11); when GMRES needs more than ``refactor_after``
+iterations the next solve factorises afresh (and is direct). Systems of fewer than
+``REUSE_MIN_SIZE`` unknowns (grids below ~16 x 40) are always factorised: there it costs less
+than 5 ms, and their solutions are the direct solve's (the axisymmetric-limit test compares
+with the radial model to round-off). Measured on the 32 x 64 grid, the
+paper's fracturing case to 0.5 s (306 steps, 1009 solves; ``benchmarks/bench_plane.py``):
+refactor_after = 6, 12, 20 took 34, 30, 35 CPU s (482, 253, 149 factorisations) against 75 s
+for a factorisation at every solve; an iteration costs ~1/20 of a factorisation there.
+
+The ordering is SuperLU's minimum degree on A^T + A with symmetric-mode pivoting (the matrix's
+pattern is symmetric): on the 64 x 128 grid it fills L + U with 4.3e6 entries against 7.1e6 for
+COLAMD, and factorises in 0.39 s against 0.44 s (one core). A factorisation that fails (a zero
+pivot without row exchanges) is retried with COLAMD and partial pivoting.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.linalg import LinearOperator, gmres, splu
+
+RTOL = 1e-14  # relative residual of an iterative solve [-]
+REFACTOR_AFTER = 12  # GMRES iterations above which the next solve factorises afresh
+MAX_ITERATIONS = 60  # GMRES iterations before a solve falls back to a fresh factorisation
+REUSE_MIN_SIZE = 2000  # unknowns below which every solve is direct (a factorisation < 5 ms)
+
+
+def factorise(A: sp.csc_matrix):
+    """SuperLU of ``A``: symmetric-mode minimum degree, else COLAMD with partial pivoting."""
+    try:
+        return splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1,
+                    options={"SymmetricMode": True})
+    except RuntimeError:  # singular without row exchanges
+        return splu(A, permc_spec="COLAMD")
+
+
+class ReusedLU:
+    """Solves a sequence of nearby sparse systems A x = b (same pattern), reusing one LU.
+
+    Args:
+        rtol: relative residual ||b - A x|| / ||b|| at which an iterative solve stops [-].
+        refactor_after: GMRES iterations above which the next solve factorises afresh.
+        reuse: False factorises at every solve (the direct reference).
+        min_size: systems with fewer unknowns are always solved directly.
+    """
+
+    def __init__(self, rtol: float = RTOL, refactor_after: int = REFACTOR_AFTER,
+                 reuse: bool = True, min_size: int = REUSE_MIN_SIZE) -> None:
+        self.rtol, self.refactor_after, self.reuse = rtol, refactor_after, reuse
+        self.min_size = min_size
+        self._lu = None
+        self._stale = True
+        self.factorisations = 0  # counters, read by the benchmark
+        self.iterations = 0
+        self.solves = 0
+
+    def invalidate(self) -> None:
+        """Factorise at the next solve (e.g. after a change of the elastic block)."""
+        self._stale = True
+
+    def solve(self, A: sp.csc_matrix, b: np.ndarray) -> np.ndarray:
+        """x with A x = b (to ``rtol`` relative residual, or direct after a factorisation)."""
+        self.solves += 1
+        reuse = self.reuse and A.shape[0] >= self.min_size
+        if reuse and not self._stale and self._lu is not None:
+            x, its, ok = self._iterate(A, b)
+            self.iterations += its
+            self._stale = its > self.refactor_after
+            if ok:
+                return x
+        self._lu = factorise(A)
+        self.factorisations += 1
+        self._stale = False
+        return self._lu.solve(b)
+
+    def _iterate(self, A, b):
+        lu = self._lu
+        x0 = lu.solve(b)
+        nb = float(np.linalg.norm(b))
+        if nb == 0.0 or np.linalg.norm(b - A @ x0) <= self.rtol * nb:
+            return x0, 0, True
+        count = [0]
+
+        def counted(_):
+            count[0] += 1
+
+        x, info = gmres(A, b, x0=x0, M=LinearOperator(A.shape, lu.solve, dtype=float),
+                        rtol=self.rtol, atol=0.0, restart=20, maxiter=MAX_ITERATIONS // 20,
+                        callback=counted, callback_type="pr_norm")
+        return x, count[0], info == 0
