@@ -16,7 +16,7 @@ the package's step controller) to ``--run-t-end`` seconds, with the linear solve
 process; ``--direct`` factorises at every solve instead (the reference, for the comparison).
 
 Run:  PYTHONPATH=src python benchmarks/bench_plane.py [--grids 16x32,32x64,64x128] [--steps 5]
-          [--run-grids 32x64 --run-t-end 0.5] [--direct]
+          [--run-grids 32x64 --run-t-end 0.5] [--direct] [--passes 3]
 """
 
 from __future__ import annotations
@@ -92,8 +92,8 @@ def bench_grid(N: int, M: int, steps: int, direct: bool) -> dict:
             "solves_per_step": COUNTS.get("flow", 0) / steps}
 
 
-def bench_run(N: int, M: int, t_end: float, direct: bool) -> None:
-    prm, num = case(N, M, t_end=t_end, output_interval=t_end)
+def bench_run(N: int, M: int, t_end: float, direct: bool, passes: int = 1) -> None:
+    prm, num = case(N, M, t_end=t_end, output_interval=t_end, max_coupling_iterations=passes)
     stp = stepper(prm, num, direct)
     TIMERS.clear()
     t0 = time.process_time()
@@ -101,7 +101,8 @@ def bench_run(N: int, M: int, t_end: float, direct: bool) -> None:
     cpu = time.process_time() - t0
     s = stp.fm.solver
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # kB -> MB (Linux)
-    print(f"run {N}x{M} to {t_end:g} s ({'direct' if direct else 'reused LU'}): {rec.steps} "
+    print(f"run {N}x{M} to {t_end:g} s ({'direct' if direct else 'reused LU'}, "
+          f"max_coupling_iterations {passes}): {rec.steps} "
           f"steps, {rec.rejected_steps} rejected, {cpu:.1f} CPU s ({cpu / max(rec.steps, 1):.3f}"
           f" s/step; sub-problem 1 {TIMERS.get('flow', 0.0):.1f} s), {s.solves} solves, "
           f"{s.factorisations} factorisations, {s.iterations / max(s.solves, 1):.1f} GMRES "
@@ -115,6 +116,7 @@ def main() -> None:
     ap.add_argument("--run-grids", default="", help="grids run by the real loop, e.g. 32x64")
     ap.add_argument("--run-t-end", type=float, default=0.5, help="end time of those runs [s]")
     ap.add_argument("--direct", action="store_true", help="factorise at every solve")
+    ap.add_argument("--passes", type=int, default=1, help="max_coupling_iterations of the runs")
     args = ap.parse_args()
     rows = [bench_grid(*map(int, g.split("x")), args.steps, args.direct)
             for g in args.grids.split(",") if g]
@@ -131,7 +133,7 @@ def main() -> None:
         print(f"cost per step grows as cells^{np.polyfit(c, s, 1)[0]:.2f}")
     for g in args.run_grids.split(","):
         if g:
-            bench_run(*map(int, g.split("x")), args.run_t_end, args.direct)
+            bench_run(*map(int, g.split("x")), args.run_t_end, args.direct, args.passes)
 
 
 if __name__ == "__main__":

@@ -85,14 +85,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         s = summary(ds)  # once: written, then printed
         write_run(ds, txn.stage / "run.nc")
         write_summary(ds, txn.stage / "summary.json", s)
-        if not args.no_figures and ds.attrs.get("geometry") == "plane":
-            from ..plotting_plane import write_plane_figures
-
-            write_plane_figures(ds, txn.stage, fmt=args.figure_format)
-        elif not args.no_figures:
-            from ..plotting import write_run_figures
-
-            write_run_figures(ds, txn.stage, fmt=args.figure_format)
+        if not args.no_figures:
+            write_figures(ds, txn.stage, fmt=args.figure_format)
         if trace is not None:  # the overlay belongs to the run: written inside its folder
             report_trace(ds, trace, txn.stage, quiet=True, figure=not args.no_figures)
     for w in s["validity_warnings"]:
@@ -106,6 +100,22 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
         print(format_comparison(compare_run_to_trace(ds, trace)))
     return 0
+
+
+def write_figures(ds, folder: Path, fmt: str) -> list[Path]:
+    """The figures of a run into ``folder``: the radial model's, or the plane model's
+    snapshots (invasion, damage, delta sigma') for a ``geometry = "plane"`` run."""
+    if ds.attrs.get("geometry") == "plane":
+        from ..plotting_plane import write_plane_figures
+
+        return write_plane_figures(ds, folder, fmt=fmt)
+    from ..plotting import write_run_figures
+
+    return write_run_figures(ds, folder, fmt=fmt)
+
+
+#: name prefixes of figure files (redrawn by ``photoporo plot``, never carried over)
+FIGURE_PREFIXES = ("fig", "plane_")
 
 
 def _print_at_once(show):
@@ -146,6 +156,13 @@ def format_summary(s: dict, out: Path | None = None, *, figures: bool = True,
         + (f" (+{s['kernel_load_s']:.2f} s loading the compiled kernel)"
            if s.get("kernel_load_s", 0.0) >= 0.01 else ""),
     ]
+    if s.get("geometry") == "plane":
+        lines[-1] = lines[-1].replace(f"cells {s['cells']},",
+                                      f"cells {s['cells']} x {s['cells_theta']},")
+        lines.insert(-1, f"pattern                  {s['pattern']} ({s['pattern_finger_count']} "
+                         f"fingers, fracture length {1e3 * s['pattern_fracture_length_m']:.3g}"
+                         f" mm, volume balance error "
+                         f"{s['volume_balance_relative_error']:.2e})")
     if paper:
         lines.append("the paper's numbers differ from this model's: see docs/reproduction.md "
                      "(the accuracy quoted there is numerical convergence, not agreement)")
@@ -172,7 +189,6 @@ def cmd_plot(args: argparse.Namespace) -> int:
     into the stage beside the new figures, so the folder stays one whole run.
     """
     from ..files import staged_outputs
-    from ..plotting import write_run_figures
     from ..results import read_run
     from ..results_folder import MANIFEST, read_manifest, transaction, verify
     from .fit import read_trace_option, report_trace
@@ -190,7 +206,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
                    "none to redraw into the run's own folder.")
             raise ValueError(msg)
         with staged_outputs(out) as stage:  # every figure, or none
-            paths = [out / p.name for p in write_run_figures(ds, stage, fmt=args.figure_format)]
+            paths = [out / p.name for p in write_figures(ds, stage, fmt=args.figure_format)]
             if trace is not None:
                 report_trace(ds, trace, stage, shown_dir=out)
     else:
@@ -200,14 +216,14 @@ def cmd_plot(args: argparse.Namespace) -> int:
         with transaction(folder, "run folder") as txn:
             for name in sorted(keep):
                 src = folder / name
-                if name != MANIFEST and not name.startswith("fig") and src.is_file():
+                if name != MANIFEST and not name.startswith(FIGURE_PREFIXES) and src.is_file():
                     (txn.stage / name).parent.mkdir(parents=True, exist_ok=True)
                     try:
                         os.link(src, txn.stage / name)
                     except OSError:
                         shutil.copy2(src, txn.stage / name)
             paths = [folder / p.name
-                     for p in write_run_figures(ds, txn.stage, fmt=args.figure_format)]
+                     for p in write_figures(ds, txn.stage, fmt=args.figure_format)]
             if trace is not None:  # inside the transaction: the overlay is one of the run's files
                 report_trace(ds, trace, txn.stage, shown_dir=folder)
     for path in paths:

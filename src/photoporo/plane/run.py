@@ -88,7 +88,7 @@ class PlaneControl(Stepper):
 
     def step(self, st: PlaneState, dt: float, sign):
         new = self.plane.step(st, dt)  # upwind directions live in the state: no sign here
-        return new, None, 1, new.newton_iterations, new.split
+        return new, None, new.coupling_iterations, new.newton_iterations, new.split
 
     def hoop_at_port(self, st: PlaneState) -> float:
         return self.plane.hoop_at_port(st)

@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..model.anderson import Anderson
 from ..model.controller import StepRejected  # the controller's: it retries these smaller
 from ..model.transport import RelativePermeability
 from ..parameters import Numerics, Parameters
@@ -54,6 +55,7 @@ class PlaneState:
     V_o_system: float = 0.0
     split: float = 0.0  # splitting error of the step that made this state [-]
     newton_iterations: int = 0
+    coupling_iterations: int = 1  # flow-transport passes of the step that made this state
     info: dict = field(default_factory=dict)
 
 
@@ -174,6 +176,17 @@ class PlaneStepper:
             return prm.phi + prm.b * st.eps + st.p / prm.M
         return np.full_like(st.S, prm.phi)
 
+    def _check_storage(self, c: np.ndarray, t: float) -> None:
+        """The coefficient of S in the water storage, phi* + d zeta, must stay positive."""
+        if np.all(c > 0.0):
+            return
+        if self.num.water_storage == "conservative":
+            from ..model.errors import ModelValidityError
+            msg = (f"the Biot pore volume phi + b eps_kk + p/M = {float(c.min()):.3g} <= 0 at "
+                   f"t = {t:.4g} s: the linear small-strain model is invalid here")
+            raise ModelValidityError(msg)
+        raise StepRejected("storage coefficient phi + d zeta <= 0", float(c.min()), 0.5)
+
     def step(self, st: PlaneState, dt: float) -> PlaneState:
         """One split step from ``st`` over ``dt`` [s]; raises :class:`StepRejected`."""
         prm, g = self.params, self.grid
@@ -188,28 +201,37 @@ class PlaneStepper:
             self._moduli_key = (st.d, st.eps)  # held, so identity is a valid cache key
         phi_star = self._phi_star(st)
         sol, sign_r, sign_t = self._pressure(st, dt, st.S, st.sign_r, st.sign_t)
-        eps = self.ops.volumetric_strain(sol.u).reshape(g.N, g.M)
-        p = sol.p.reshape(g.N, g.M)
-        dzeta = prm.b * (eps - st.eps) + (p - st.p) / prm.M
-        c = phi_star + dzeta
-        if not np.all(c > 0.0):
-            if self.num.water_storage == "conservative":
-                from ..model.errors import ModelValidityError
-                msg = (f"the Biot pore volume phi + b eps_kk + p/M = {float(c.min()):.3g} <= 0 at "
-                       f"t = {st.t + dt:.4g} s: the linear small-strain model is invalid here")
-                raise ModelValidityError(msg)
-            raise StepRejected("storage coefficient phi + d zeta <= 0", float(c.min()), 0.5)
-        Dr, Dt = self.transport.dispersion(sol.F_r, sol.F_t, self.trans, prm.dispersion_length)
-        tr = self.transport.solve(S_old=st.S, F_r=sol.F_r, F_t=sol.F_t, Dr=Dr, Dt=Dt, dt=dt,
-                                  phi_star=phi_star, dzeta=dzeta)
-        if not tr.converged:
-            raise StepRejected("transport Newton did not converge", tr.residual, 0.25)
-        # splitting error: sub-problem 1 again with the new mobilities (as the radial split)
-        sol2, _, _ = self._pressure(st, dt, tr.S, sign_r, sign_t)
-        dFr, dFt = np.abs(sol2.F_r - sol.F_r), np.abs(sol2.F_t - sol.F_t)
-        around = dFr[:-1] + dFr[1:] + dFt + np.roll(dFt, 1, axis=1)
-        split_S = float(np.max(dt * around / (g.area * phi_star)))
-        split_P = abs(sol2.P_inj - sol.P_inj) / max(abs(sol.P_inj), self.P_floor)
+        S_it, newton = st.S, 0
+        accel = Anderson(depth=2)
+        for k in range(1, self.num.max_coupling_iterations + 1):
+            eps = self.ops.volumetric_strain(sol.u).reshape(g.N, g.M)
+            p = sol.p.reshape(g.N, g.M)
+            dzeta = prm.b * (eps - st.eps) + (p - st.p) / prm.M
+            self._check_storage(phi_star + dzeta, st.t + dt)
+            Dr, Dt = self.transport.dispersion(sol.F_r, sol.F_t, self.trans,
+                                               prm.dispersion_length)
+            tr = self.transport.solve(S_old=st.S, F_r=sol.F_r, F_t=sol.F_t, Dr=Dr, Dt=Dt, dt=dt,
+                                      phi_star=phi_star, dzeta=dzeta,
+                                      S_guess=None if k == 1 else S_it)
+            newton += tr.iterations
+            if not tr.converged:
+                raise StepRejected("transport Newton did not converge", tr.residual, 0.25)
+            # splitting error: sub-problem 1 again with the new mobilities (as the radial split)
+            sol2, sign2_r, sign2_t = self._pressure(st, dt, tr.S, sign_r, sign_t)
+            dFr, dFt = np.abs(sol2.F_r - sol.F_r), np.abs(sol2.F_t - sol.F_t)
+            around = dFr[:-1] + dFr[1:] + dFt + np.roll(dFt, 1, axis=1)
+            split_S = float(np.max(dt * around / (g.area * phi_star)))
+            split_P = abs(sol2.P_inj - sol.P_inj) / max(abs(sol.P_inj), self.P_floor)
+            if max(split_S, split_P) <= self.num.coupling_tol or \
+                    k == self.num.max_coupling_iterations:
+                break
+            # another pass (max_coupling_iterations > 1), Anderson-mixed as the radial split
+            S_new = accel.update(S_it.ravel(), tr.S.ravel()).reshape(tr.S.shape)
+            if S_new is tr.S or np.array_equal(S_new, tr.S):
+                sol, sign_r, sign_t = sol2, sign2_r, sign2_t
+            else:
+                sol, sign_r, sign_t = self._pressure(st, dt, S_new, sign2_r, sign2_t)
+            S_it = S_new
         d, H = st.d, st.H
         if self.fracture:
             H = self.damage.history(st.H.ravel(), self._undamaged_sigma1(sol.u))
@@ -232,4 +254,5 @@ class PlaneStepper:
             V_o_system=st.V_o_system + dt * h * float(np.sum(tr.Fw_in - F0)),
             V_w_produced=st.V_w_produced + dt * h * float(np.sum(tr.Fw_out)),
             V_o_produced=st.V_o_produced + dt * h * float(np.sum(FN - tr.Fw_out)),
-            split=max(split_S, split_P), newton_iterations=tr.iterations)
+            split=max(split_S, split_P), newton_iterations=newton,
+            coupling_iterations=k)
