@@ -104,6 +104,9 @@ def toml_template(params: Parameters | None = None, numerics: Numerics | None = 
     for f in dataclasses.fields(Parameters):
         unit = f.metadata.get("unit", "")
         value = getattr(params, f.name)
+        if value is None:  # a default derived per case (e.g. fracture_energy): commented out
+            lines.append(f"# {f.name} = 0.0  # [{unit}] {f.metadata.get('doc', '')}")
+            continue
         lines.append(f"{f.name} = {_toml_value(value)}"
                      f"  # [{unit}] {f.metadata.get('doc', '')}{_usual_unit(f.name, value)}")
     lines += ["", "[numerics]"]
