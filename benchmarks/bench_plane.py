@@ -36,6 +36,12 @@ from photoporo.plane.run import run_plane
 from photoporo.plane.stepper import PlaneStepper
 
 TIMERS: dict[str, float] = {}
+LAST: dict[str, int] = {}
+
+
+def _rss_mb() -> float:
+    """Peak resident memory of this process [MB] (Linux: ru_maxrss in kB)."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 COUNTS: dict[str, int] = {}
 
 
@@ -84,6 +90,8 @@ def bench_grid(N: int, M: int, steps: int, direct: bool) -> dict:
     for _ in range(steps):
         st = stp.step(st, 1e-3)
     per_step = (time.process_time() - t0) / steps
+    sv = stp.fm.solver
+    LAST.update(solves=sv.solves, factorisations=sv.factorisations, iterations=sv.iterations)
     return {"grid": f"{N}x{M}", "cells": N * M, "setup_s": setup, "step_s": per_step,
             "us_per_cell_step": 1e6 * per_step / (N * M),
             "flow_s": TIMERS.get("flow", 0.0) / steps,
@@ -100,7 +108,7 @@ def bench_run(N: int, M: int, t_end: float, direct: bool, passes: int = 1) -> No
     rec = run_plane(prm, num, stepper=stp)
     cpu = time.process_time() - t0
     s = stp.fm.solver
-    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # kB -> MB (Linux)
+    rss = _rss_mb()
     print(f"run {N}x{M} to {t_end:g} s ({'direct' if direct else 'reused LU'}, "
           f"max_coupling_iterations {passes}): {rec.steps} "
           f"steps, {rec.rejected_steps} rejected, {cpu:.1f} CPU s ({cpu / max(rec.steps, 1):.3f}"
@@ -127,6 +135,10 @@ def main() -> None:
         print(f"{r['grid']:>8} {r['cells']:>6} {r['setup_s']:8.3f} {r['step_s']:8.3f} "
               f"{r['us_per_cell_step']:13.1f} {r['flow_s']:8.3f} {r['transport_s']:9.3f} "
               f"{r['damage_s']:9.3f} {r['solves_per_step']:7.2f}")
+    if rows:
+        print(f"last grid: {LAST['solves']} solves, {LAST['factorisations']} factorisations, "
+              f"{LAST['iterations'] / max(LAST['solves'], 1):.1f} GMRES iterations/solve; "
+              f"peak RSS of the process {_rss_mb():.0f} MB")
     if len(rows) >= 2:
         c = np.log([r["cells"] for r in rows])
         s = np.log([r["step_s"] for r in rows])

@@ -6,7 +6,8 @@ transmissibilities that differ by at most the step's growth factor. :class:`Reus
 SuperLU factorisation of an earlier matrix and solves the current one by GMRES preconditioned
 with it, to a relative residual ``rtol`` = 1e-14 of the right-hand side in the equilibrated rows
 (a solution within ~1e-11 relative of the direct solve's in P_inj; 1e-12 and 1e-13 left
-2e-11); when GMRES needs more than ``refactor_after``
+2e-11), or twice the residual of the last direct solve where that is larger (on the default
+200 x 128 grid a direct solve leaves ~1e-13, and GMRES cannot reach 1e-14); when GMRES needs more than ``refactor_after``
 iterations the next solve factorises afresh (and is direct). Systems of fewer than
 ``REUSE_MIN_SIZE`` unknowns (grids below ~16 x 40) are always factorised: there it costs less
 than 5 ms, and their solutions are the direct solve's (the axisymmetric-limit test compares
@@ -29,7 +30,7 @@ from scipy.sparse.linalg import LinearOperator, gmres, splu
 
 RTOL = 1e-14  # relative residual of an iterative solve [-]
 REFACTOR_AFTER = 12  # GMRES iterations above which the next solve factorises afresh
-MAX_ITERATIONS = 60  # GMRES iterations before a solve falls back to a fresh factorisation
+MAX_ITERATIONS = 40  # GMRES iterations before a solve falls back to a fresh factorisation
 REUSE_MIN_SIZE = 2000  # unknowns below which every solve is direct (a factorisation < 5 ms)
 
 
@@ -58,6 +59,7 @@ class ReusedLU:
         self.min_size = min_size
         self._lu = None
         self._stale = True
+        self._floor = 0.0  # relative residual of the last direct solve
         self.factorisations = 0  # counters, read by the benchmark
         self.iterations = 0
         self.solves = 0
@@ -79,13 +81,22 @@ class ReusedLU:
         self._lu = factorise(A)
         self.factorisations += 1
         self._stale = False
-        return self._lu.solve(b)
+        x = self._lu.solve(b)
+        nb = float(np.linalg.norm(b))
+        if nb > 0.0:  # the residual a direct solve reaches: an iterative one need not beat it
+            self._floor = float(np.linalg.norm(b - A @ x)) / nb
+        return x
+
+    def _target(self) -> float:
+        """The relative residual an iterative solve stops at: ``rtol``, or twice the last
+        direct solve's if that is larger (large systems: the round-off of the residual)."""
+        return max(self.rtol, 2.0 * self._floor)
 
     def _iterate(self, A, b):
         lu = self._lu
         x0 = lu.solve(b)
         nb = float(np.linalg.norm(b))
-        if nb == 0.0 or np.linalg.norm(b - A @ x0) <= self.rtol * nb:
+        if nb == 0.0 or np.linalg.norm(b - A @ x0) <= self._target() * nb:
             return x0, 0, True
         count = [0]
 
@@ -93,6 +104,6 @@ class ReusedLU:
             count[0] += 1
 
         x, info = gmres(A, b, x0=x0, M=LinearOperator(A.shape, lu.solve, dtype=float),
-                        rtol=self.rtol, atol=0.0, restart=20, maxiter=MAX_ITERATIONS // 20,
+                        rtol=self._target(), atol=0.0, restart=20, maxiter=MAX_ITERATIONS // 20,
                         callback=counted, callback_type="pr_norm")
         return x, count[0], info == 0
