@@ -73,7 +73,10 @@ def test_case_id_depends_on_values_only_and_is_stable_across_processes():
 
 # ---- identity: every input that changes a result changes the id (issue 12, section 5) ----
 # settings valid only together with another one (Numerics validates the pair)
-REQUIRES = {"permeability": {"mechanics": "finite-strain"}}
+REQUIRES = {"permeability": {"mechanics": "finite-strain"},
+            "grid_grading": {"mechanics": "finite-strain"}}
+# fields whose default is None and whose valid range excludes the generic 0.01
+NONE_ALTERNATIVE = {"grid_grading": 2.0}
 
 
 def _changed_value(draw, cls, name):
@@ -90,6 +93,8 @@ def _changed_value(draw, cls, name):
         return not default
     if isinstance(default, int):
         return default + draw(st.sampled_from([-1, 1, 2, 7]))
+    if name in NONE_ALTERNATIVE:
+        return NONE_ALTERNATIVE[name] * draw(st.floats(1.0, 2.0))
     if default is None or default == 0.0:
         return draw(st.floats(1e-3, 0.1))
     factor = draw(st.floats(0.5, 2.0).filter(lambda f: f != 1.0))
@@ -128,6 +133,8 @@ def test_every_field_changes_the_case_id(cls, name):
         value = sorted(set(re.findall(r"'([\w-]+)'", field.metadata.get("doc", ""))) - {default})[0]
     elif isinstance(default, int) and not isinstance(default, bool):
         value = default + 1
+    elif name in NONE_ALTERNATIVE:
+        value = NONE_ALTERNATIVE[name]
     elif default is None or default == 0.0:
         value = 0.01
     else:
