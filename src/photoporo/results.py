@@ -152,8 +152,8 @@ def to_dataset(rec: RunRecord) -> xr.Dataset:
         "T_pe_s": prm.T_pe,
     }
     for name, value in prm.to_dict().items():
-        if value is None:  # a default derived per case (in the "parameters" JSON as null)
-            continue
+        if value is None:  # a default derived per case (null in the "parameters" JSON):
+            value = getattr(prm, f"{name}_value", "")  # the value the run used, if defined
         attrs[name] = value
         attrs[f"{name}_units"] = udunits(_field_unit(Parameters, name))
     ds.attrs.update(attrs)
