@@ -21,19 +21,27 @@ Run:  PYTHONPATH=src python benchmarks/bench_plane.py [--grids 16x32,32x64,64x12
 
 from __future__ import annotations
 
-import argparse
-import resource
-import time
+import os
 
-import numpy as np
+# one core, as the targets: set before numpy loads OpenBLAS. Its threads only spin in
+# GMRES's small dense operations (on the shared 2-core machine, 64 x 128 to 0.05 s took 160 CPU s
+# with the default threads against 35 s with one)
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
-import photoporo.plane.damage as dmg
-import photoporo.plane.flow as flow
-import photoporo.plane.transport as transport
-from photoporo.parameters import Numerics, Parameters
-from photoporo.plane.damage import sigma_c_from_polymer
-from photoporo.plane.run import run_plane
-from photoporo.plane.stepper import PlaneStepper
+import argparse  # noqa: E402
+import resource  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+import photoporo.plane.damage as dmg  # noqa: E402
+import photoporo.plane.flow as flow  # noqa: E402
+import photoporo.plane.transport as transport  # noqa: E402
+from photoporo.parameters import Numerics, Parameters  # noqa: E402
+from photoporo.plane.damage import sigma_c_from_polymer  # noqa: E402
+from photoporo.plane.run import run_plane  # noqa: E402
+from photoporo.plane.stepper import PlaneStepper  # noqa: E402
 
 TIMERS: dict[str, float] = {}
 LAST: dict[str, int] = {}
