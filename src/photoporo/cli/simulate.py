@@ -57,6 +57,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     The folder is written as one transaction (:mod:`photoporo.results_folder`): locked from
     the start, every file staged aside and swapped in whole at the end.
     """
+    _one_blas_thread()
     from ..model import ModelValidityWarning, simulate
     from ..precheck import PlausibilityWarning
     from ..progress import progress_bar
@@ -100,6 +101,24 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
         print(format_comparison(compare_run_to_trace(ds, trace)))
     return 0
+
+
+#: the thread-count variables of OpenBLAS, OpenMP and MKL
+BLAS_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def _one_blas_thread() -> None:
+    """One BLAS thread for a run, unless the user set a count (only before numpy is loaded).
+
+    A run's solves are sparse and its dense operations small: extra OpenBLAS threads only spin.
+    Measured on the plane model's GMRES (64 x 128 grid, 0.05 s of the paper's case, a shared
+    2-core machine): 160 CPU s with the default threads, 35 s with one
+    (``benchmarks/bench_plane.py``, docs/performance.md).
+    """
+    if "numpy" in sys.modules:
+        return
+    for var in BLAS_THREAD_VARIABLES:
+        os.environ.setdefault(var, "1")
 
 
 def write_figures(ds, folder: Path, fmt: str) -> list[Path]:

@@ -5,16 +5,17 @@ little: the same pattern, the same elastic block while the damage is unchanged, 
 transmissibilities that differ by at most the step's growth factor. :class:`ReusedLU` keeps the
 SuperLU factorisation of an earlier matrix and solves the current one by GMRES preconditioned
 with it, to a relative residual ``rtol`` = 1e-14 of the right-hand side in the equilibrated rows
-(a solution within ~1e-11 relative of the direct solve's in P_inj; 1e-12 and 1e-13 left
-2e-11), or twice the residual of the last direct solve where that is larger (on the default
-200 x 128 grid a direct solve leaves ~1e-13, and GMRES cannot reach 1e-14); when GMRES needs more than ``refactor_after``
-iterations the next solve factorises afresh (and is direct). Systems of fewer than
-``REUSE_MIN_SIZE`` unknowns (grids below ~16 x 40) are always factorised: there it costs less
-than 5 ms, and their solutions are the direct solve's (the axisymmetric-limit test compares
-with the radial model to round-off). Measured on the 32 x 64 grid, the
-paper's fracturing case to 0.5 s (306 steps, 1009 solves; ``benchmarks/bench_plane.py``):
-refactor_after = 6, 12, 20 took 34, 30, 35 CPU s (482, 253, 149 factorisations) against 75 s
-for a factorisation at every solve; an iteration costs ~1/20 of a factorisation there.
+(within ~1e-11 relative of the direct solve's P_inj; 1e-12 and 1e-13 left 2e-11), or twice
+the residual of the last direct solve where that is larger (on the default 200 x 128 grid a
+direct solve leaves ~1e-13 and GMRES cannot reach 1e-14). When GMRES needs more than
+``refactor_after`` iterations the next solve factorises afresh (and is direct). Systems of
+fewer than ``REUSE_MIN_SIZE`` unknowns (grids below ~16 x 40) are always factorised: that
+costs less than 5 ms, and their solutions are the direct solve's (the axisymmetric-limit test
+compares with the radial model to round-off). Measured on the 32 x 64 grid, the paper's
+fracturing case to 0.5 s (306 steps, 1009 solves; ``benchmarks/bench_plane.py``):
+refactor_after = 6, 12, 20 took 34, 30, 35 CPU s (482, 253, 149 factorisations) against
+45.5 s for a factorisation at every solve (75 s with COLAMD). GMRES's small dense operations
+want one BLAS thread (docs/performance.md).
 
 The ordering is SuperLU's minimum degree on A^T + A with symmetric-mode pivoting (the matrix's
 pattern is symmetric): on the 64 x 128 grid it fills L + U with 4.3e6 entries against 7.1e6 for
