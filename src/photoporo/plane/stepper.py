@@ -1,9 +1,10 @@
 """One split step of the plane model, kept apart from the time loop (a *stepper*).
 
-``initial_state()``, ``step(state, dt) -> state`` (raises :class:`StepRejected` with a reason,
-a residual and a step factor when the step fails, so a controller retries smaller) and the
-queries a controller needs: :meth:`outlet_saturation` (breakthrough), :meth:`hoop_at_port`,
-:meth:`injection_pressure`. A step is the paper's split, as the radial model's
+``initial_state()``, ``step(state, dt) -> state`` (raises the controller's
+:class:`~photoporo.model.controller.StepRejected` with a reason, a residual and a step factor
+when the step fails, so it retries smaller) and the queries a controller needs:
+:meth:`outlet_saturation` (breakthrough), :meth:`hoop_at_port`, :meth:`injection_pressure`.
+A step is the paper's split, as the radial model's
 ``coupling="sequential"``: (1) p, u, P_inj with S_w and damage frozen (:mod:`.flow`),
 (2) water transport with p, u fixed (:mod:`.transport`), the splitting error measured by
 solving (1) again with the new saturation, (3) with ``fracture="phase-field"`` the damage
@@ -18,6 +19,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..model.anderson import Anderson
+from ..model.controller import StepRejected  # the controller's: it retries these smaller
 from ..model.transport import RelativePermeability
 from ..parameters import Numerics, Parameters
 from . import damage as dmg
@@ -30,14 +33,6 @@ from .transport import PlaneTransport
 RESIDUAL_STIFFNESS = 1e-3  # k_res: a broken cell keeps this fraction of its tensile stiffness
 MAX_DAMAGE_CHANGE = 0.5  # largest damage change of a cell in one accepted step [-]
 FLIP_FLOOR = 1e-9  # relative size below which a flux's direction is not re-iterated
-
-
-class StepRejected(Exception):
-    """A failed step: why, the residual, and the factor by which to shrink dt."""
-
-    def __init__(self, reason: str, residual: float, factor: float = 0.5) -> None:
-        super().__init__(reason)
-        self.reason, self.residual, self.factor = reason, residual, factor
 
 
 @dataclass
@@ -60,6 +55,7 @@ class PlaneState:
     V_o_system: float = 0.0
     split: float = 0.0  # splitting error of the step that made this state [-]
     newton_iterations: int = 0
+    coupling_iterations: int = 1  # flow-transport passes of the step that made this state
     info: dict = field(default_factory=dict)
 
 
@@ -87,6 +83,7 @@ class PlaneStepper:
         self.P_floor = 0.1 * params.Q * math.log(params.R / params.r0) / (
             2.0 * math.pi * params.h * self.lam_inj)
         self._moduli_key = None
+        self._moduli = None  # the cell moduli of the assembled elastic block
 
     # ---- state --------------------------------------------------------------------------
     def initial_state(self) -> PlaneState:
@@ -179,38 +176,62 @@ class PlaneStepper:
             return prm.phi + prm.b * st.eps + st.p / prm.M
         return np.full_like(st.S, prm.phi)
 
+    def _check_storage(self, c: np.ndarray, t: float) -> None:
+        """The coefficient of S in the water storage, phi* + d zeta, must stay positive."""
+        if np.all(c > 0.0):
+            return
+        if self.num.water_storage == "conservative":
+            from ..model.errors import ModelValidityError
+            msg = (f"the Biot pore volume phi + b eps_kk + p/M = {float(c.min()):.3g} <= 0 at "
+                   f"t = {t:.4g} s: the linear small-strain model is invalid here")
+            raise ModelValidityError(msg)
+        raise StepRejected("storage coefficient phi + d zeta <= 0", float(c.min()), 0.5)
+
     def step(self, st: PlaneState, dt: float) -> PlaneState:
         """One split step from ``st`` over ``dt`` [s]; raises :class:`StepRejected`."""
         prm, g = self.params, self.grid
         key = self._moduli_key
         fresh = key is not None and key[0] is st.d and key[1] is st.eps
         if self.fm._K is None or (self.fracture and not fresh):
-            self.fm.set_moduli(*self.moduli(st))
+            lam, G = self.moduli(st)
+            old = self._moduli
+            if old is None or not (np.array_equal(lam, old[0]) and np.array_equal(G, old[1])):
+                self.fm.set_moduli(lam, G)  # rebuilt only when a modulus changed
+                self._moduli = (lam, G)
             self._moduli_key = (st.d, st.eps)  # held, so identity is a valid cache key
         phi_star = self._phi_star(st)
         sol, sign_r, sign_t = self._pressure(st, dt, st.S, st.sign_r, st.sign_t)
-        eps = self.ops.volumetric_strain(sol.u).reshape(g.N, g.M)
-        p = sol.p.reshape(g.N, g.M)
-        dzeta = prm.b * (eps - st.eps) + (p - st.p) / prm.M
-        c = phi_star + dzeta
-        if not np.all(c > 0.0):
-            if self.num.water_storage == "conservative":
-                from ..model.errors import ModelValidityError
-                msg = (f"the Biot pore volume phi + b eps_kk + p/M = {float(c.min()):.3g} <= 0 at "
-                       f"t = {st.t + dt:.4g} s: the linear small-strain model is invalid here")
-                raise ModelValidityError(msg)
-            raise StepRejected("storage coefficient phi + d zeta <= 0", float(c.min()), 0.5)
-        Dr, Dt = self.transport.dispersion(sol.F_r, sol.F_t, self.trans, prm.dispersion_length)
-        tr = self.transport.solve(S_old=st.S, F_r=sol.F_r, F_t=sol.F_t, Dr=Dr, Dt=Dt, dt=dt,
-                                  phi_star=phi_star, dzeta=dzeta)
-        if not tr.converged:
-            raise StepRejected("transport Newton did not converge", tr.residual, 0.25)
-        # splitting error: sub-problem 1 again with the new mobilities (as the radial split)
-        sol2, _, _ = self._pressure(st, dt, tr.S, sign_r, sign_t)
-        dFr, dFt = np.abs(sol2.F_r - sol.F_r), np.abs(sol2.F_t - sol.F_t)
-        around = dFr[:-1] + dFr[1:] + dFt + np.roll(dFt, 1, axis=1)
-        split_S = float(np.max(dt * around / (g.area * phi_star)))
-        split_P = abs(sol2.P_inj - sol.P_inj) / max(abs(sol.P_inj), self.P_floor)
+        S_it, newton = st.S, 0
+        accel = Anderson(depth=2)
+        for k in range(1, self.num.max_coupling_iterations + 1):
+            eps = self.ops.volumetric_strain(sol.u).reshape(g.N, g.M)
+            p = sol.p.reshape(g.N, g.M)
+            dzeta = prm.b * (eps - st.eps) + (p - st.p) / prm.M
+            self._check_storage(phi_star + dzeta, st.t + dt)
+            Dr, Dt = self.transport.dispersion(sol.F_r, sol.F_t, self.trans,
+                                               prm.dispersion_length)
+            tr = self.transport.solve(S_old=st.S, F_r=sol.F_r, F_t=sol.F_t, Dr=Dr, Dt=Dt, dt=dt,
+                                      phi_star=phi_star, dzeta=dzeta,
+                                      S_guess=None if k == 1 else S_it)
+            newton += tr.iterations
+            if not tr.converged:
+                raise StepRejected("transport Newton did not converge", tr.residual, 0.25)
+            # splitting error: sub-problem 1 again with the new mobilities (as the radial split)
+            sol2, sign2_r, sign2_t = self._pressure(st, dt, tr.S, sign_r, sign_t)
+            dFr, dFt = np.abs(sol2.F_r - sol.F_r), np.abs(sol2.F_t - sol.F_t)
+            around = dFr[:-1] + dFr[1:] + dFt + np.roll(dFt, 1, axis=1)
+            split_S = float(np.max(dt * around / (g.area * phi_star)))
+            split_P = abs(sol2.P_inj - sol.P_inj) / max(abs(sol.P_inj), self.P_floor)
+            if max(split_S, split_P) <= self.num.coupling_tol or \
+                    k == self.num.max_coupling_iterations:
+                break
+            # another pass (max_coupling_iterations > 1), Anderson-mixed as the radial split
+            S_new = accel.update(S_it.ravel(), tr.S.ravel()).reshape(tr.S.shape)
+            if S_new is tr.S or np.array_equal(S_new, tr.S):
+                sol, sign_r, sign_t = sol2, sign2_r, sign2_t
+            else:
+                sol, sign_r, sign_t = self._pressure(st, dt, S_new, sign2_r, sign2_t)
+            S_it = S_new
         d, H = st.d, st.H
         if self.fracture:
             H = self.damage.history(st.H.ravel(), self._undamaged_sigma1(sol.u))
@@ -233,4 +254,5 @@ class PlaneStepper:
             V_o_system=st.V_o_system + dt * h * float(np.sum(tr.Fw_in - F0)),
             V_w_produced=st.V_w_produced + dt * h * float(np.sum(tr.Fw_out)),
             V_o_produced=st.V_o_produced + dt * h * float(np.sum(FN - tr.Fw_out)),
-            split=max(split_S, split_P), newton_iterations=tr.iterations)
+            split=max(split_S, split_P), newton_iterations=newton,
+            coupling_iterations=k)
