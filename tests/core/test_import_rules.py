@@ -172,7 +172,7 @@ LAYERS = (
     ("base", ("photoporo.units", "photoporo.checks.validation", "photoporo.parameters",
               "photoporo.grid", "photoporo.constitutive", "photoporo.progress")),
     ("checks", ("photoporo.checks",)),  # the plausibility check: model/ runs it
-    ("model", ("photoporo.model", "photoporo.exact")),
+    ("model", ("photoporo.model", "photoporo.exact", "photoporo.plane")),
     ("results", ("photoporo.results",)),  # the run's Dataset, in memory
     ("io", ("photoporo.io",)),  # files: case files, run.nc, results folders, atomic writes
     ("plotting", ("photoporo.plotting",)),
@@ -187,6 +187,8 @@ LAYER_EXCEPTIONS = {
         "simulate() (model/__init__, the model's front door) returns the run as its Dataset",
     ("photoporo.results.paper_values", "photoporo.phase.laws"):
         "the paper's Fig. 9b law is defined once, in phase.laws, which imports nothing",
+    ("photoporo.plotting.plane_figures", "photoporo.phase.laws"):
+        "the simulated Fig. 10 draws the paper's crossover law, defined once in phase.laws",
 }
 
 
