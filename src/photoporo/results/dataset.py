@@ -220,7 +220,7 @@ def summary(ds: xr.Dataset) -> dict[str, Any]:
     out["max_hoop_effective_stress_over_K"] = out["max_hoop_effective_stress_Pa"] / K
     out["validity_warnings"] = validity_warnings(ds)
     if ds.attrs.get("geometry") == "plane":  # the two-dimensional model's pattern and metrics
-        from .plane.dataset import PLANE_SUMMARY_KEYS
+        from ..plane.dataset import PLANE_SUMMARY_KEYS
 
         out.update({k: ds.attrs[k] for k in PLANE_SUMMARY_KEYS})
     return {k: (v.item() if isinstance(v, np.generic) else v) for k, v in out.items()}
