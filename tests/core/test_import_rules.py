@@ -37,7 +37,8 @@ NUMERICS = ("photoporo.units", "photoporo.checks", "photoporo.parameters", "phot
             "photoporo.experiment.detection.detect_numba", "photoporo.experiment.detection.rim",
             "photoporo.experiment.detection.rimfit",
             "photoporo.experiment.radial_numba",
-            "photoporo.experiment.photoelastic.gradient_numba")
+            "photoporo.experiment.photoelastic.gradient_numba",
+            "photoporo.experiment.photoelastic.disk_radius")
 
 
 def _module_name(path: Path) -> tuple[str, str]:

@@ -13,6 +13,7 @@ import pandas as pd
 import pytest
 
 from photoporo.experiment.photoelastic import particle_intensity
+from photoporo.experiment.photoelastic.disk_radius import disk_radii
 from photoporo.experiment.photoelastic.pegs import (
     PegsSettings,
     darkfield_equivalent,
@@ -20,6 +21,7 @@ from photoporo.experiment.photoelastic.pegs import (
     imadjust,
     imaging_mode,
     pegs_g2,
+    summation_radii,
 )
 
 
@@ -116,11 +118,74 @@ def test_force_image_is_pegs_formula():
                                                        "contrast_limits"),
     ({"force_channel": "purple"}, "force_channel"), ({"subtract_channel": "x"},
                                                      "subtract_channel"),
-    ({"contrast_limits": (0.0, 1.5)}, "contrast_limits")])
+    ({"contrast_limits": (0.0, 1.5)}, "contrast_limits"), ({"radius": "big"}, "radius")])
 def test_pegs_settings_one_line_errors(kw, name):
     with pytest.raises(ValueError, match=name) as e:
         PegsSettings(**kw)
     assert "\n" not in str(e.value) and "valid" in str(e.value)
+
+
+# ---- each disk's own radius: synthetic disks of known radius --------------------------------
+def _disks_of_radius(look, radii, *, seed=0, jpeg=False):
+    """One disk per radius R (sub-pixel, area-sampled over 4 x 4 sub-pixels, blurred by a
+    Gaussian of sigma 1 px, noise 2 counts), loaded (fringes N = 1.5 (rho/R)^2 (1 + 0.6 cos
+    2 theta)). "lightfield": a grey disk (150) with dark fringes on a bright background (230),
+    optionally JPEG-compressed (quality 75); "darkfield": a dim disk (45) with bright fringes
+    on a dark background (8). Centres off the pixel grid."""
+    from scipy import ndimage
+
+    rng = np.random.default_rng(seed)
+    pad = 12
+    xs, x0 = [], pad
+    for R in radii:
+        xs.append(x0 + R + 0.37)
+        x0 += 2 * R + pad
+    H, W = int(2 * max(radii) + 2 * pad), int(x0)
+    ys = [0.5 * H + 0.21 for _ in radii]
+    k = 4
+    rr, cc = np.mgrid[0:H * k, 0:W * k].astype(float)
+    rr, cc = (rr + 0.5) / k - 0.5, (cc + 0.5) / k - 0.5
+    bg, disk = (230.0, 150.0) if look == "lightfield" else (8.0, 45.0)
+    img = np.full(rr.shape, bg)
+    for x, y, R in zip(xs, ys, radii, strict=True):
+        rho, th = np.hypot(cc - x, rr - y), np.arctan2(rr - y, cc - x)
+        m = rho <= R
+        fringe = np.sin(np.pi * 1.5 * (rho / R) ** 2 * (1 + 0.6 * np.cos(2 * th))) ** 2
+        img[m] = (disk * (1 - 0.6 * fringe[m]) if look == "lightfield"
+                  else disk + 150.0 * fringe[m])
+    img = img.reshape(H, k, W, k).mean(axis=(1, 3))
+    img = ndimage.gaussian_filter(img, 1.0) + rng.normal(0, 2.0, img.shape)
+    img = np.clip(img, 0, 255).astype(np.uint8)
+    if jpeg:
+        import imageio.v3 as iio
+
+        img = iio.imread(iio.imwrite("<bytes>", img, extension=".jpg", quality=75))
+    return img, np.array(xs), np.array(ys)
+
+
+@pytest.mark.parametrize("look, jpeg", [("lightfield", False), ("lightfield", True),
+                                        ("darkfield", False)])
+def test_disk_radii_of_known_disks_within_half_a_pixel(look, jpeg):
+    """Radii 14.6-90.3 px from a nominal radius 8 % off (the size class's): within 0.5 px."""
+    radii = np.array([14.6, 23.2, 37.8, 61.4, 90.3])
+    img, xs, ys = _disks_of_radius(look, radii, jpeg=jpeg)
+    got = disk_radii(img.astype(float), xs, ys, np.rint(radii * 1.08))
+    np.testing.assert_allclose(got, radii, atol=0.5)
+    got = disk_radii(img.astype(float), xs, ys, np.rint(radii * 0.92))
+    np.testing.assert_allclose(got, radii, atol=0.5)
+
+
+def test_summation_radii_cap_and_fallback():
+    radii = np.array([23.2, 37.8])
+    img, xs, ys = _disks_of_radius("lightfield", radii)
+    nominal = np.array([22.0, 40.0])
+    own = disk_radii(img.astype(float), xs, ys, nominal)
+    np.testing.assert_allclose(summation_radii(img, xs, ys, nominal, "own"),
+                               np.minimum(own, nominal))
+    np.testing.assert_array_equal(summation_radii(img, xs, ys, [22.4, 39.6], "nominal"),
+                                  [22.0, 40.0])
+    # a centre whose rays all leave the frame: the nominal radius
+    assert summation_radii(img, [-500.0], [-500.0], [30.0], "own")[0] == 30.0
 
 
 # ---- light field and darkfield: the same loads, the same ranking ---------------------------
@@ -240,18 +305,17 @@ def _own_detection_g2(name):
 
 @pytest.mark.parametrize("name", [
     "test2_1",
-    pytest.param("color_comp", marks=pytest.mark.xfail(
-        strict=True, reason="3 disks; the size-class radius, not each disk's own, lets the "
-                            "outline into r - 1 (docs/reproduction.md)")),
+    "color_comp",
     pytest.param("color_comp2", marks=pytest.mark.xfail(
-        strict=True, reason="3 disks; the size-class radius, not each disk's own, lets the "
-                            "outline into r - 1 (docs/reproduction.md)")),
+        strict=True, reason="3 disks, one swap (0.5): our centre 4 px off the reference's on "
+                            "one disk lets its outline into r - 1 (docs/reproduction.md)")),
     pytest.param("video_trial", marks=[pytest.mark.slow, pytest.mark.xfail(
         strict=True, reason="the reference g2 is not reproduced even at its own circles "
                             "(rank 0.80): processed otherwise (docs/reproduction.md)")])])
 def test_g2_rank_correlation_with_own_detection(name):
     """Spearman rank correlation >= 0.9 (issue 19) between G2_pegs at our own detections
-    (size-class radius) and that pipeline's g2, on the frames with >= 3 disks and g2."""
+    (each disk's own measured radius, capped by its class's) and that pipeline's g2, on the
+    frames with >= 3 disks and g2."""
     from scipy.stats import spearmanr
 
     g, ref, modes = _own_detection_g2(name)

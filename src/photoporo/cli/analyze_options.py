@@ -30,7 +30,7 @@ _RIM_HELP = {
 }
 #: PegsSettings' defaults (PeGS's force image)
 PEGS_DEFAULTS = {"force_channel": "green", "subtract_channel": "red", "subtract_weight": 0.5,
-                 "contrast_limits": (0.01, 0.99)}
+                 "contrast_limits": (0.01, 0.99), "radius": "own"}
 #: AnalysisSettings.max_step_d's default [-]
 MAX_STEP_D = 0.5
 RGB = ("red", "green", "blue")
@@ -115,6 +115,10 @@ def add_analyze_arguments(a) -> None:
     p.add_argument("--pegs-contrast-limits", default=None, metavar="LOW,HIGH",
                    help="G2_pegs: quantiles stretched to 0 and 1 (imadjust) [-] (default "
                         "{:g},{:g})".format(*PEGS_DEFAULTS["contrast_limits"]))
+    p.add_argument("--pegs-radius", default=None, choices=("own", "nominal"),
+                   help="G2_pegs: radius r of each disk of summation (r - 1): own (each disk's "
+                        "measured radius, at most the class's) or nominal (default "
+                        f"{PEGS_DEFAULTS['radius']})")
     p.add_argument("--F-per-pa", dest="F_per_pa", type=float, default=None,
                    help="stress-optic coefficient F [counts/Pa]")
     p.add_argument("--sign", default="auto", help="sign of delta sigma': auto, +1 or -1")
@@ -159,6 +163,8 @@ def analysis_settings(args: argparse.Namespace, *, centre_px=None, snapshot_fram
         pegs["subtract_weight"] = args.pegs_subtract_weight
     if args.pegs_contrast_limits is not None:
         pegs["contrast_limits"] = _limits(args.pegs_contrast_limits)
+    if args.pegs_radius is not None:
+        pegs["radius"] = args.pegs_radius
     extra = {} if args.max_step_d is None else {"max_step_d": args.max_step_d}
     renames = {k: "--" + k.replace("_", "-") for k in (
         *RIM_DEFAULTS, "pixel_size_m", "frame_rate_hz", "particle_diameter_m",

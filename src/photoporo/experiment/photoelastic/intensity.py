@@ -72,8 +72,10 @@ def particle_intensity(frames, positions: pd.DataFrame, *, particle_diameter_m: 
     Returns:
         ``particle``, ``frame``, ``intensity`` [counts] (disk mean), ``G2``
         [counts^2/px^2] (the mean squared gradient over the same disk, :func:`squared_gradient`),
-        ``G2_pegs`` [-] (PeGS's sum over the disk of radius d/2 - 1 of its processed force
-        image, :func:`.pegs.pegs_g2`) and ``imaging`` (the mode used).
+        ``G2_pegs`` [-] (PeGS's sum over the disk of radius r - 1 of its processed force
+        image, :func:`.pegs.pegs_g2`; r each disk's own measured radius, at most d/2, or d/2
+        itself: ``pegs.radius``, :func:`.pegs.summation_radii`), ``r_pegs_px`` [px] (that r)
+        and ``imaging`` (the mode used).
         With a ``d_m`` column in ``positions`` each particle's disk uses its own diameter.
     """
     if not 0.0 < disk_fraction <= 1.0:
@@ -81,11 +83,13 @@ def particle_intensity(frames, positions: pd.DataFrame, *, particle_diameter_m: 
         raise ValueError(msg)
     from .pegs import (
         IMAGING_MODES,
+        PegsSettings,
         darkfield_equivalent,
         force_image,
         full_scale,
         imaging_mode,
         pegs_g2,
+        summation_radii,
     )
 
     if imaging not in IMAGING_MODES:
@@ -113,8 +117,11 @@ def particle_intensity(frames, positions: pd.DataFrame, *, particle_diameter_m: 
             if background is not None:  # the unloaded pack in the same (complemented) units
                 img = img - darkfield_equivalent(background, mode, full)
             g2_img = squared_gradient(img)
-            g2_pegs = pegs_g2(force_image(raw, mode=mode, settings=pegs), g["x_px"], g["y_px"],
-                              np.rint(r_px))
+            ps = PegsSettings() if pegs is None else pegs
+            r_sum = summation_radii(select_channel(raw, "gray"), g["x_px"].to_numpy(float),
+                                    g["y_px"].to_numpy(float), r_px, ps.radius)
+            g2_pegs = pegs_g2(force_image(raw, mode=mode, settings=ps), g["x_px"], g["y_px"],
+                              r_sum)
             inten = np.full(len(g), np.nan)
             g2 = np.full(len(g), np.nan)
             for d in np.unique(d_each):
@@ -126,7 +133,7 @@ def particle_intensity(frames, positions: pd.DataFrame, *, particle_diameter_m: 
                                        g["y_px"].to_numpy()[sel], radius_px=radius)
             out.append(pd.DataFrame({"particle": g["particle"].to_numpy(), "frame": int(f),
                                      "intensity": inten, "G2": g2, "G2_pegs": g2_pegs,
-                                     "imaging": mode}))
+                                     "r_pegs_px": r_sum, "imaging": mode}))
             bar.update(1)
     return pd.concat(out, ignore_index=True)
 

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 IMAGING_MODES = ("auto", "lightfield", "darkfield")
+PEGS_RADII = ("own", "nominal")
 CHANNEL_INDEX = {"red": 0, "green": 1, "blue": 2}
 
 
@@ -66,15 +67,21 @@ class PegsSettings:
         subtract_weight: its weight w [-], >= 0 (default 0.5).
         contrast_limits: imadjust's low and high quantiles [-], 0 <= low < high <= 1
             (default 0.01, 0.99: MATLAB's ``stretchlim``).
+        radius: the radius r of each disk of summation (radius r - 1): "own" (default;
+            each disk's own measured radius, :func:`.disk_radius.disk_radii`, at most its size
+            class's nominal radius, the nominal where it cannot be measured) or "nominal"
+            (the size class's radius, rounded to whole pixels); see :func:`summation_radii`.
     """
 
     force_channel: str = "green"
     subtract_channel: str | None = "red"
     subtract_weight: float = 0.5
     contrast_limits: tuple[float, float] = (0.01, 0.99)
+    radius: str = "own"
 
     def __post_init__(self):
         _check("force_channel", self.force_channel, tuple(CHANNEL_INDEX))
+        _check("radius", self.radius, PEGS_RADII)
         if self.subtract_channel is not None:
             _check("subtract_channel", self.subtract_channel, (*CHANNEL_INDEX, None))
         w = self.subtract_weight
@@ -140,6 +147,27 @@ def pegs_g2(G: np.ndarray, x_px, y_px, r_px) -> np.ndarray:
         m = dr**2 + dc**2 <= rr * rr
         out[j] = float(g2[y[j] + dr[m], x[j] + dc[m]].sum())
     return out
+
+
+def summation_radii(image: np.ndarray, x_px, y_px, r_nominal_px, radius: str = "own"
+                    ) -> np.ndarray:
+    """The radius r of each disk of summation of :func:`pegs_g2` [px] (``PegsSettings.radius``).
+
+    "nominal": the size class's radius rounded to whole pixels (PeGS's radii are whole). "own":
+    :func:`.disk_radius.disk_radii` on ``image``, capped by that nominal radius, the nominal
+    where unmeasured. The cap: in G the dark outline is bright, so a radius too large by ~1 px adds
+    it to the sum, while one too small drops a thin annulus of interior; measured radii scatter
+    by ~1 px about the reference's (docs/reproduction.md).
+    """
+    from .disk_radius import disk_radii
+
+    _check("radius", radius, PEGS_RADII)
+    nominal = np.rint(np.broadcast_to(np.asarray(r_nominal_px, float),
+                                      np.shape(np.atleast_1d(x_px))))
+    if radius == "nominal":
+        return nominal
+    own = disk_radii(image, x_px, y_px, nominal)
+    return np.where(np.isfinite(own), np.minimum(own, nominal), nominal)
 
 
 def imaging_mode(image: np.ndarray, x_px, y_px, r_px) -> str:
