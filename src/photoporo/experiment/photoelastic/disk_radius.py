@@ -14,6 +14,7 @@ is the median of its edge points (robust to rays that cross a contact or a fring
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 from scipy import ndimage
@@ -24,6 +25,7 @@ MIN_BAND_PX = 3.0  # ... and at least +- 3 px [px]
 STEP_PX = 0.25  # sampling step along a ray [px]
 MIN_STEP = 0.5  # least step strength, as a fraction of the ray's strongest, of an edge [-]
 MIN_RAYS = 12  # least rays inside the frame for a radius to be measured [-]
+CHUNK = 256  # disks sampled at once [-]
 
 
 def disk_radii(image: np.ndarray, x_px, y_px, r_px) -> np.ndarray:
@@ -42,32 +44,39 @@ def disk_radii(image: np.ndarray, x_px, y_px, r_px) -> np.ndarray:
     out = np.full(len(x), np.nan)
     if len(x) == 0:
         return out
+    for rv in np.unique(r):  # disks of one nominal radius together (one band length)
+        for sel in np.array_split(np.flatnonzero(r == rv),
+                                  max(1, int(np.sum(r == rv)) // CHUNK)):  # bounded memory
+            out[sel] = _radii_of_class(img, x[sel], y[sel], float(rv))
+    return out
+
+
+def _radii_of_class(img, x, y, r):
     th = np.linspace(0.0, 2.0 * np.pi, N_RAYS, endpoint=False)
     H, W = img.shape
-    for j in range(len(x)):  # one disk at a time: the band's length depends on r
-        half = max(BAND * r[j], MIN_BAND_PX)
-        n_s = int(math.ceil(2 * half / STEP_PX)) + 1
-        rho = r[j] - half + STEP_PX * np.arange(n_s)
-        cols = x[j] + rho[None, :] * np.cos(th)[:, None]
-        rows = y[j] + rho[None, :] * np.sin(th)[:, None]
-        inside = ((rows >= 0) & (rows <= H - 1) & (cols >= 0) & (cols <= W - 1)).all(axis=1)
-        if inside.sum() < MIN_RAYS:
-            continue
-        vals = ndimage.map_coordinates(img, [rows[inside].ravel(), cols[inside].ravel()],
-                                       order=1, mode="nearest").reshape(-1, n_s)
-        vals = ndimage.gaussian_filter1d(vals, 1.0 / STEP_PX, axis=1, mode="nearest")
-        deriv = np.gradient(vals, axis=1)
-        best, best_close = np.nan, -1
+    half = max(BAND * r, MIN_BAND_PX)
+    n_s = int(math.ceil(2 * half / STEP_PX)) + 1
+    rho = r - half + STEP_PX * np.arange(n_s)
+    cols = x[:, None, None] + rho[None, None, :] * np.cos(th)[None, :, None]
+    rows = y[:, None, None] + rho[None, None, :] * np.sin(th)[None, :, None]
+    inside = ((rows >= 0) & (rows <= H - 1) & (cols >= 0) & (cols <= W - 1)).all(axis=2)
+    vals = ndimage.map_coordinates(img, [rows.ravel(), cols.ravel()], order=1,
+                                   mode="nearest").reshape(len(x) * N_RAYS, n_s)
+    vals = ndimage.gaussian_filter1d(vals, 1.0 / STEP_PX, axis=1, mode="nearest")
+    deriv = np.gradient(vals, axis=1)
+    tol = max(1.0, 0.04 * r)
+    best = np.full(len(x), np.nan)
+    best_close = np.full(len(x), -1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN disks: NaN
         for sgn in (1.0, -1.0):
-            edge = _outermost_edges(sgn * deriv, rho)
-            if not np.isfinite(edge).any():
-                continue
-            med = float(np.nanmedian(edge))
-            close = int((np.abs(edge - med) <= max(1.0, 0.04 * r[j])).sum())
-            if close > best_close:
-                best, best_close = med, close
-        out[j] = best
-    return out
+            edge = _outermost_edges(sgn * deriv, rho).reshape(len(x), N_RAYS)
+            edge = np.where(inside, edge, np.nan)
+            med = np.nanmedian(edge, axis=1)
+            close = (np.abs(edge - med[:, None]) <= tol).sum(axis=1)
+            take = np.isfinite(med) & (close > best_close)
+            best, best_close = np.where(take, med, best), np.where(take, close, best_close)
+    return np.where(inside.sum(axis=1) >= MIN_RAYS, best, np.nan)
 
 
 def _outermost_edges(g: np.ndarray, rho: np.ndarray) -> np.ndarray:
