@@ -23,7 +23,9 @@ most linear in the pixels for any d; 3840 x 2160 at d = 170 px <= 3 s, 1077^2 at
 <= 0.3 s, one core). Synthetic photographs (light-field fringes, JPEG 80) at each size, and
 the shared real frames where ``../shared/data/real-photoelastic`` is present. Columns: the
 one-off channel choice on the first frame (``channel="auto"``), the per-frame locate with the
-channel fixed (CPU s, best of 3, after a warm-up), and that per megapixel.
+channel fixed (CPU s, best of 3, after a warm-up), that per megapixel, the features on the
+first frame (n) and, on the synthetic frames, the fraction of the disks drawn with a feature
+within d/4 (hit) and of the features with no disk within d/4 (false).
 
     python benchmarks/bench_analysis.py --sizes
 """
@@ -127,17 +129,18 @@ def bench_sizes() -> None:
         xy = np.array(keep)
         img = synthetic.render_photo(xy[:, 0], xy[:, 1], d, shape=(h, w), look="lightfield",
                                      rng=rng, jpeg=80)
-        rows.append((f"synthetic {w}x{h}", d, img))
+        rows.append((f"synthetic {w}x{h}", d, img, xy))
     root = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "real-photoelastic"
     for name, file, d in (("video_trial", "frame_181.jpg", 172.0),
                           ("static_IMG_0765", "IMG_0765.jpg", 151.0)):
         if (root / name / file).is_file():
-            rows.append((f"real {name}", d, np.asarray(iio.imread(root / name / file))))
-    rows[-1:] = [(lab, (151.0, 190.0) if "static" in lab else d, im) for lab, d, im in rows[-1:]]
+            rows.append((f"real {name}", d, np.asarray(iio.imread(root / name / file)), None))
+    rows[-1:] = [(lab, (151.0, 190.0) if "static" in lab else d, im, t)
+                 for lab, d, im, t in rows[-1:]]
     print(f"locate per frame, CPU s (one core; load average {os.getloadavg()[0]:.2f})")
     print(f"{'frame':<26}{'size':>10}{'d px':>8}{'detector':>9}{'channel':>8}{'choice s':>9}"
-          f"{'frame 0 s':>10}{'later s':>9}{'s/Mpx':>7}{'found':>6}")
-    for label, d, img in rows:
+          f"{'frame 0 s':>10}{'later s':>9}{'s/Mpx':>7}{'n':>6}{'hit':>6}{'false':>6}")
+    for label, d, img, truth in rows:
         ds = list(np.atleast_1d(d))
         c0 = _cpu()
         ch = (choose_channel(img, ds, RimSettings())[0] if min(ds) >= AUTO_RIM_MIN_PX
@@ -157,9 +160,15 @@ def bench_sizes() -> None:
         mpx = img.shape[0] * img.shape[1] / 1e6
         size = f"{img.shape[1]}x{img.shape[0]}"
         dd = "/".join(f"{v:.0f}" for v in ds)
-        n0 = int((cell["f"]["frame"] == 0).sum())
+        f0 = cell["f"][cell["f"]["frame"] == 0]
+        hit = false = "-"  # synthetic rows: truth within d/4 of a feature, and the reverse
+        if truth is not None:
+            got = f0[["x_px", "y_px"]].to_numpy()
+            hit = f"{np.mean(cKDTree(got).query(truth)[0] < min(ds) / 4):.2f}"
+            false = f"{np.mean(cKDTree(truth).query(got)[0] >= min(ds) / 4):.2f}"
         print(f"{label:<26}{size:>10}{dd:>8}{cell['info']['detector']:>9}{ch:>8}"
-              f"{t_choice:>9.2f}{t1:>10.2f}{later:>9.2f}{later / mpx:>7.3f}{n0:>6}")
+              f"{t_choice:>9.2f}{t1:>10.2f}{later:>9.2f}{later / mpx:>7.3f}{len(f0):>6}"
+              f"{hit:>6}{false:>6}")
 
 
 def main() -> None:

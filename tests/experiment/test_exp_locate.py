@@ -226,3 +226,29 @@ def test_compiled_radial_profile_matches_numpy():
     g1, p1 = radial_profile(img, x, y, rmax_px=7.3, compiled=True)
     np.testing.assert_array_equal(g0, g1)
     np.testing.assert_allclose(p1, p0, rtol=1e-12)
+
+
+@pytest.mark.parametrize("d_px", [20.0, 28.0])
+def test_auto_never_returns_gap_features_on_small_light_field_disks(d_px):
+    """Issue 19: light-field photo look (green disks with dark outlines and fringes on a bright
+    background, JPEG 80) with small disks. The template of the given polarity locks onto the
+    bright background between the disks (on the benchmark's 1077^2 frame at d = 20 px: 0 % of
+    the disks found, median error 17.8 px); "auto" tests what each detector would keep against
+    the rim support and takes the template of the opposite polarity. Targets as on the real
+    frames: >= 95 % found within d/4, <= 3 % false, median error <= 0.03 d."""
+    rng = np.random.default_rng(4)
+    xy = random_pack(200, d_px, 16 * int(d_px), rng)
+    size = 16 * int(d_px)
+    img = synthetic.render_photo(xy[:, 0], xy[:, 1], d_px, shape=(size, size),
+                                 look="lightfield", rng=rng, jpeg=80)
+    info = {}
+    f = locate_particles(img[None], particle_diameter_m=d_px * PX, pixel_size_m=PX, info=info)
+    q = info["quality"]
+    assert q["template"]["f_rim_supported"] < 0.1  # the failure is real (given polarity) ...
+    assert info["detector"] == "template" and info["invert"] is True  # ... and avoided
+    got = f[["x_px", "y_px"]].to_numpy()
+    dist, _ = cKDTree(got).query(xy)
+    d2, _ = cKDTree(xy).query(got)
+    assert np.mean(dist < d_px / 4) >= 0.95
+    assert np.mean(d2 >= d_px / 4) <= 0.03
+    assert np.median(dist[dist < d_px / 4]) <= 0.03 * d_px

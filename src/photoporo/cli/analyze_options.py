@@ -91,7 +91,10 @@ def add_analyze_arguments(a) -> None:
                    choices=("auto", "gray", "red", "green", "blue"),
                    help="brightfield channel (auto: the one whose rims are best supported; "
                         "gray below d = 40 px)")
-    a.add_argument("--invert", action="store_true", help="particles darker than background")
+    a.add_argument("--invert", action="store_true",
+                   help="particles darker than background (with --detector auto, "
+                   "the opposite polarity is tried too and taken if its features sit on rims "
+                   "better; analysis.json's invert says which was used)")
     a.add_argument("--minmass", type=float, default=None, help="trackpy minmass")
     p = a.add_argument_group("photoelasticity")
     p.add_argument("--darkfield", default=None,

@@ -240,6 +240,7 @@ def _describe(tr: _Tracked, steps, failures, particles, centre, r_max, width, da
         "frames": counts.to_dict(orient="records"),
         "tracks_with_gaps": int(gaps.sum()), "links": links,
         "detector": tr.info.get("detector"), "detector_quality": tr.info.get("quality"),
+        "invert": tr.info.get("invert", s.invert),
         "channel": tr.info.get("channel", s.channel),
         "plausibility": tr.plausibility,
         "warnings": list(tr.plausibility.get("warnings", [])),

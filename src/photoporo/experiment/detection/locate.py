@@ -28,7 +28,12 @@ Detectors (``detector=``):
     few % in how they treat disks cut by the frame: the count only penalises one that misses
     more than 10 %). Another detector is
     taken over the template only if its Q exceeds the template's by more than 0.02 (the
-    template detector also follows a change of look along the sequence).
+    template detector also follows a change of look along the sequence). The template of the
+    opposite polarity (``not invert``) is one of the detectors tried: on light-field photos
+    of small disks (green disks with dark outlines on a bright background, d = 20 px) the
+    template of the given polarity matches the bright background between the disks (0 of
+    1310 disks found, every feature in a gap, rim support 0.001), the other finds all
+    (rim support 1.0, median error 0.01 px). The polarity used is ``info["invert"]``.
 
 The rim detector takes part from d = ``AUTO_RIM_MIN_PX`` = 40 px on: below, a rim spans too
 few pixels for the ray fit (measured on synthetic packs of 12-20 px disks: median errors
@@ -70,6 +75,7 @@ from .rim import RimSettings, detect_rims, rim_support
 DETECTORS = ("auto", "template", "trackpy", "rim")
 AUTO_RIM_MIN_PX = 40.0  # from this d on, "auto" tries the rim detector [px]
 AUTO_RIM_ONLY_PX = 64.0  # from this d on, "auto" runs the rim detector only [px]
+FLIPPED = "template (inverted)"  # the template of the opposite polarity, tried by "auto"
 FEATURE_COLUMNS = ("frame", "x_px", "y_px", "d_m", "size_class", "symmetry", "rim_support",
                    "r_px", "mass", "size_px", "ecc", "signal", "score")
 
@@ -196,6 +202,16 @@ def quality_score(img, f: pd.DataFrame, ds_px, rim: RimSettings | None = None, *
             float(np.mean(sym >= 0.5)))
 
 
+def _auto_choice(quality: dict) -> str:
+    """The automatic choice among the detectors tried (module docstring): the highest Q,
+    the template unless another's Q exceeds its by more than 0.02 (the template of the
+    opposite polarity, ``FLIPPED``, is another)."""
+    n_max = max(q[2] for q in quality.values()) or 1
+    score = {k: q[0] * (1 - q[1]) * min(1.0, q[2] / (0.9 * n_max)) for k, q in quality.items()}
+    best = max(score, key=score.get)
+    return best if score[best] > score["template"] + 0.02 else "template"
+
+
 def locate_particles(frames, *, particle_diameter_m, pixel_size_m: float,
                      channel: str = "auto", invert: bool = False, detector: str = "auto",
                      minmass: float | None = None, diameter_px: int | None = None,
@@ -209,12 +225,14 @@ def locate_particles(frames, *, particle_diameter_m, pixel_size_m: float,
         particle_diameter_m: d [m], or the size classes' diameters (sequence or "d1,d2").
         pixel_size_m: size of a pixel [m/px].
         channel: image channel: "auto" (module docstring), "gray", "red", "green" or "blue".
-        invert: particles darker than the background.
+        invert: particles darker than the background (``detector="auto"`` also tries the
+            template of the opposite polarity; ``info["invert"]`` reports the one used).
         detector: "auto", "template", "trackpy" or "rim" (see the module docstring).
         minmass, diameter_px, separation_px, percentile: trackpy's settings (trackpy only).
         workers: frames located in parallel (threads; the FFTs release the GIL).
         quiet: no progress bar.
-        info: if a dict, receives ``detector`` (the one used), ``channel`` (the one used),
+        info: if a dict, receives ``detector`` (the one used), ``invert`` (the polarity
+            used), ``channel`` (the one used),
             ``quality`` (per detector) and ``channel_support`` (with ``channel="auto"``).
         rim: the rim detector's thresholds and the overlap rule of every detector
             (:class:`~photoporo.experiment.detection.rim.RimSettings`; default its defaults).
@@ -265,26 +283,32 @@ def locate_particles(frames, *, particle_diameter_m, pixel_size_m: float,
     if detector in ("auto", "template"):
         found["template"], profiles = _locate_template(img0, ds_px, invert=invert,
                                                        profiles=None)
+    flipped = None  # the template of the opposite polarity ("auto": features in the gaps)
+    if detector == "auto":
+        found[FLIPPED], flipped = _locate_template(img0, ds_px, invert=not invert,
+                                                   profiles=None)
     if detector == "trackpy" or (detector == "auto" and len(ds_px) == 1):
         found["trackpy"] = _locate_trackpy(img0, ds_px[0], **tp_kw,
                                            engine="python" if detector == "auto" else "auto")
     if detector == "rim" or (detector == "auto" and min(ds_px) >= AUTO_RIM_MIN_PX):
         found["rim"] = _locate_rim(img0, ds_px, rim)
-    if "template" in found:
-        found["template"] = _drop_overlaps(found["template"], ds_px, rim.max_overlap)
+    for k in ("template", FLIPPED):
+        if k in found:
+            found[k] = _drop_overlaps(found[k], ds_px, rim.max_overlap)
     for k, f in found.items():
         quality[k] = quality_score(img0, f, ds_px, rim, with_symmetry=len(found) > 1)
     if detector == "auto":
-        n_max = max(q[2] for q in quality.values()) or 1
-        score = {k: q[0] * (1 - q[1]) * min(1.0, q[2] / (0.9 * n_max))
-                 for k, q in quality.items()}
-        best = max(score, key=score.get)
-        chosen = best if score[best] > score["template"] + 0.02 else "template"
+        chosen = _auto_choice(quality)
+        if chosen == FLIPPED:
+            invert, profiles, chosen = not invert, flipped, "template"
+            found["template"] = found[FLIPPED]
+            tp_kw["invert"] = invert
     elif detector == "rim" and "rim" in found and info is not None:
         info["auto_rim_only"] = min(ds_px) >= AUTO_RIM_ONLY_PX
     first = found[chosen]
     if info is not None:
         info["detector"] = chosen
+        info["invert"] = invert
         info["channel"] = channel
         info["quality"] = {k: {"f_rim_supported": q[0], "f_close": q[1], "n": q[2],
                                "f_symmetric": q[3]} for k, q in quality.items()}
