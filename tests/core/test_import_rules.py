@@ -38,7 +38,12 @@ NUMERICS = ("photoporo.units", "photoporo.checks", "photoporo.parameters", "phot
             "photoporo.experiment.detection.rimfit",
             "photoporo.experiment.radial_numba",
             "photoporo.experiment.photoelastic.gradient_numba",
-            "photoporo.experiment.photoelastic.disk_radius")
+            "photoporo.experiment.photoelastic.disk_radius",
+            "photoporo.plane.grid", "photoporo.plane.mechanics", "photoporo.plane.flow",
+            "photoporo.plane.transport", "photoporo.plane.damage", "photoporo.plane.heterogeneity",
+            "photoporo.plane.stepper", "photoporo.plane.run", "photoporo.plane.metrics",
+            "photoporo.plane.dataset", "photoporo.plane.seeded_mode", "photoporo.plane.statistics",
+            "photoporo.plane.linear_solver")
 
 
 def _module_name(path: Path) -> tuple[str, str]:

@@ -153,6 +153,8 @@ def to_dataset(rec: RunRecord) -> xr.Dataset:
         "T_pe_s": prm.T_pe,
     }
     for name, value in prm.to_dict().items():
+        if value is None:  # a default derived per case (null in the "parameters" JSON):
+            value = getattr(prm, f"{name}_value", "")  # the value the run used, if defined
         attrs[name] = value
         attrs[f"{name}_units"] = udunits(_field_unit(Parameters, name))
     ds.attrs.update(attrs)
@@ -217,6 +219,10 @@ def summary(ds: xr.Dataset) -> dict[str, Any]:
     K = parameters_of(ds).K
     out["max_hoop_effective_stress_over_K"] = out["max_hoop_effective_stress_Pa"] / K
     out["validity_warnings"] = validity_warnings(ds)
+    if ds.attrs.get("geometry") == "plane":  # the two-dimensional model's pattern and metrics
+        from .plane.dataset import PLANE_SUMMARY_KEYS
+
+        out.update({k: ds.attrs[k] for k in PLANE_SUMMARY_KEYS})
     return {k: (v.item() if isinstance(v, np.generic) else v) for k, v in out.items()}
 
 
