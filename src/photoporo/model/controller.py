@@ -51,22 +51,11 @@ class State:
     V_o_system: float = 0.0  # oil that flowed back into the injection system and stays there [m^3]
 
 
-@dataclass
-class RunRecord:
-    """Everything the time loop records; made a Dataset by :mod:`photoporo.results.dataset`."""
+@dataclass(kw_only=True)
+class LoopRecord:
+    """What the controller itself records of every model's run: the scalar series of every
+    accepted step, the breakthrough event, the counters, the validity extremes and the times."""
 
-    params: Parameters
-    numerics: Numerics
-    grid: RadialGrid
-    out_t: list = field(default_factory=list)
-    out_P: list = field(default_factory=list)
-    out_p: list = field(default_factory=list)
-    out_u: list = field(default_factory=list)
-    out_S: list = field(default_factory=list)
-    out_Vwp: list = field(default_factory=list)
-    out_Vop: list = field(default_factory=list)
-    out_Vst: list = field(default_factory=list)
-    out_Vos: list = field(default_factory=list)
     series_t: list = field(default_factory=list)
     series_P: list = field(default_factory=list)
     series_hoop: list = field(default_factory=list)
@@ -83,6 +72,32 @@ class RunRecord:
     wall_time: float = 0.0  # of the run [s]
     kernel_load_s: float = 0.0  # compiling or loading the compiled kernel, before the run [s]
 
+    def record_series(self, st: State, hoop: float, dt: float) -> None:
+        """The scalar series of every accepted step."""
+        self.series_t.append(st.t)
+        self.series_P.append(st.P)
+        self.series_hoop.append(hoop)
+        self.series_dt.append(dt)
+
+
+@dataclass(kw_only=True)
+class RunRecord(LoopRecord):
+    """Everything the radial models' run records; turned into a Dataset by
+    :mod:`photoporo.results.dataset`."""
+
+    params: Parameters
+    numerics: Numerics
+    grid: RadialGrid
+    out_t: list = field(default_factory=list)
+    out_P: list = field(default_factory=list)
+    out_p: list = field(default_factory=list)
+    out_u: list = field(default_factory=list)
+    out_S: list = field(default_factory=list)
+    out_Vwp: list = field(default_factory=list)
+    out_Vop: list = field(default_factory=list)
+    out_Vst: list = field(default_factory=list)
+    out_Vos: list = field(default_factory=list)
+
     def record_output(self, st: State) -> None:
         """The fields at an output time."""
         self.out_t.append(st.t)
@@ -94,13 +109,6 @@ class RunRecord:
         self.out_Vop.append(st.V_o_produced)
         self.out_Vst.append(st.V_w_stored)
         self.out_Vos.append(st.V_o_system)
-
-    def record_series(self, st: State, hoop: float, dt: float) -> None:
-        """The scalar series of every accepted step."""
-        self.series_t.append(st.t)
-        self.series_P.append(st.P)
-        self.series_hoop.append(hoop)
-        self.series_dt.append(dt)
 
 
 class StepRejected(Exception):

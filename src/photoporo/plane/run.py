@@ -18,13 +18,12 @@ messages). :class:`PlaneControl` is the plane model's :class:`~photoporo.model.c
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..model.controller import Stepper
+from ..model.controller import LoopRecord, Stepper
 from ..model.controller import run as controller_run
 from ..model.guards import out_of_range
 from ..parameters import Numerics, Parameters
@@ -32,30 +31,16 @@ from .metrics import D_BROKEN
 from .stepper import PlaneState, PlaneStepper
 
 
-@dataclass
-class PlaneRecord:
-    """What the loop records (outputs at the output times, series at every step)."""
+@dataclass(kw_only=True)
+class PlaneRecord(LoopRecord):
+    """What the loop records of a plane run: the controller's series and counters
+    (:class:`~photoporo.model.controller.LoopRecord`), whole states at the output times."""
 
     params: Parameters
     numerics: Numerics
     stepper: PlaneStepper
     outputs: list[PlaneState] = field(default_factory=list)
-    series_t: list = field(default_factory=list)
-    series_P: list = field(default_factory=list)
-    series_hoop: list = field(default_factory=list)
-    series_dt: list = field(default_factory=list)
     series_S_out: list = field(default_factory=list)
-    breakthrough_time: float = math.nan
-    steps: int = 0
-    rejected_steps: int = 0
-    coupling_iterations: int = 0
-    newton_iterations: int = 0
-    min_phi_eff: float = math.inf
-    min_phi_eff_where: tuple = (math.nan, math.nan)  # (t [s], r [m])
-    max_abs_strain: float = 0.0
-    max_abs_strain_where: tuple = (math.nan, math.nan)
-    wall_time: float = 0.0  # [s]
-    kernel_load_s: float = 0.0  # [s] (no compiled kernel: 0)
     d_decreased: bool = False  # set if the damage ever decreased in a cell (it must not)
 
 
@@ -100,10 +85,7 @@ class PlaneControl(Stepper):
         rec.outputs.append(st)  # states are never modified after a step: no copy
 
     def record_series(self, rec: PlaneRecord, st: PlaneState, dt: float) -> None:
-        rec.series_t.append(st.t)
-        rec.series_P.append(st.P)
-        rec.series_hoop.append(self.plane.hoop_at_port(st))
-        rec.series_dt.append(dt)
+        rec.record_series(st, self.plane.hoop_at_port(st), dt)
         rec.series_S_out.append(self.plane.outlet_saturation(st))
 
     def check_validity(self, rec: PlaneRecord, st: PlaneState) -> None:
