@@ -87,3 +87,46 @@ def test_reused_lu_run_equals_direct_run():
     assert np.max(np.abs(P - P_ref)) <= 1e-9 * np.max(P_ref)
     water, total = balances(fast)
     assert np.max(np.abs(water)) < 1e-10 and np.max(np.abs(total)) < 1e-10
+
+
+def _strained_state(stp, d_value):
+    """A state whose radial strain is 10 in one cell (one face displacement) with damage
+    d_value in the cells that displacement strains; everything else at rest."""
+    import dataclasses
+
+    st = stp.initial_state()
+    # find the displacement vector that gives that cell a strain of 10: solve Err u = e_j
+    Err = stp.ops.Err.tocsr()
+    j = Err.shape[0] // 2
+    col = Err[j].indices[np.argmax(np.abs(Err[j].data))]
+    u = np.zeros_like(st.u)
+    u[col] = 10.0 / Err[j, col]
+    d = st.d.copy()
+    # every cell that displacement strains (the two cells beside its face)
+    touched = set(Err[:, col].nonzero()[0]) | set(stp.ops.Ett.tocsr()[:, col].nonzero()[0])
+    d.flat[sorted(touched)] = d_value
+    return dataclasses.replace(st, u=u, d=d), j
+
+
+@pytest.mark.parametrize("d_value", [0.0, 0.9])
+def test_strain_guard_skips_only_the_crack_band(d_value):
+    """Outside the crack band a strain of 10 stops the run (strain_limit = 5); in a cell that
+    lost more than half its stiffness (g(d) < 0.5) it is a crack's smeared opening."""
+    from photoporo.model.errors import ModelValidityError
+    from photoporo.plane.run import PlaneRecord
+
+    prm = Parameters.paper(k0_heterogeneity=0.0, fracture="phase-field", sigma_c=70e3)
+    num = Numerics(cells=6, cells_theta=8, geometry="plane").resolved(prm)
+    stp = PlaneStepper(prm, num)
+    ctl = PlaneControl(stp)
+    ctl.initial_state(None)
+    st, j = _strained_state(stp, d_value)
+    ctl._d_last = st.d  # the damage did not change in this step
+    rec = PlaneRecord(params=prm, numerics=num, stepper=stp)
+    g = float(stp.damage.g(np.array([d_value]))[0])
+    if g >= 0.5:
+        with pytest.raises(ModelValidityError, match="strain_limit"):
+            ctl.check_validity(rec, st)
+    else:
+        ctl.check_validity(rec, st)
+        assert rec.max_abs_strain < 5.0

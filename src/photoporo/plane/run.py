@@ -9,8 +9,9 @@ messages). :class:`PlaneControl` is the plane model's :class:`~photoporo.model.c
 - a record (:class:`PlaneRecord`) holds whole plane states at the output times, and the scalar
   series (P_inj, the largest port hoop stress, dt, the wall ring's largest S_w) at every step;
 - after every accepted step it notes whether the damage decreased anywhere (it must not) and
-  tracks the smallest Biot pore volume and the largest strain of the unbroken cells (d below
-  :data:`.metrics.D_BROKEN`; a broken cell's strain is a crack's smeared opening), stopping
+  tracks the smallest Biot pore volume and the largest strain of the cells outside the crack
+  band (those that kept at least half their stiffness, g(d) >= 0.5: in the band the strain
+  is a crack's smeared opening, not the skeleton's, and reaches 5 at d ~ 0.8), stopping
   with the radial model's one-line error far outside the linear model's range;
 - ``P_floor``, the smallest injection pressure the relative P_inj control resolves, is the
   radial model's (a tenth of the steady water-flow injection pressure).
@@ -27,7 +28,6 @@ from ..model.controller import LoopRecord, Stepper
 from ..model.controller import run as controller_run
 from ..model.guards import out_of_range
 from ..parameters import Numerics, Parameters
-from .metrics import D_BROKEN
 from .stepper import PlaneState, PlaneStepper
 
 
@@ -102,8 +102,10 @@ class PlaneControl(Stepper):
             rec.min_phi_eff_where = (st.t, float(r[i // stp.grid.M]))
         a = np.maximum(np.abs(stp.ops.Err @ st.u), np.abs(stp.ops.Ett @ st.u))
         a = np.maximum(a, np.abs(st.eps.ravel()))
-        # a broken cell's strain is the smeared opening of a crack, not the skeleton's
-        a[st.d.ravel() >= D_BROKEN] = 0.0
+        # in the crack band (half the stiffness lost) the strain is the smeared opening of a
+        # crack, not the skeleton's (the paper's fracturing case at 32 x 64: 5.05 at d = 0.80)
+        if stp.fracture:
+            a[stp.damage.g(st.d.ravel()) < 0.5] = 0.0
         j = int(a.argmax())
         if a[j] > rec.max_abs_strain:
             rec.max_abs_strain = float(a[j])
