@@ -279,7 +279,7 @@ MUTANTS = [
            "    if isinstance(exc, ConvergenceError | ModelValidityError):\n"
            "        return EXIT_USAGE, str(exc)",
            "a run that gives up exits 2 (bad input) instead of 1"),
-    Mutant("cli", "parameters.py", "            return word in _TRUE",
+    Mutant("cli", "dataclass_fields.py", "            return word in _TRUE",
            "            return bool(word)", "--set FLAG=false read as true",
            equivalent="no field of Parameters or Numerics is a bool: the branch is never taken"),
     Mutant("cli", "units.py", "si = q.to(target).magnitude", "si = q.magnitude",

@@ -23,9 +23,10 @@ from hypothesis import strategies as st
 
 from photoporo.cli import main
 from photoporo.cli.options import case_from_args
+from photoporo.dataclass_fields import parse_value
 from photoporo.io.casefile import load_toml
 from photoporo.io.results_folder import transaction
-from photoporo.parameters import Numerics, Parameters, parse_value
+from photoporo.parameters import Numerics, Parameters
 
 SETTINGS = settings(max_examples=60, deadline=None, derandomize=True,
                     suppress_health_check=[HealthCheck.function_scoped_fixture])

@@ -170,7 +170,8 @@ def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
 #: the layers before it (a module belongs to the layer of its longest matching prefix; the
 #: root ``photoporo`` holds only ``__version__`` and the lazy table of the public names)
 LAYERS = (
-    ("base", ("photoporo.units", "photoporo.checks.validation", "photoporo.parameters",
+    ("base", ("photoporo.units", "photoporo.checks.validation", "photoporo.dataclass_fields",
+              "photoporo.parameters",
               "photoporo.grid", "photoporo.constitutive", "photoporo.progress")),
     ("checks", ("photoporo.checks",)),  # the plausibility check: model/ runs it
     ("model", ("photoporo.model", "photoporo.exact", "photoporo.plane")),

@@ -6,7 +6,7 @@ import tomllib
 import pytest
 
 from photoporo import ML_PER_MIN, Numerics, Parameters, load_toml, toml_template
-from photoporo.parameters import from_mapping, parse_value
+from photoporo.dataclass_fields import from_mapping, parse_value
 
 
 def test_paper_preset_is_table_1():

@@ -10,8 +10,8 @@ import pint
 import pytest
 
 from photoporo import ML_PER_MIN, Numerics, Parameters
+from photoporo.dataclass_fields import from_mapping, parse_value
 from photoporo.io.casefile import load_toml, sweep_entry
-from photoporo.parameters import from_mapping, parse_value
 from photoporo.units import did_you_mean, to_si, ureg
 
 

@@ -12,7 +12,8 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from photoporo import sweeps as sw
-from photoporo.parameters import ML_PER_MIN, Numerics, Parameters, field_names
+from photoporo.dataclass_fields import field_names
+from photoporo.parameters import ML_PER_MIN, Numerics, Parameters
 
 sys.path.insert(0, str(Path(__file__).parent))
 from sweep_support import BASE, NUM, VARY  # noqa: E402

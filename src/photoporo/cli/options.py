@@ -83,7 +83,8 @@ def case_from_args(args: argparse.Namespace):
     """
     from photoporo.io.casefile import load_toml
 
-    from ..parameters import Numerics, Parameters, parse_value
+    from ..dataclass_fields import parse_value
+    from ..parameters import Numerics, Parameters
     from ..units import with_hint
 
     params, numerics = (load_toml(args.config) if getattr(args, "config", None) else
@@ -136,7 +137,8 @@ def params_from(pairs: list[str] | None, base: Any = None):
 
     A parameter given twice with different values is refused (see :func:`case_from_args`).
     """
-    from ..parameters import Parameters, parse_value
+    from ..dataclass_fields import parse_value
+    from ..parameters import Parameters
 
     base = base or Parameters.paper()
     changes: dict[str, Any] = {}

@@ -16,7 +16,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from photoporo.parameters import Numerics, Parameters, field_names
+from photoporo.dataclass_fields import field_names
+from photoporo.parameters import Numerics, Parameters
 
 FREE_ALIASES = {
     "k": "k0", "k_0": "k0", "permeability": "k0",

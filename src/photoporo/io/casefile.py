@@ -14,7 +14,8 @@ import warnings
 from pathlib import Path
 from typing import Any
 
-from photoporo.parameters import USUAL_UNITS, Numerics, Parameters, from_mapping
+from photoporo.dataclass_fields import from_mapping
+from photoporo.parameters import USUAL_UNITS, Numerics, Parameters
 from photoporo.units import (
     DEPRECATED_ALIASES,
     field_unit,

@@ -17,9 +17,10 @@ import xarray as xr
 
 from photoporo import __version__
 from photoporo.constitutive import delta_sigma_eff, effective_stresses, hoop_stress_at_port
+from photoporo.dataclass_fields import from_mapping
 from photoporo.model.controller import RunRecord
 from photoporo.model.guards import validity_messages
-from photoporo.parameters import Numerics, Parameters, from_mapping
+from photoporo.parameters import Numerics, Parameters
 
 SUMMARY_KEYS = (
     "breakthrough_time_s",

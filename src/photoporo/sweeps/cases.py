@@ -12,7 +12,8 @@ from typing import Any
 
 import numpy as np
 
-from photoporo.parameters import Numerics, Parameters, field_names
+from photoporo.dataclass_fields import field_names
+from photoporo.parameters import Numerics, Parameters
 
 PARAMETER_NAMES = tuple(field_names(Parameters))
 NUMERICS_NAMES = tuple(field_names(Numerics))

@@ -196,8 +196,8 @@ def load_sweep_config(path: str | Path) -> SweepConfig:
     Instead of ``[vary]``, ``[[cases]]`` tables list the cases one by one. Unknown tables,
     keys and names are rejected with the list of valid ones.
     """
+    from photoporo.dataclass_fields import from_mapping
     from photoporo.io.casefile import read_toml_file
-    from photoporo.parameters import from_mapping
 
     path = Path(path)
     data = read_toml_file(path, "a sweep TOML file")
