@@ -71,6 +71,7 @@ WATER_STORAGE_FORMS = ("conservative", "paper")
 ENGINES = ("numba", "numpy")
 GEOMETRIES = ("radial", "plane")  # plane: the two-dimensional model (docs/plane_model.md)
 FRACTURE_MODELS = ("off", "phase-field")
+DAMAGE_SPLITS = ("spectral", "volumetric-deviatoric")  # photoporo.plane.split
 
 
 def _field_doc(default: Any, unit: str, doc: str) -> Any:
@@ -116,6 +117,9 @@ class Parameters:
     dispersion_length: float = _field_doc(
         2.0e-3, "m", "dispersivity regularising the fingers (plane model; grain size d)")
     fracture: str = _field_doc("off", "", "'off' or 'phase-field' (plane model)")
+    damage_split: str = _field_doc(
+        "spectral", "", "split of the damaged stiffness, degraded in tension only: 'spectral' "
+        "(Miehe 2010, principal strains) or 'volumetric-deviatoric' (Amor 2009; plane model)")
     sigma_c: float = _field_doc(
         300.0e3, "Pa", "tensile strength of the pack (plane model; sigma_c_from_polymer)")
     fracture_energy: float | None = _field_doc(
@@ -175,6 +179,10 @@ class Parameters:
         if self.fracture not in FRACTURE_MODELS:
             msg = (f"fracture = {self.fracture!r} is not valid; "
                    f"choose one of {', '.join(FRACTURE_MODELS)}.")
+            raise ValueError(msg)
+        if self.damage_split not in DAMAGE_SPLITS:
+            msg = (f"damage_split = {self.damage_split!r} is not valid; "
+                   f"choose one of {', '.join(DAMAGE_SPLITS)}.")
             raise ValueError(msg)
 
     # ---- presets -------------------------------------------------------------------------

@@ -75,8 +75,9 @@ class FlowMechanics:
         self._K = None
         self.solver = ReusedLU()  # one LU reused over solves (:mod:`.linear_solver`)
 
-    def set_moduli(self, lam: np.ndarray, G: np.ndarray) -> None:
-        """(Re)build the static blocks for cell Lame constants [Pa] (flat arrays).
+    def set_moduli(self, lam: np.ndarray, G: np.ndarray | None = None) -> None:
+        """(Re)build the static blocks for cell Lame constants [Pa] (flat arrays), or with
+        ``G`` None for cell Voigt stiffnesses ``lam`` = C (6, N M) [Pa] (:mod:`.split`).
 
         The matrix pattern is fixed: the static entries (elastic block, Biot couplings, port
         traction) and the flow entries (injection row, pressure block) are put in one COO
@@ -86,7 +87,8 @@ class FlowMechanics:
         g, prm, ops = self.grid, self.params, self.ops
         nc, nu = g.size, ops.nu
         M = g.M
-        K = (ops.stiffness(lam, G) * self.s_u).tocoo()
+        E = ops.stiffness_voigt(lam) if G is None else ops.stiffness(lam, G)
+        K = (E * self.s_u).tocoo()
         Dp = ops.Dp.tocoo()
         Dv = self.Dvol.tocoo()
         s_rows = [1 + K.row, 1 + ops.port_rows, 1 + Dp.row, 1 + nu + Dv.row]

@@ -105,6 +105,7 @@ class MechanicsOperators:
         # the Biot term of the balance: sigma_total = sigma' - b p I
         self.Dp = (self.Dsrr + self.Dstt).tocsr()
         self._corner_cells = self._corner_average()
+        self._cell_from_corners = self._corner_to_cell()
 
     def _corner_average(self) -> sp.csr_matrix:
         """Mean of the (two or four) cells touching each corner k = 1..N."""
@@ -141,6 +142,39 @@ class MechanicsOperators:
         stt = sp.diags(lam_cell) @ self.Err + sp.diags(H) @ self.Ett
         srt = sp.diags(self.corner_modulus(G_cell)) @ self.Gam
         return (self.Dsrr @ srr + self.Dstt @ stt + self.Dsrt @ srt).tocsr()
+
+    def stiffness_voigt(self, C: np.ndarray) -> sp.csr_matrix:
+        """-div sigma'(u) for anisotropic cell stiffnesses C (6, N M) [Pa] (layout of
+        :func:`.split.spectral_moduli`): sigma'_rr, sigma'_tt at the cells take gamma averaged
+        from the cell's corners, sigma'_rt at a corner takes C33 and C13 eps_rr + C23 eps_tt
+        averaged from the touching cells. With C13 = C23 = 0 this is :meth:`stiffness`."""
+        C11, C12, C13, C22, C23, C33 = C
+        D = sp.diags
+        gam_c = self._cell_from_corners @ self.Gam
+        srr = D(C11) @ self.Err + D(C12) @ self.Ett
+        stt = D(C12) @ self.Err + D(C22) @ self.Ett
+        srt = D(self._corner_cells @ C33) @ self.Gam
+        if np.any(C13) or np.any(C23):
+            srr = srr + D(C13) @ gam_c
+            stt = stt + D(C23) @ gam_c
+            srt = srt + self._corner_cells @ (D(C13) @ self.Err + D(C23) @ self.Ett)
+        return (self.Dsrr @ srr + self.Dstt @ stt + self.Dsrt @ srt).tocsr()
+
+    def _corner_to_cell(self) -> sp.csr_matrix:
+        """The cell average of its four corners (port corners k = 0 carry gamma = 0)."""
+        N, M = self.grid.N, self.grid.M
+        i, j = np.meshgrid(np.arange(N), np.arange(M), indexing="ij")
+        i, j = i.ravel(), j.ravel()
+        c = i * M + j
+        jm = (j - 1) % M
+        rows, cols = [], []
+        for k in (i, i + 1):  # corner k has flat index (k - 1) M + j, k >= 1
+            for jj in (j, jm):
+                ok = k >= 1
+                rows.append(c[ok])
+                cols.append(((k - 1) * M + jj)[ok])
+        vals = [np.full(r.size, 0.25) for r in rows]
+        return _coo(rows, cols, vals, (N * M, N * M))
 
     def strains(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(eps_rr, eps_tt) at the cells and gamma_rtheta averaged to the cells [-], flat."""

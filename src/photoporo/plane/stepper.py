@@ -24,6 +24,7 @@ from ..model.controller import StepRejected  # the controller's: it retries thes
 from ..model.transport import RelativePermeability
 from ..parameters import Numerics, Parameters
 from . import damage as dmg
+from . import split
 from .flow import FlowMechanics, Transmissibility
 from .grid import PolarGrid
 from .heterogeneity import permeability_multiplier
@@ -127,18 +128,30 @@ class PlaneStepper:
             return self.k_het
         return dmg.damaged_permeability(self.k_het, d, self.params.damaged_permeability_ratio)
 
-    def moduli(self, st: PlaneState) -> tuple[np.ndarray, np.ndarray]:
-        """Cell Lame constants (lambda, G) [Pa], flat, degraded by damage in tension."""
+    def _spectral(self, st: PlaneState) -> bool:
+        return self.fracture and self.params.damage_split == "spectral" and np.any(st.d > 0.0)
+
+    def moduli(self, st: PlaneState) -> tuple[np.ndarray, ...]:
+        """The cell stiffnesses [Pa], flat, degraded by damage in tension: Lame constants
+        (lambda, G), or with ``damage_split = "spectral"`` and damage the 1-tuple of the
+        lagged Voigt coefficients C (6, N M) at the last accepted strain (:mod:`.split`)."""
         prm = self.params
         n = self.grid.size
         if not self.fracture or not np.any(st.d > 0.0):
             return np.full(n, prm.lam), np.full(n, prm.G)
         gd = self.damage.g(st.d.ravel()) + RESIDUAL_STIFFNESS
+        if self._spectral(st):
+            return (split.spectral_moduli(prm.lam, prm.G, gd, *self.ops.strains(st.u)),)
         return dmg.degraded_moduli(prm.K, prm.G, gd, st.eps.ravel() > 0.0)
 
     def effective_stresses(self, st: PlaneState):
-        """(sigma'_rr, sigma'_tt, sigma'_rt) at the cells [Pa], flat, with the degraded moduli."""
+        """(sigma'_rr, sigma'_tt, sigma'_rt) at the cells [Pa], flat, with the degraded moduli
+        (the spectral split's exact stress at the state's strain)."""
         err, ett, gam = self.ops.strains(st.u)
+        if self._spectral(st):
+            prm = self.params
+            gd = self.damage.g(st.d.ravel()) + RESIDUAL_STIFFNESS
+            return split.spectral_stress(prm.lam, prm.G, gd, err, ett, gam)
         lam, G = self.moduli(st)
         ekk = err + ett
         return lam * ekk + 2.0 * G * err, lam * ekk + 2.0 * G * ett, G * gam
@@ -193,11 +206,12 @@ class PlaneStepper:
         key = self._moduli_key
         fresh = key is not None and key[0] is st.d and key[1] is st.eps
         if self.fm._K is None or (self.fracture and not fresh):
-            lam, G = self.moduli(st)
+            mod = self.moduli(st)
             old = self._moduli
-            if old is None or not (np.array_equal(lam, old[0]) and np.array_equal(G, old[1])):
-                self.fm.set_moduli(lam, G)  # rebuilt only when a modulus changed
-                self._moduli = (lam, G)
+            if old is None or len(old) != len(mod) or \
+                    not all(np.array_equal(a, b) for a, b in zip(mod, old, strict=True)):
+                self.fm.set_moduli(*mod)  # rebuilt only when a modulus changed
+                self._moduli = mod
             self._moduli_key = (st.d, st.eps)  # held, so identity is a valid cache key
         phi_star = self._phi_star(st)
         sol, sign_r, sign_t = self._pressure(st, dt, st.S, st.sign_r, st.sign_t)
