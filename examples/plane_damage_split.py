@@ -48,19 +48,19 @@ def measure(split: str) -> dict:
     for st in rec.outputs:
         broken = st.d >= 0.95
         eb = st.eps[broken]
-        ring = broken.all(axis=1)  # rings of cells broken at every theta
         V_in = prm.Q * st.t - prm.c_sys * prm.V_sys * st.P  # water entered the pack [m^3]
         V_w_pack = prm.h * prm.phi * float(np.sum(g.area * (st.S - prm.S_wi)))
         rows.append(dict(t=st.t, P_inj_kPa=st.P / 1e3, V_in_uL=V_in * 1e9,
                          V_w_pack_uL=V_w_pack * 1e9, V_w_stored_uL=st.V_w_stored * 1e9,
                          broken_cells=int(broken.sum()),
-                         broken_rings=int(ring.sum()),
+                         broken_opening=int((eb > 0.0).sum()),
+                         V_w_produced_uL=st.V_w_produced * 1e9,
                          eps_kk_broken_min=float(eb.min()) if eb.size else float("nan"),
                          eps_kk_broken_mean=float(eb.mean()) if eb.size else float("nan"),
                          eps_kk_ring0_min=float(st.eps[0].min()),
                          eps_kk_ring0_max=float(st.eps[0].max())))
     return dict(split=split, grid=GRID, steps=rec.steps, rejected=rec.rejected_steps,
-                cpu_s=cpu, rows=rows)
+                cpu_s=cpu, rows=rows, closed_rate_kPa_s=prm.Q / (prm.c_sys * prm.V_sys) / 1e3)
 
 
 def main(argv: list[str]) -> None:
@@ -72,8 +72,9 @@ def main(argv: list[str]) -> None:
     for r in res:
         print(f"# {r['split']}: {r['grid']}, steps {r['steps']} (+{r['rejected']} rejected), "
               f"cpu {r['cpu_s']:.1f} s")
-        print("t[s] P_inj[kPa] V_in[uL] phi_dS[uL] V_w_stored[uL] broken rings eps_broken_min eps_broken_mean "
-              "eps_ring0_min eps_ring0_max")
+        print(f"  closed-port rate Q/(c_sys V_sys) = {r['closed_rate_kPa_s']:.4g} kPa/s")
+        print("t[s] P_inj[kPa] V_in[uL] phi_dS[uL] V_w_stored[uL] broken broken_eps>0 V_w_out[uL] "
+              "eps_broken_min eps_broken_mean eps_ring0_min eps_ring0_max")
         for w in r["rows"]:
             print(" ".join(f"{v:.4g}" if isinstance(v, float) else str(v) for v in w.values()))
     if out:
