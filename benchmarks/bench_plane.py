@@ -17,6 +17,7 @@ process; ``--direct`` factorises at every solve instead (the reference, for the 
 
 Run:  PYTHONPATH=src python benchmarks/bench_plane.py [--grids 16x32,32x64,64x128] [--steps 5]
           [--run-grids 32x64 --run-t-end 0.5] [--direct] [--passes 3]
+          [--split spectral|volumetric-deviatoric] [--sigma-c PA]
 """
 
 from __future__ import annotations
@@ -72,10 +73,14 @@ _wrap(transport.PlaneTransport, "solve", "transport")
 _wrap(dmg.CohesiveDamage, "solve", "damage")
 
 
+SPLIT = {"damage_split": "spectral"}  # set by --split
+SIGMA_C: list = []  # set by --sigma-c
+
+
 def case(N: int, M: int, **num) -> tuple[Parameters, Numerics]:
     """The paper's fracturing case (C = 1.2 %) on an N x M grid."""
-    prm = Parameters.paper(k0_heterogeneity=0.3, fracture="phase-field")
-    prm = prm.replace(sigma_c=sigma_c_from_polymer(0.012, prm.K))
+    prm = Parameters.paper(k0_heterogeneity=0.3, fracture="phase-field", **SPLIT)
+    prm = prm.replace(sigma_c=SIGMA_C[0] if SIGMA_C else sigma_c_from_polymer(0.012, prm.K))
     return prm, Numerics(cells=N, cells_theta=M, geometry="plane", **num).resolved(prm)
 
 
@@ -117,7 +122,9 @@ def bench_run(N: int, M: int, t_end: float, direct: bool, passes: int = 1) -> No
     cpu = time.process_time() - t0
     s = stp.fm.solver
     rss = _rss_mb()
-    print(f"run {N}x{M} to {t_end:g} s ({'direct' if direct else 'reused LU'}, "
+    print(f"run {N}x{M} to {t_end:g} s, {prm.damage_split} split, sigma_c {prm.sigma_c:g} Pa, "
+          f"max d {rec.outputs[-1].d.max():.3f} "
+          f"({'direct' if direct else 'reused LU'}, "
           f"max_coupling_iterations {passes}): {rec.steps} "
           f"steps, {rec.rejected_steps} rejected, {cpu:.1f} CPU s ({cpu / max(rec.steps, 1):.3f}"
           f" s/step; sub-problem 1 {TIMERS.get('flow', 0.0):.1f} s), {s.solves} solves, "
@@ -133,7 +140,13 @@ def main() -> None:
     ap.add_argument("--run-t-end", type=float, default=0.5, help="end time of those runs [s]")
     ap.add_argument("--direct", action="store_true", help="factorise at every solve")
     ap.add_argument("--passes", type=int, default=1, help="max_coupling_iterations of the runs")
+    ap.add_argument("--split", default="spectral", help="damage_split of the case")
+    ap.add_argument("--sigma-c", type=float, default=None,
+                    help="sigma_c [Pa] instead of the paper's fit at C = 1.2 %%")
     args = ap.parse_args()
+    SPLIT["damage_split"] = args.split
+    if args.sigma_c is not None:
+        SIGMA_C.append(args.sigma_c)
     rows = [bench_grid(*map(int, g.split("x")), args.steps, args.direct)
             for g in args.grids.split(",") if g]
     if rows:

@@ -181,3 +181,38 @@ def test_damage_split_is_validated():
     with pytest.raises(ValueError, match="damage_split = 'amor' is not valid; choose one of "
                        "spectral, volumetric-deviatoric"):
         Parameters.paper(damage_split="amor")
+
+
+def _small_fracturing_run(split: str):
+    """examples/plane_damage_split.py's case (sigma_c = 20 kPa, r0 = 2 mm, R = 20 mm) on
+    8 x 16 cells to t = 0.15 s."""
+    import importlib.util
+    from pathlib import Path
+
+    from photoporo.parameters import Numerics
+    from photoporo.plane.run import run_plane
+
+    path = Path(__file__).resolve().parents[2] / "examples" / "plane_damage_split.py"
+    spec = importlib.util.spec_from_file_location("plane_damage_split_example", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    prm = mod.case_params(split)
+    rec = run_plane(prm, Numerics(cells=8, cells_theta=16, geometry="plane",
+                                  coupling="sequential", t_end=0.15, output_interval=0.15))
+    return prm, rec.outputs[-1]
+
+
+@pytest.mark.filterwarnings("ignore::photoporo.model.errors.ModelValidityWarning")
+def test_broken_cells_open_and_water_enters_with_the_spectral_split():
+    """The broken cells (d >= 0.95) have eps_kk > 0 under the spectral split and < 0 under
+    Amor's (the finding, docs/plane_model.md). Reference for "water enters": a shut port
+    would raise P_inj at Q / (c_sys V_sys); Amor's P_inj is within 10 % of that line (the
+    port is as good as shut), the spectral split's at least 20 % below it (~2 s)."""
+    for split, opens in (("spectral", True), ("volumetric-deviatoric", False)):
+        prm, st = _small_fracturing_run(split)
+        broken = st.d >= 0.95
+        assert broken.any(), split
+        eps = st.eps[broken]
+        assert (np.all(eps > 0.0) if opens else np.all(eps < 0.0)), (split, eps)
+        shut = prm.Q * st.t / (prm.c_sys * prm.V_sys)
+        assert (st.P < 0.8 * shut) if opens else (st.P > 0.9 * shut), (split, st.P, shut)
