@@ -1,7 +1,7 @@
 """Regenerate docs/plane_model.md: the plane model, its verification 3 and 6, the two experiments.
 
-Run:  python examples/plane_model.py [stability] [convergence] [experiments] [write]
-      (default: all four; "convergence:fingering" runs one case; --work DIR keeps the
+Run:  python examples/plane_model.py [stability] [convergence] [experiments] [split] [write]
+      (default: all five; "convergence:fingering" runs one case; --work DIR keeps the
       runs, default build/plane_model)
 
 - stability: verification 3, the seeded mode n = 3 of the front on three grids against the
@@ -12,6 +12,8 @@ Run:  python examples/plane_model.py [stability] [convergence] [experiments] [wr
 - experiments: the paper's two representative experiments (Q = 100 mL/min, 300 kcSt;
   C = 4.4 % and 1.2 %) at the preview grid, to t = 2.4 s; snapshots under docs/figures/;
   ~30 min of CPU.
+- split: the damage split on a small fracturing case, once per ``damage_split``
+  (examples/plane_damage_split.py); ~15 s of CPU.
 - write: docs/plane_model.md from the cached results (each section caches its numbers as JSON
   in the work directory; a section not run reuses its cache).
 
@@ -187,6 +189,15 @@ def section_experiments(work: Path, cached_only: bool = False) -> dict:
     return out
 
 
+# ---- the damage split ----------------------------------------------------------------------
+def section_split(work: Path) -> list:
+    """The small fracturing case once per damage_split (examples/plane_damage_split.py)."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import plane_damage_split
+
+    return [plane_damage_split.measure(s) for s in plane_damage_split.SPLITS]
+
+
 # ---- the document --------------------------------------------------------------------------
 def main(argv: list[str]) -> None:
     work = ROOT / "build" / "plane_model"
@@ -194,8 +205,9 @@ def main(argv: list[str]) -> None:
         work = Path(argv[argv.index("--work") + 1])
         argv = [a for a in argv if a not in ("--work", str(work))]
     work.mkdir(parents=True, exist_ok=True)
-    sections = argv or ["stability", "convergence", "experiments", "write"]
-    runners = {"stability": section_stability, "experiments": section_experiments}
+    sections = argv or ["stability", "convergence", "experiments", "split", "write"]
+    runners = {"stability": section_stability, "experiments": section_experiments,
+               "split": section_split}
     for name in sections:
         if name in runners:
             res = runners[name](work)

@@ -51,7 +51,8 @@ every ray, to round-off (verification 1).
   principal effective stress of the undamaged skeleton, H = max(sigma_c^2, <sigma'_1>^2)/(2E).
   The homogeneous response peaks at sigma_c whatever ell = `damage_length` (default 2 mm), and
   a pressurised hole starts to damage at the Lame pressure (verification 4). Irreversible;
-  the stiffness is degraded in tension only (volumetric-deviatoric split), the permeability
+  the stiffness is degraded in tension only (`damage_split`: the spectral split, see its
+  section below; the volumetric-deviatoric one as an option), the permeability
   rises as k = k_het (1 + (k_d/k0 - 1) d^2), k_d/k0 = `damaged_permeability_ratio` (100).
   G_f defaults to pi ell sigma_c^2 / E, the ductile end of the range in which the law does
   not snap back. `photoporo.plane.damage.sigma_c_from_polymer(C, K)` = K (28.23 C + 0.37) is
@@ -142,7 +143,8 @@ can no longer stretch in hoop and compacts (eps_kk < 0 in every cell of the 12 x
 sigma_c = 20 kPa from 0.2 s) instead of opening: the oil-saturated pack beyond is undrained,
 so no room is made for the water, and P_inj rises at Q / (c_sys V_sys) as if the port were
 closed. A crack that opens under a compressive mean strain needs a split on the principal
-strains (Miehe's spectral split) or a crack-opening term; it is not fixed here.
+strains (Miehe's spectral split) or a crack-opening term: now the default (section "The
+damage split" below; the numbers of this section are still the old split's).
 
 At these lengths (dispersivity 3 mm in a 20 mm cell, CV 0.5) the fingering case's front
 stays compact on every grid (finger count 0, fractal dimension ~1.9), so its finger-count
@@ -281,7 +283,83 @@ Amor split, as in verification 6), and the fingering run's front stays compact a
     return "\n".join(out)
 
 
+SPLIT_TEXT = """
+## The damage split (`damage_split`)
+
+The issue asks for "the stiffness degraded by damage in tension only". Amor's
+volumetric-deviatoric split (`damage_split = "volumetric-deviatoric"`, the model's first
+version) degrades K only when eps_kk > 0 but G always, so a broken cell has no shear
+stiffness in compression either: around a pressurised port it cannot carry the hoop tension
+that opens radial cracks, and it compacts. The default is now Miehe's spectral split
+(`damage_split = "spectral"`, `photoporo.plane.split`): the energy
+psi = g psi+ + psi-, psi+- = lambda/2 <tr eps>+-^2 + G (<e_1>+-^2 + <e_2>+-^2) on the closed-form
+principal strains of plane strain, so only the tensile principal parts lose stiffness. Its
+stress is nonlinear in the strain; the mechanics stays one linear solve per pass, as the damage
+is staggered already: each step assembles the split's stiffness at the last accepted strain
+(secant in the principal normal components, so it reproduces that strain's stress exactly;
+tangent in shear), an anisotropic, symmetric positive-definite cell stiffness rotated to
+(r, theta). Its coupling terms (sigma'_rr from gamma, sigma'_rtheta from eps_rr, eps_tt) are
+averaged between cells and corners; the consistency error of the operator on a homogeneous
+Cartesian strain falls at order 1.9 (tests/verification/test_plane_damage_split.py, with the
+closed forms: full stiffness in compression at d = 1, no stress in tension at d = 1, the
+stress against finite differences of the energy written by hand, the lagged stiffness against
+the stress's tangent). Cost: assembling the anisotropic block is ~16 ms against ~6 ms for the
+isotropic one at 32 x 64 (rebuilt every step while the damage grows). On the paper's cell
+(`python benchmarks/bench_plane.py --grids 16x32,32x64 --run-grids 32x64 --run-t-end 0.3
+--sigma-c 20e3 --split S`, one core, shared machine) the run to 0.3 s took 179 steps,
+67 factorisations, 12.6 CPU s (0.070 s/step) with the volumetric-deviatoric split and
+604 steps, 312 factorisations, 82.5 CPU s (0.137 s/step) with the spectral one: the opening
+crack lets the water in, which the step control resolves with 3.4 times the steps, and the
+stiffness that changes at every step costs more refactorisations of the reused LU. Before any
+damage the two are the same (0.025 s/step at 32 x 64).
+
+**The small case** (`python examples/plane_damage_split.py`): verification 6's fracturing case
+(r0 = 2 mm, R = 20 mm, Table 1 otherwise, k0_heterogeneity = 0.5, seed 0, lengths 3 mm,
+sigma_c = 20 kPa) on 12 x 24 cells to 0.4 s. "Broken": d >= 0.95. Water in: V_w stored in the
+pack plus produced. A shut port would raise P_inj at
+Q / (c_sys V_sys) = {rate:.1f} kPa/s.
+"""
+
+
+def _split(res) -> str:
+    if not res:
+        return SPLIT_TEXT.format(rate=math.nan) + (
+            "\n(not run: `python examples/plane_model.py split`)\n")
+    out = [SPLIT_TEXT.format(rate=res[0]["closed_rate_kPa_s"])]
+    for r in res:
+        out += [f"**{r['split']}** ({r['steps']} steps, {r['rejected']} rejected, "
+                f"{r['cpu_s']:.1f} CPU s)", "",
+                "| t [s] | P_inj [kPa] | shut-port P [kPa] | water in [uL] | produced [uL] | "
+                "broken cells | of them eps_kk > 0 | eps_kk of broken: min, mean |",
+                "|---|---|---|---|---|---|---|---|"]
+        for w in r["rows"][1:]:
+            shut = r["closed_rate_kPa_s"] * w["t"]
+            out.append(f"| {w['t']:.2f} | {w['P_inj_kPa']:.1f} | {shut:.1f} | "
+                       f"{w['V_w_stored_uL'] + w['V_w_produced_uL']:.1f} | "
+                       f"{w['V_w_produced_uL']:.1f} | {w['broken_cells']} | "
+                       f"{w['broken_opening']} | {_f(w['eps_kk_broken_min'], '.3g')}, "
+                       f"{_f(w['eps_kk_broken_mean'], '.3g')} |")
+        out.append("")
+    out.append(SPLIT_FINDINGS)
+    return "\n".join(out)
+
+
+SPLIT_FINDINGS = """Reproduced: with Amor's split every broken cell compacts (eps_kk < 0; the first
+ring's eps_kk is negative at every theta from 0.1 s, before any cell is broken), P_inj is 1.5 %
+below the shut-port line at 0.4 s, and 14 uL of the 667 uL injected by then is in the pack
+(and 4 uL of oil was pushed back into the injection system by 0.1 s).
+With the spectral split every broken cell opens (eps_kk > 0), the water enters (290 uL by 0.4 s)
+and reaches the wall at ~0.3 s, and P_inj rises at about half the shut-port rate. Two caveats:
+the broken band is a few cells, not a ring (the heterogeneity picks the sector), and a broken
+cell's eps_kk is ~0.9 to 2.8, a crack's opening smeared over one cell, far outside the linear
+small-strain model (the run guards exclude broken cells; their strain is not a pack's strain).
+The sections above (verification 6, the experiments) were computed with the
+volumetric-deviatoric split, before this change, and are not regenerated here: their
+fracturing numbers are the old split's.
+"""
+
+
 def render(cache: dict) -> str:
     """docs/plane_model.md from the sections' cached results (missing ones say how to run)."""
     return (HEADER + _stability(cache.get("stability")) + _convergence(cache.get("convergence"))
-            + _experiments(cache.get("experiments")))
+            + _experiments(cache.get("experiments")) + _split(cache.get("split")))
