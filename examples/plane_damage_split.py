@@ -59,8 +59,26 @@ def measure(split: str) -> dict:
                          eps_kk_broken_mean=float(eb.mean()) if eb.size else float("nan"),
                          eps_kk_ring0_min=float(st.eps[0].min()),
                          eps_kk_ring0_max=float(st.eps[0].max())))
-    return dict(split=split, grid=GRID, steps=rec.steps, rejected=rec.rejected_steps,
+    return dict(split=split, grid=GRID, lag=lag_error(rec), steps=rec.steps,
+                rejected=rec.rejected_steps,
                 cpu_s=cpu, rows=rows, closed_rate_kPa_s=prm.Q / (prm.c_sys * prm.V_sys) / 1e3)
+
+
+def lag_error(rec) -> float:
+    """The staggering error of the spectral split at the last step: the largest
+    |C eps - sigma'(eps)| over the cells, C the lagged stiffness the step was solved with
+    (at the strain before it), sigma' the split's exact stress at the step's strain, over the
+    largest |sigma'| [-]."""
+    stp, st = rec.stepper, rec.outputs[-1]
+    mod = stp._moduli
+    if mod is None or len(mod) != 1:
+        return float("nan")
+    err, ett, gam = stp.ops.strains(st.u)
+    C11, C12, C13, C22, C23, C33 = mod[0]
+    lagged = np.array([C11 * err + C12 * ett + C13 * gam, C12 * err + C22 * ett + C23 * gam,
+                       C13 * err + C23 * ett + C33 * gam])
+    exact = np.array(stp.effective_stresses(st))
+    return float(np.max(np.abs(lagged - exact)) / np.max(np.abs(exact)))
 
 
 def main(argv: list[str]) -> None:
@@ -71,7 +89,7 @@ def main(argv: list[str]) -> None:
     res = [measure(s) for s in (argv or SPLITS)]
     for r in res:
         print(f"# {r['split']}: {r['grid']}, steps {r['steps']} (+{r['rejected']} rejected), "
-              f"cpu {r['cpu_s']:.1f} s")
+              f"cpu {r['cpu_s']:.1f} s, lag error at the end {r['lag']:.3g}")
         print(f"  closed-port rate Q/(c_sys V_sys) = {r['closed_rate_kPa_s']:.4g} kPa/s")
         print("t[s] P_inj[kPa] V_in[uL] phi_dS[uL] V_w_stored[uL] broken broken_eps>0 V_w_out[uL] "
               "eps_broken_min eps_broken_mean eps_ring0_min eps_ring0_max")
