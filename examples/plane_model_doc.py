@@ -327,8 +327,12 @@ def _split(res) -> str:
             "\n(not run: `python examples/plane_model.py split`)\n")
     out = [SPLIT_TEXT.format(rate=res[0]["closed_rate_kPa_s"])]
     for r in res:
+        lag = r.get("lag", math.nan)
+        lag = "" if math.isnan(lag) else (
+            f"; the lagged stiffness's stress misses the split's at the last step's strain by "
+            f"{lag:.2g} of the largest stress")
         out += [f"**{r['split']}** ({r['steps']} steps, {r['rejected']} rejected, "
-                f"{r['cpu_s']:.1f} CPU s)", "",
+                f"{r['cpu_s']:.1f} CPU s{lag})", "",
                 "| t [s] | P_inj [kPa] | shut-port P [kPa] | water in [uL] | produced [uL] | "
                 "broken cells | of them eps_kk > 0 | eps_kk of broken: min, mean |",
                 "|---|---|---|---|---|---|---|---|"]
