@@ -216,3 +216,18 @@ def test_broken_cells_open_and_water_enters_with_the_spectral_split():
         assert (np.all(eps > 0.0) if opens else np.all(eps < 0.0)), (split, eps)
         shut = prm.Q * st.t / (prm.c_sys * prm.V_sys)
         assert (st.P < 0.8 * shut) if opens else (st.P > 0.9 * shut), (split, st.P, shut)
+
+
+def test_lagged_stiffness_reproduces_the_stress_on_random_states():
+    """C(eps) eps = sigma'(eps) to 1e-12 on 1000 random strains and degradations, and C is
+    positive definite."""
+    rng = np.random.default_rng(1)
+    err, ett, gam = rng.normal(scale=1e-2, size=(3, 1000))
+    g = rng.uniform(0.0, 1.0, 1000) ** 3 + 1e-3
+    C11, C12, C13, C22, C23, C33 = spectral_moduli(LAM, G, g, err, ett, gam)
+    sig = np.array(spectral_stress(LAM, G, g, err, ett, gam))
+    lag = np.array([C11 * err + C12 * ett + C13 * gam, C12 * err + C22 * ett + C23 * gam,
+                    C13 * err + C23 * ett + C33 * gam])
+    assert np.max(np.abs(lag - sig)) < 1e-12 * np.max(np.abs(sig))
+    Cm = np.moveaxis(np.array([[C11, C12, C13], [C12, C22, C23], [C13, C23, C33]]), -1, 0)
+    assert np.all(np.linalg.eigvalsh(Cm) > 0.0)
