@@ -39,9 +39,11 @@ def _example():
     return mod
 
 
-def _rows(case: str):
+def _rows(case: str, split: str | None = None):
     ex = _example()
     prm = ex.convergence_params(case)
+    if split is not None:
+        prm = prm.replace(damage_split=split)
     rows = []
     for N, M in ex.CONV_GRIDS:
         ds = simulate(prm, Numerics(cells=N, cells_theta=M, geometry="plane",
@@ -75,10 +77,19 @@ def test_fingering_statistics_converge_at_fixed_lengths():
 @pytest.mark.slow
 @pytest.mark.timeout(3600)  # minutes of CPU, above the suite's 300 s default
 @pytest.mark.filterwarnings("ignore::photoporo.model.errors.ModelValidityWarning")
-def test_fracturing_statistics_converge_at_fixed_lengths():
+@pytest.mark.parametrize("split", [
+    "volumetric-deviatoric",
+    pytest.param("spectral", marks=pytest.mark.xfail(strict=True, reason=(
+        "a finding (docs/plane_model.md, 'The damage split'): with the spectral split the "
+        "crack opens and the fracture length at 0.3 s grows under refinement, 4.5, 5.6, 7.3 mm "
+        "on 8 x 16, 16 x 32, 32 x 64 cells: not converged on these grids"))),
+])
+def test_fracturing_statistics_converge_at_fixed_lengths(split):
     """The fracture length at t = 0.3 s converges (a broken band on every grid); the finger
-    count agrees on the two finest grids."""
-    rows = _rows("fracturing")
+    count agrees on the two finest grids. Measured for both damage splits: the
+    volumetric-deviatoric split's (the case this test was written for) converges; the default
+    spectral split's does not on these grids (strict xfail, so a change is noticed)."""
+    rows = _rows("fracturing", split)
     assert all(row["fracture_length_m"] > 0.0 for row in rows), rows
     _converging(rows, "fracture_length_m")
     assert rows[1]["finger_count"] == rows[2]["finger_count"], rows
