@@ -357,9 +357,16 @@ and reaches the wall at ~0.3 s, and P_inj rises at about half the shut-port rate
 the broken band is a few cells, not a ring (the heterogeneity picks the sector), and a broken
 cell's eps_kk is ~0.9 to 2.8, a crack's opening smeared over one cell, far outside the linear
 small-strain model (the run guards exclude broken cells; their strain is not a pack's strain).
-The sections above (verification 6, the experiments) were computed with the
-volumetric-deviatoric split, before this change, and are not regenerated here: their
-fracturing numbers are the old split's.
+Verification 6's fracturing case under the spectral split (`python examples/plane_model.py
+convergence:fracturing`, 8 x 16, 16 x 32, 32 x 64 cells, t = 0.3 s; 3, 18, 95 CPU s): the
+invaded area is now the water's, 564, 546, 529 mm^2 (under Amor's split 77, 34, 13 mm^2, the
+port ring), 2 fingers on every grid, fractal dimension 1.83, 1.85, 1.85; but the fracture length
+grows under refinement, 4.5, 5.6, 7.3 mm (changes 1.1, 1.7 mm), so it has not converged on these
+grids, and it stays below the 5 grain diameters (10 mm) of the fracturing criterion: at 0.3 s
+the case is classified "fingering" on every grid. The slow test keeps its convergence assertion
+for the volumetric-deviatoric split and marks the spectral split's as a strict xfail with these
+numbers. The other sections above (verification 6's tables, the experiments) were computed
+with the volumetric-deviatoric split, before this change, and are not regenerated here.
 """
 
 
