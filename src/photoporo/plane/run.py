@@ -9,8 +9,9 @@ messages). :class:`PlaneControl` is the plane model's :class:`~photoporo.model.c
 - a record (:class:`PlaneRecord`) holds whole plane states at the output times, and the scalar
   series (P_inj, the largest port hoop stress, dt, the wall ring's largest S_w) at every step;
 - after every accepted step it notes whether the damage decreased anywhere (it must not) and
-  tracks the smallest Biot pore volume and the largest strain of the unbroken cells (d below
-  :data:`.metrics.D_BROKEN`; a broken cell's strain is a crack's smeared opening), stopping
+  tracks the smallest Biot pore volume and the largest strain of the cells outside the crack
+  band (those that kept at least half their stiffness, g(d) >= 0.5: in the band the strain
+  is a crack's smeared opening, not the skeleton's, and reaches 5 at d ~ 0.8), stopping
   with the radial model's one-line error far outside the linear model's range;
 - ``P_floor``, the smallest injection pressure the relative P_inj control resolves, is the
   radial model's (a tenth of the steady water-flow injection pressure).
@@ -18,44 +19,28 @@ messages). :class:`PlaneControl` is the plane model's :class:`~photoporo.model.c
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..model.controller import Stepper
+from ..model.controller import LoopRecord, Stepper
 from ..model.controller import run as controller_run
 from ..model.guards import out_of_range
 from ..parameters import Numerics, Parameters
-from .metrics import D_BROKEN
 from .stepper import PlaneState, PlaneStepper
 
 
-@dataclass
-class PlaneRecord:
-    """What the loop records (outputs at the output times, series at every step)."""
+@dataclass(kw_only=True)
+class PlaneRecord(LoopRecord):
+    """What the loop records of a plane run: the controller's series and counters
+    (:class:`~photoporo.model.controller.LoopRecord`), whole states at the output times."""
 
     params: Parameters
     numerics: Numerics
     stepper: PlaneStepper
     outputs: list[PlaneState] = field(default_factory=list)
-    series_t: list = field(default_factory=list)
-    series_P: list = field(default_factory=list)
-    series_hoop: list = field(default_factory=list)
-    series_dt: list = field(default_factory=list)
     series_S_out: list = field(default_factory=list)
-    breakthrough_time: float = math.nan
-    steps: int = 0
-    rejected_steps: int = 0
-    coupling_iterations: int = 0
-    newton_iterations: int = 0
-    min_phi_eff: float = math.inf
-    min_phi_eff_where: tuple = (math.nan, math.nan)  # (t [s], r [m])
-    max_abs_strain: float = 0.0
-    max_abs_strain_where: tuple = (math.nan, math.nan)
-    wall_time: float = 0.0  # [s]
-    kernel_load_s: float = 0.0  # [s] (no compiled kernel: 0)
     d_decreased: bool = False  # set if the damage ever decreased in a cell (it must not)
 
 
@@ -100,10 +85,7 @@ class PlaneControl(Stepper):
         rec.outputs.append(st)  # states are never modified after a step: no copy
 
     def record_series(self, rec: PlaneRecord, st: PlaneState, dt: float) -> None:
-        rec.series_t.append(st.t)
-        rec.series_P.append(st.P)
-        rec.series_hoop.append(self.plane.hoop_at_port(st))
-        rec.series_dt.append(dt)
+        rec.record_series(st, self.plane.hoop_at_port(st), dt)
         rec.series_S_out.append(self.plane.outlet_saturation(st))
 
     def check_validity(self, rec: PlaneRecord, st: PlaneState) -> None:
@@ -120,8 +102,10 @@ class PlaneControl(Stepper):
             rec.min_phi_eff_where = (st.t, float(r[i // stp.grid.M]))
         a = np.maximum(np.abs(stp.ops.Err @ st.u), np.abs(stp.ops.Ett @ st.u))
         a = np.maximum(a, np.abs(st.eps.ravel()))
-        # a broken cell's strain is the smeared opening of a crack, not the skeleton's
-        a[st.d.ravel() >= D_BROKEN] = 0.0
+        # in the crack band (half the stiffness lost) the strain is the smeared opening of a
+        # crack, not the skeleton's (the paper's fracturing case at 32 x 64: 5.05 at d = 0.80)
+        if stp.fracture:
+            a[stp.damage.g(st.d.ravel()) < 0.5] = 0.0
         j = int(a.argmax())
         if a[j] > rec.max_abs_strain:
             rec.max_abs_strain = float(a[j])
