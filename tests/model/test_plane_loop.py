@@ -130,3 +130,24 @@ def test_strain_guard_skips_only_the_crack_band(d_value):
     else:
         ctl.check_validity(rec, st)
         assert rec.max_abs_strain < 5.0
+
+
+@pytest.mark.parametrize("d_value", [0.0, 0.9])
+def test_port_hoop_stress_skips_the_crack_band(d_value):
+    """A hoop strain of 0.5 in one port cell: its hoop effective stress (plane strain, the
+    closed form 4 G (lambda + G) / (lambda + 2 G) eps_tt at P_inj = 0) is the port's maximum
+    if the cell is intact, and left out once it is in the crack band (the others are at rest)."""
+    import dataclasses
+
+    prm = Parameters.paper(k0_heterogeneity=0.0, fracture="phase-field", sigma_c=70e3)
+    num = Numerics(cells=6, cells_theta=8, geometry="plane").resolved(prm)
+    stp = PlaneStepper(prm, num)
+    st = stp.initial_state()
+    u = np.zeros_like(st.u)
+    u[3] = 0.5 * stp.grid.r0  # u_r at the port face of angular cell 3
+    d = st.d.copy()
+    d[0, 3] = d_value
+    st = dataclasses.replace(st, u=u, d=d, P=0.0)
+    lam, G = prm.lam, prm.G
+    expected = 4 * G * (lam + G) / (lam + 2 * G) * 0.5 if d_value == 0.0 else 0.0
+    assert stp.hoop_at_port(st) == pytest.approx(expected, rel=1e-12, abs=1e-9)

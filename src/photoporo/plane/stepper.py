@@ -109,6 +109,10 @@ class PlaneStepper:
         sigma'_rr(r0) = -(1 - b) P_inj (the traction with p(r0) = P_inj, as the radial model),
         eps_tt(r0) = (u_r(r0) + d u_theta / d theta)/r0 with u_theta of the first ring, and
         plane strain: sigma'_tt = lambda/(lambda+2G) sigma'_rr + 4G(lambda+G)/(lambda+2G) eps_tt.
+        With damage, only the port cells outside the crack band (g(d) >= 0.5, as the strain
+        guard of :mod:`.run`) count: a broken cell's eps_tt is a crack's smeared opening, and
+        the intact skeleton's stress computed from it would be meaningless (52 K in the
+        paper's calibrated fracturing case). With every port cell broken the result is 0.
         """
         prm, g = self.params, self.grid
         M = g.M
@@ -119,7 +123,13 @@ class PlaneStepper:
         lam, G = prm.lam, prm.G
         H = lam + 2.0 * G
         s_rr = -(1.0 - prm.b) * st.P
-        return float(np.max(lam / H * s_rr + 4.0 * G * (lam + G) / H * eps_tt))
+        hoop = lam / H * s_rr + 4.0 * G * (lam + G) / H * eps_tt
+        if self.fracture:
+            intact = self.damage.g(st.d[0]) >= 0.5
+            if not intact.any():
+                return 0.0
+            hoop = hoop[intact]
+        return float(np.max(hoop))
 
     # ---- fields of a state -------------------------------------------------------------
     def k_cell(self, d: np.ndarray) -> np.ndarray:
