@@ -188,6 +188,7 @@ def test_fuzz_several_set_values(runner, pairs):
     runner(argv)
 
 
+@pytest.mark.slow  # 8-9 s; the default set keeps a faster test of the same kind
 @SETTINGS
 @given(doc=toml_documents())
 def test_fuzz_case_toml_documents(runner, doc, tmp_path):

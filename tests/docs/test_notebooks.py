@@ -25,9 +25,9 @@ def test_notebook_is_stored_without_outputs(path):
             assert cell.outputs == [] and cell.execution_count is None, path.name
 
 
-# experiment_vs_model runs the experiment analysis (14 s here): with -m slow only
-RUN_CASES = [pytest.param(p, id=p.name, marks=[pytest.mark.slow] if "experiment" in p.name else [])
-             for p in NOTEBOOKS]
+# executing a notebook takes 13-14 s here (the docs build runs them too): with -m slow only;
+# the default set checks that each is stored without outputs
+RUN_CASES = [pytest.param(p, id=p.name, marks=[pytest.mark.slow]) for p in NOTEBOOKS]
 
 
 @pytest.mark.parametrize("path", RUN_CASES)
