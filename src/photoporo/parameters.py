@@ -40,6 +40,7 @@ from typing import Any
 
 import numpy as np
 
+from photoporo.checks.validation import check_choice as _check_choice
 from photoporo.checks.validation import check_mechanics as _check_mechanics
 from photoporo.checks.validation import (
     check_positive as check_positive,  # experiment/ imports it from here
@@ -172,14 +173,8 @@ class Parameters:
                      unit="m")
         _check_range("damaged_permeability_ratio", self.damaged_permeability_ratio, 1.0, 1e12,
                      lo_open=False)
-        if self.fracture not in FRACTURE_MODELS:
-            msg = (f"fracture = {self.fracture!r} is not valid; "
-                   f"choose one of {', '.join(FRACTURE_MODELS)}.")
-            raise ValueError(msg)
-        if self.damage_split not in DAMAGE_SPLITS:
-            msg = (f"damage_split = {self.damage_split!r} is not valid; "
-                   f"choose one of {', '.join(DAMAGE_SPLITS)}.")
-            raise ValueError(msg)
+        _check_choice("fracture", self.fracture, FRACTURE_MODELS)
+        _check_choice("damage_split", self.damage_split, DAMAGE_SPLITS)
 
     # ---- presets -------------------------------------------------------------------------
     @classmethod
@@ -325,10 +320,7 @@ class Numerics:
 
     def __post_init__(self) -> None:
         convert_fields(self)
-        if self.geometry not in GEOMETRIES:
-            msg = (f"geometry = {self.geometry!r} is not valid; "
-                   f"choose one of {', '.join(GEOMETRIES)}.")
-            raise ValueError(msg)
+        _check_choice("geometry", self.geometry, GEOMETRIES)
         v = self.cells_theta
         if isinstance(v, bool) or not isinstance(v, int | np.integer) or not 4 <= v <= 100_000:
             msg = f"cells_theta = {v!r} is out of range; valid range is integers in [4, 10^5]."
@@ -357,18 +349,9 @@ class Numerics:
             if isinstance(v, bool) or not isinstance(v, int | np.integer) or not 1 <= v <= 1000:
                 msg = f"{name} = {v!r} is out of range; valid range is integers in [1, 1000]."
                 raise ValueError(msg)
-        if self.injection_mobility not in INJECTION_MOBILITIES:
-            msg = (f"injection_mobility = {self.injection_mobility!r} is not valid; "
-                   f"choose one of {', '.join(INJECTION_MOBILITIES)}.")
-            raise ValueError(msg)
-        if self.coupling not in COUPLINGS:
-            msg = (f"coupling = {self.coupling!r} is not valid; "
-                   f"choose one of {', '.join(COUPLINGS)}.")
-            raise ValueError(msg)
-        if self.water_storage not in WATER_STORAGE_FORMS:
-            msg = (f"water_storage = {self.water_storage!r} is not valid; "
-                   f"choose one of {', '.join(WATER_STORAGE_FORMS)}.")
-            raise ValueError(msg)
+        _check_choice("injection_mobility", self.injection_mobility, INJECTION_MOBILITIES)
+        _check_choice("coupling", self.coupling, COUPLINGS)
+        _check_choice("water_storage", self.water_storage, WATER_STORAGE_FORMS)
         _check_mechanics(self)
         self._check_guards()
         if self.output_times is not None:
@@ -397,9 +380,7 @@ class Numerics:
             msg = (f"t_end = {self.t_end:g} s is out of range; valid range is [dt_min, inf) = "
                    f"[{self.dt_min:g}, inf) s.")
             raise ValueError(msg)
-        if self.engine not in ENGINES:
-            msg = f"engine = {self.engine!r} is not valid; choose one of {', '.join(ENGINES)}."
-            raise ValueError(msg)
+        _check_choice("engine", self.engine, ENGINES)
         v = self.max_steps
         if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < 1:
             msg = f"max_steps = {v!r} is out of range; valid range is integers >= 1."

@@ -110,18 +110,18 @@ def _bytes(n: float) -> str:
     return f"{n:.3g} EiB"  # pragma: no cover
 
 
+def check_choice(name: str, value, choices) -> None:
+    """A setting that takes one of a few words: one-line ValueError naming the valid ones."""
+    if value not in choices:
+        msg = f"{name} = {value!r} is not valid; choose one of {', '.join(choices)}."
+        raise ValueError(msg)
+
+
 def check_mechanics(num) -> None:
     """The finite-strain option's settings (one-line ValueErrors)."""
-    if num.mechanics not in MECHANICS:
-        msg = f"mechanics = {num.mechanics!r} is not valid; choose one of {', '.join(MECHANICS)}."
-        raise ValueError(msg)
-    if num.permeability not in PERMEABILITY_LAWS:
-        msg = (f"permeability = {num.permeability!r} is not valid; "
-               f"choose one of {', '.join(PERMEABILITY_LAWS)}.")
-        raise ValueError(msg)
-    if num.skeleton not in SKELETONS:
-        msg = f"skeleton = {num.skeleton!r} is not valid; choose one of {', '.join(SKELETONS)}."
-        raise ValueError(msg)
+    check_choice("mechanics", num.mechanics, MECHANICS)
+    check_choice("permeability", num.permeability, PERMEABILITY_LAWS)
+    check_choice("skeleton", num.skeleton, SKELETONS)
     if num.grid_grading is not None and not 1.0 <= num.grid_grading <= 1000.0:
         msg = (f"grid_grading = {num.grid_grading!r} is out of range; valid range is "
                "[1, 1000] (the middle over the end cell width) or None.")
