@@ -67,6 +67,7 @@ class NumbaNewton:
         self.Gf = np.ascontiguousarray(ref.Gf)
         self.ab_static = np.ascontiguousarray(ref.ab_static.T)  # rows: columns of the matrix
         self.mech_scale = np.ascontiguousarray(ref.mech_scale[ref.iu])
+        self.work = kn.workspace(self.N)
         self.load_time = self._load(ref.prm)
 
     def _load(self, prm) -> float:
@@ -97,5 +98,5 @@ class NumbaNewton:
         F, Fw, eps, dzeta = np.empty(N + 1), np.empty(N + 1), np.empty(N), np.empty(N)
         P, it, res, ok = kn.newton(dt, P_old, u_old, p_old, S_old, eps_old, phi_star, P, u, p, S,
                                    self.c, self.V, self.rn, self.Gf, self.ab_static,
-                                   self.mech_scale, F, Fw, eps, dzeta)
+                                   self.mech_scale, F, Fw, eps, dzeta, *self.work)
         return CoupledResult(P, u, p, S, F, Fw, it, res, ok, eps, dzeta)

@@ -44,6 +44,14 @@ EPS = float(np.finfo(np.float64).eps)
 _corey = njit(cache=True, error_model="numpy")(corey)  # the one Corey law, compiled
 
 
+def workspace(N: int) -> tuple:
+    """The work arrays of :func:`newton` for N cells: (work (9, N + 1), up (N + 1,) int64,
+    rhs (3N + 1,), abT (3N + 1, NB), Xw (N, 3, 3), yw (N, 3), aug (3, 7))."""
+    n = 3 * N + 1
+    return (np.empty((9, N + 1)), np.empty(N + 1, dtype=np.int64), np.empty(n),
+            np.empty((n, NB)), np.empty((N, 3, 3)), np.empty((N, 3)), np.empty((3, 7)))
+
+
 @njit(cache=True, error_model="numpy")
 def mobilities(S, c):
     """lambda_w, lambda_o and their derivatives at one saturation (constitutive.corey)."""
@@ -96,32 +104,22 @@ def faces(P, p, S, c, Gf, dp, up, lt, dlt, lw, dlw, F, Fw, p_abs):
 
 @njit(cache=True, error_model="numpy")
 def newton(dt, P_old, u_old, p_old, S_old, eps_old, phi_star, P, u, p, S, c, V, rn, Gf,
-           ab_static, mech_scale, F, Fw, eps, dz):
+           ab_static, mech_scale, F, Fw, eps, dz, work, up, rhs, abT, Xw, yw, aug):
     """One backward-Euler step by Newton's method, from the iterate (P, u, p, S), in place.
 
     Returns (P, iterations, residual, converged); u, p, S, the face fluxes F, Fw, the
     volumetric strain eps and the change of fluid content dz = b d eps + dp/M hold the result.
+    The work arrays come from :func:`workspace`: allocated once per run, not per step, and no
+    ``np.empty`` inside the kernel (each of its shapes is another function for numba to compile
+    on the first run).
     """
     N = p.size
-    n = 3 * N + 1
     b, M, G, H, s_u = c[C_B], c[C_M], c[C_G], c[C_H], c[C_SU]
     c_hat, Q_hat, S_infl, tol = c[C_CHAT], c[C_QHAT], c[C_SINFL], c[C_TOL]
     max_it = int(c[C_MAXIT])
     cell_option = c[C_LAMINJ] < 0.0
-    Rp = np.empty(N)
-    Rw = np.empty(N)
-    wscale = np.empty(N)
-    dp = np.empty(N + 1)
-    up = np.empty(N + 1, dtype=np.int64)
-    lt = np.empty(N + 1)
-    dlt = np.empty(N + 1)
-    lw = np.empty(N + 1)
-    dlw = np.empty(N + 1)
-    p_abs = np.empty(N + 1)
-    rhs = np.empty(n)
-    abT = np.empty((n, NB))
-    Xw = np.empty((N, 3, 3))
-    yw = np.empty((N, 3))
+    Rp, Rw, wscale, dp, lt = work[0], work[1], work[2], work[3], work[4]
+    dlt, lw, dlw, p_abs = work[5], work[6], work[7], work[8]
     for i in range(N):
         wscale[i] = V[i] * max(phi_star[i], 1e-3)
     res = math.inf
@@ -168,7 +166,7 @@ def newton(dt, P_old, u_old, p_old, S_old, eps_old, phi_star, P, u, p, S, c, V, 
             rhs[3 + 3 * i] = -(Rw[i] / wscale[i])
         _jacobian(abT, ab_static, dt, S, dz, phi_star, c, V, rn, Gf, dp, up, lt, dlt, lw, dlw,
                   inj_scale, wscale, cell_option)
-        if btsolve(abT, rhs, N, Xw, yw) != 0:
+        if btsolve(abT, rhs, N, Xw, yw, aug) != 0:
             break
         P = P + rhs[0]
         for i in range(N):
@@ -242,8 +240,8 @@ def _jacobian(abT, ab_static, dt, S, dz, phi_star, c, V, rn, Gf, dp, up, lt, dlt
                     abT[j, KV + r - j] -= der * w
 
 
-@njit(cache=True, error_model="numpy")
-def _band(abT, i, j):
+@njit("float64(float64[:, ::1], int64, int64)", cache=True, error_model="numpy")
+def _band(abT, i, j):  # the signature: one compilation, none per literal index
     d = KV + i - j
     if d < KL or d >= NB:  # outside the band (rows 0..KL-1 hold the LU's fill-in)
         return 0.0
@@ -251,21 +249,20 @@ def _band(abT, i, j):
 
 
 @njit(cache=True, error_model="numpy")
-def btsolve(abT, b, N, X, y):
+def btsolve(abT, b, N, X, y, aug):
     """Solve the Newton system (band abT, right-hand side b, overwritten by the solution).
 
     The unknowns are P_inj and one block (u_i, p_i, S_i) per cell; the Jacobian is block
     tridiagonal with 3 x 3 blocks once P_inj, which couples only to the first cell, is
     eliminated (its row is scaled to a unit diagonal). Block Thomas algorithm with partial
     pivoting inside each diagonal block: ~100 flops per cell, a third of the band LU's.
-    ``X`` (N, 3, 3) and ``y`` (N, 3) are work arrays. Returns 0, or k + 1 if the diagonal block
-    of cell k is singular.
+    ``X`` (N, 3, 3), ``y`` (N, 3) and ``aug`` (3, 7) are work arrays. Returns 0, or k + 1 if
+    the diagonal block of cell k is singular.
     """
     a00 = abT[0, KV]
     if a00 == 0.0:
         return -1
     b0 = b[0]
-    aug = np.empty((3, 7))
     for k in range(N):
         c0 = 1 + 3 * k
         for i in range(3):  # diagonal block | upper block | rhs
