@@ -109,6 +109,14 @@ FLOOR = ("import time; t0 = time.process_time()\n"
 """The third-party imports that `photoporo simulate --out DIR` cannot do without (numba for
 the kernel, xarray + netCDF4 for run.nc, matplotlib + Pillow for the figures)."""
 
+FLOOR_JIT = ("import time; t0 = time.process_time()\n"
+             "import numpy, numba, xarray, netCDF4, matplotlib.figure, PIL.Image\n"
+             "numba.njit(lambda x: x + 1.0)(1.0)\n"
+             "print(time.process_time() - t0)\n")
+"""The same, and numba's code generator initialised, as before any compiled call: a trivial
+function compiled and called (numba's CPU target loads its numpy and linalg implementations,
+which import scipy.linalg); a warm run's kernel load cannot cost less than this."""
+
 
 def run_script(src: str) -> float:
     src = HIDE_DASK + src
@@ -165,6 +173,10 @@ def table_parts(engine: str | None, repeat: int) -> None:
     rows.append(("whole process `photoporo simulate --no-figures --out DIR`", nofig))
     rows.append(("floor: interpreter + numpy, numba, xarray, netCDF4, matplotlib, Pillow "
                  "imports alone", floor))
+    floor_jit = statistics.median(
+        child_cpu([sys.executable, "-c", HIDE_DASK + FLOOR_JIT]) for _ in range(repeat))
+    rows.append(("floor + numba's code generator initialised (a trivial function compiled)",
+                 floor_jit))
     if has_engine() and (engine or "numba") == "numba":
         with tempfile.TemporaryDirectory() as cache:  # an empty numba cache: a cold compile
             src = ("import time, warnings; warnings.simplefilter('ignore'); "
@@ -186,9 +198,10 @@ def table_parts(engine: str | None, repeat: int) -> None:
     print(f"\nsolve: {us_it:.0f} us per Newton iteration, {1e6 * s['cpu'] / s['steps']:.0f} us "
           f"per step; first run (t_end 0.1 s, with compilation or cache load) {s['first']:.2f} s")
     print(f"targets: solve <= 0.15 s: {'met' if s['cpu'] <= 0.15 else 'NOT met'} "
-          f"({s['cpu']:.3f} s); whole process <= 1.5 s: "
-          f"{'met' if whole <= 1.5 else 'not met'} ({whole:.2f} s; {nofig:.2f} s without "
-          f"figures, of which {floor:.2f} s third-party imports); --help <= 0.3 s: "
+          f"({s['cpu']:.3f} s); whole process <= 2.5 s (issue 17): "
+          f"{'met' if whole <= 2.5 else 'not met'} ({whole:.2f} s; {nofig:.2f} s without "
+          f"figures, of which {floor_jit:.2f} s third-party imports and numba's start); "
+          f"--help <= 0.3 s: "
           f"{'met' if helpt <= 0.3 else 'not met'} ({helpt:.2f} s)")
 
 

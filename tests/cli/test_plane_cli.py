@@ -55,7 +55,8 @@ def test_simulate_plane_bad_input_is_one_line_and_exit_2(args, fragment, tmp_pat
 
 
 PHASE = ["phase-diagram", "plane", "--q-points", "2", "--sigma-points", "2", "--cells", "6",
-         "--cells-theta", "8", "--t-end-factor", "0.02", "--workers", "1", "--quiet"]
+         "--cells-theta", "8", "--t-end-factor", "0.02", "--radial-cells", "20", "--workers",
+         "1", "--quiet"]
 
 
 def test_phase_diagram_plane_end_to_end_and_resumes(tmp_path):
@@ -67,8 +68,14 @@ def test_phase_diagram_plane_end_to_end_and_resumes(tmp_path):
     assert sorted(table["sigma_tilde_c"].unique()) == pytest.approx([0.37, 1.66858])
     fit = json.loads((out / "plane_crossover_fit.json").read_text())
     assert fit["numerics"] == {"cells": 6, "cells_theta": 8}
+    # the radial model's own crossover at the same oil: its hoop stress at the port rises
+    # with the rate (docs/reproduction.md, Fig. 9b: B about 0.2), fitted over its 8 rates
+    radial = fit["radial_model"]
+    assert radial["cells"] == 20 and radial["cases_used"] == 8
+    assert 0.05 < radial["fit"]["B"] < 0.5 and radial["fit"]["A"] > 0
     assert (out / "fig10_plane_phase_diagram.png").is_file()
-    cases = sorted((out / "sweep" / "cases").rglob("*"))
+    cases = sorted([*(out / "sweep" / "cases").rglob("*"),
+                    *(out / "radial_sweep" / "cases").rglob("*")])
     stamps = {p: p.stat().st_mtime_ns for p in cases if p.is_file()}
     assert stamps
     # a second call resumes: every case is read back, none is run again
@@ -84,6 +91,7 @@ def test_phase_diagram_plane_end_to_end_and_resumes(tmp_path):
         (["--cells-theta", "2"], "cells_theta = 2 is out of range"),
         (["--t-end-factor", "-1"], "t_end_factor = -1.0 is out of range"),
         (["--heterogeneity", "nan"], "k0_heterogeneity = nan is not finite"),
+        (["--sigma-range", "0.5", "0.2"], "sigma_range = (0.5, 0.2) is out of range"),
     ],
 )
 def test_phase_diagram_plane_bad_input_is_one_line_and_exit_2(args, fragment, tmp_path, capsys):

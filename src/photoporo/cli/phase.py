@@ -99,6 +99,7 @@ def cmd_plane(args: argparse.Namespace) -> int:
     """``photoporo phase-diagram plane``: classify plane-model runs over (q~, sigma~'_c)."""
     import numpy as np
 
+    from .. import phase as pdg
     from ..parameters import Numerics
     from ..phase import plane_sweep as ps
     from ..sweeps import sweep
@@ -107,7 +108,8 @@ def cmd_plane(args: argparse.Namespace) -> int:
     base = params_from(args.param).replace(fracture="phase-field",
                                            k0_heterogeneity=args.heterogeneity)
     cases = ps.plane_cases(base, q_points=args.q_points, sigma_points=args.sigma_points,
-                           t_end_factor=args.t_end_factor)
+                           t_end_factor=args.t_end_factor,
+                           sigma_range=args.sigma_range or ps.SIGMA_TILDE_RANGE)
     numerics = Numerics(cells=args.cells, cells_theta=args.cells_theta, geometry="plane")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", category=UserWarning)
@@ -120,21 +122,33 @@ def cmd_plane(args: argparse.Namespace) -> int:
             "pattern_fracture_length_m", "pattern_finger_count", "pattern_invaded_area_m2",
             "max_hoop_effective_stress_Pa"]
     slim = table[[c for c in cols if c in table.columns]].copy()
-    write_csv_atomic(slim, out / "plane_phase_diagram.csv")
     points = ps.crossover_points(table)
     fit = ps.fit_crossover(points)
-    write_json_atomic(out / "plane_crossover_fit.json",
-                      {"points": points.to_dict(orient="records"),
-                       "fit": None if fit is None else fit.to_dict(),
-                       "numerics": {"cells": args.cells, "cells_theta": args.cells_theta}})
+    # the radial model's own crossover, sigma~'_t,max(q~), at the same oil and rates
+    radial_table = sweep(params_from(args.param), ps.radial_cases(args.q_points),
+                         numerics=Numerics(cells=args.radial_cells),
+                         out_dir=out / "radial_sweep", workers=args.workers,
+                         scheduler=args.scheduler, quiet=args.quiet)
+    radial = pdg.analyse_hoop_stress(radial_table)
     from ..plotting.plane_figures import plot_plane_phase_diagram
 
-    fig = plot_plane_phase_diagram(slim, fit)
-    path = save_figure(fig, out / "fig10_plane_phase_diagram.png", fmt=figure_format(args),
-                       tight=False)
+    fig = plot_plane_phase_diagram(slim, fit, radial=radial.used, radial_fit=radial.fit)
+    with staged_outputs(out) as stage:  # the table, the fits and the figure, or none
+        write_csv_atomic(slim, stage / "plane_phase_diagram.csv")
+        write_json_atomic(stage / "plane_crossover_fit.json",
+                          {"points": points.to_dict(orient="records"),
+                           "fit": None if fit is None else fit.to_dict(),
+                           "radial_model": {"fit": radial.fit.to_dict(),
+                                            "cases_used": int(len(radial.used)),
+                                            "cells": args.radial_cells},
+                           "numerics": {"cells": args.cells, "cells_theta": args.cells_theta}})
+        path = out / save_figure(fig, stage / "fig10_plane_phase_diagram.png",
+                                 fmt=figure_format(args), tight=False).name
     n_frac = int((slim["pattern"] == "fracturing").sum())
+    rf = radial.fit
     _say(args, f"{len(slim)} runs: {n_frac} fracturing, {len(slim) - n_frac} fingering or "
-               f"failed; wrote {out / 'plane_phase_diagram.csv'} and {path}")
+               f"failed; radial model: sigma~'_t,max = {rf.A:.3g} q~^{rf.B:.3g}; wrote "
+               f"{out / 'plane_phase_diagram.csv'} and {path}")
     return 0
 
 
@@ -295,6 +309,9 @@ def add_commands(subparsers) -> None:
                     help="flow rates, log-spaced over 5-220 mL/min at 300 kcSt (default 5)")
     pl.add_argument("--sigma-points", type=positive_int, default=4,
                     help="strengths sigma~'_c over [0.37, 1.67] (default 4)")
+    pl.add_argument("--sigma-range", type=float, nargs=2, metavar=("LOW", "HIGH"),
+                    help="range of sigma~'_c (default the experiments' 0.37 1.67; the radial "
+                         "model's crossover lies lower, at about 0.25-0.7)")
     pl.add_argument("--cells", type=positive_int, default=24, help="radial cells (default 24)")
     pl.add_argument("--cells-theta", type=positive_int, default=48,
                     help="angular cells (default 48)")
@@ -302,6 +319,9 @@ def add_commands(subparsers) -> None:
                     help="k0_heterogeneity of every run (default 0.3)")
     pl.add_argument("--t-end-factor", type=float, default=1.0,
                     help="run length t_end = factor x (100 mL/min / Q) s (default 1)")
+    pl.add_argument("--radial-cells", type=positive_int, default=200,
+                    help="cells of the radial model's runs drawn beside them (its own "
+                         "crossover sigma~'_t,max(q~); default 200)")
     add_param_option(pl)
     add_dask_options(pl)
     add_figure_format_option(pl)

@@ -74,15 +74,19 @@ def write_plane_figures(ds: xr.Dataset, out_dir: str | Path, *, fmt: str = DEFAU
     return [save_figure(f, out_dir / stem, fmt=fmt, dpi=dpi, tight=False) for stem, f in figs]
 
 
-def plot_plane_phase_diagram(table, fit=None) -> Figure:
+def plot_plane_phase_diagram(table, fit=None, *, radial=None, radial_fit=None) -> Figure:
     """Fig. 10 from simulations: each plane run at (q~, sigma~'_c), marked by its pattern,
     with the paper's crossover q~ = (38.67 C + 0.51)^6.0 written as sigma~'_c(q~) through
-    sigma~'_c = 28.23 C + 0.37, the radial model's sigma~'_t,max = 0.73 q~^0.17 (Fig. 9b), and
-    the simulated crossover fit sigma~'_c* = A q~^B if there is one.
+    sigma~'_c = 28.23 C + 0.37 (it equals the paper's 0.73 q~^0.17 of Fig. 9b to within
+    0.003, by the paper's construction), the radial model's own sigma~'_t,max(q~) (its
+    crossover: fracturing below it), and the simulated crossover fit sigma~'_c* = A q~^B if
+    there is one.
 
     Args:
         table: columns q_tilde [-], sigma_tilde_c [-], pattern ("fingering"/"fracturing").
         fit: a :class:`photoporo.phase.fits.PowerLawFit` of the simulated crossover, or None.
+        radial: the radial model's runs (columns q_tilde, sigma_tilde_t_max [-]), or None.
+        radial_fit: the power law fitted to them, or None.
     """
     from ..phase.laws import (
         PAPER_CROSSOVER_A,
@@ -90,32 +94,37 @@ def plot_plane_phase_diagram(table, fit=None) -> Figure:
         PAPER_CROSSOVER_N,
         PAPER_LINEAR_ALPHA,
         PAPER_LINEAR_BETA,
-        PAPER_POWER_A,
-        PAPER_POWER_B,
     )
 
-    fig = Figure(figsize=(5.6, 4.2))
+    fig = Figure(figsize=(7.6, 4.2))
     ax = fig.subplots()
-    fig.subplots_adjust(left=0.13, right=0.97, bottom=0.13, top=0.93)
+    fig.subplots_adjust(left=0.1, right=0.64, bottom=0.13, top=0.93)
     q = table["q_tilde"].to_numpy(float)
     s = table["sigma_tilde_c"].to_numpy(float)
     frac = (table["pattern"] == "fracturing").to_numpy()
     ax.scatter(q[~frac], s[~frac], marker="o", facecolors="none", edgecolors="tab:blue",
                label="simulated fingering")
     ax.scatter(q[frac], s[frac], marker="x", color="tab:red", label="simulated fracturing")
-    qq = np.geomspace(max(np.nanmin(q) / 2, 1e-3), np.nanmax(q) * 2, 200) if q.size else \
+    q_all = q if radial is None else np.concatenate([q, radial["q_tilde"].to_numpy(float)])
+    q_all = q_all[np.isfinite(q_all) & (q_all > 0)]
+    qq = np.geomspace(q_all.min() / 2, q_all.max() * 2, 200) if q_all.size else \
         np.geomspace(0.1, 100, 200)
     C = (qq ** (1.0 / PAPER_CROSSOVER_N) - PAPER_CROSSOVER_B) / PAPER_CROSSOVER_A
     ax.plot(qq, PAPER_LINEAR_ALPHA * C + PAPER_LINEAR_BETA, "k--",
-            label=r"paper: $\tilde q = (38.67C + 0.51)^{6.0}$")
-    ax.plot(qq, PAPER_POWER_A * qq**PAPER_POWER_B, ":", color="0.4",
-            label=r"radial model: $0.73\,\tilde q^{0.17}$")
+            label="paper's crossover\n" + r"$\tilde q = (38.67C + 0.51)^{6.0}$")
+    if radial is not None and len(radial):
+        ax.plot(radial["q_tilde"], radial["sigma_tilde_t_max"], ".", color="0.4", ms=5,
+                label=r"radial model: $\tilde\sigma'_{t,\max}$ at the port")
+    if radial_fit is not None:
+        ax.plot(qq, radial_fit.A * qq**radial_fit.B, ":", color="0.4",
+                label=f"radial model's crossover\n{radial_fit.A:.3g} "
+                      f"$\\tilde q^{{{radial_fit.B:.3g}}}$")
     if fit is not None:
         ax.plot(qq, fit.A * qq**fit.B, "-", color="tab:purple",
-                label=f"simulated: {fit.A:.3g} $\\tilde q^{{{fit.B:.3g}}}$")
+                label=f"simulated crossover\n{fit.A:.3g} $\\tilde q^{{{fit.B:.3g}}}$")
     ax.set_xscale("log")
     ax.set_xlabel(r"$\tilde q = \eta Q / (2\pi k_0 M R)$")
     ax.set_ylabel(r"$\tilde\sigma'_c = \sigma_c / K$")
-    ax.legend(fontsize=7, loc="upper left")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), frameon=False)
     ax.set_title("phase diagram from plane-model runs", fontsize=10)
     return fig
