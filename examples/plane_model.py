@@ -1,7 +1,7 @@
 """Regenerate docs/plane_model.md: the plane model, its verification 3 and 6, the two experiments.
 
-Run:  python examples/plane_model.py [stability] [convergence] [experiments] [split] [write]
-      (default: all five; "convergence:fingering" runs one case; --work DIR keeps the
+Run:  python examples/plane_model.py [stability] [convergence] [experiments] [split] [phase]
+      [write] (default: all six; "convergence:fingering" runs one case; --work DIR keeps the
       runs, default build/plane_model)
 
 - stability: verification 3, the seeded mode n = 3 of the front on three grids against the
@@ -14,6 +14,8 @@ Run:  python examples/plane_model.py [stability] [convergence] [experiments] [sp
   ~30 min of CPU.
 - split: the damage split on a small fracturing case, once per ``damage_split``
   (examples/plane_damage_split.py); ~15 s of CPU.
+- phase: Fig. 10 from simulations, `photoporo phase-diagram plane` with :data:`PHASE_ARGS`
+  (30 runs at 16 x 32 cells, resumable), beside the radial model's own crossover.
 - write: docs/plane_model.md from the cached results (each section caches its numbers as JSON
   in the work directory; a section not run reuses its cache).
 
@@ -198,6 +200,33 @@ def section_split(work: Path) -> list:
     return [plane_damage_split.measure(s) for s in plane_damage_split.SPLITS]
 
 
+# ---- Fig. 10 from simulations ----------------------------------------------------------------
+#: `photoporo phase-diagram plane` options of the section: 5 rates x 6 strengths; the strength
+#: range goes below the experiments' 0.37 to reach the radial model's crossover (0.25-0.7)
+PHASE_ARGS = ["--q-points", "5", "--sigma-points", "6", "--sigma-range", "0.15", "1.65",
+              "--cells", "16", "--cells-theta", "32", "--workers", "1", "--quiet"]
+
+
+def section_phase(work: Path) -> dict:
+    """The simulated phase diagram (resumable: the sweep keeps its finished cases)."""
+    import pandas as pd
+
+    from photoporo.cli import main as cli
+
+    out = work / "phase"
+    t0 = time.process_time()
+    code = cli(["phase-diagram", "plane", *PHASE_ARGS, "--out", str(out)])
+    if code != 0:
+        raise SystemExit(f"phase-diagram plane failed with exit code {code}")
+    FIGS.mkdir(parents=True, exist_ok=True)
+    (FIGS / "fig10_plane_phase_diagram.png").write_bytes(
+        (out / "fig10_plane_phase_diagram.png").read_bytes())
+    table = pd.read_csv(out / "plane_phase_diagram.csv")
+    return {"args": PHASE_ARGS, "cpu_s": time.process_time() - t0,
+            "rows": table.to_dict(orient="records"),
+            "fits": json.loads((out / "plane_crossover_fit.json").read_text())}
+
+
 # ---- the document --------------------------------------------------------------------------
 def main(argv: list[str]) -> None:
     work = ROOT / "build" / "plane_model"
@@ -205,9 +234,9 @@ def main(argv: list[str]) -> None:
         work = Path(argv[argv.index("--work") + 1])
         argv = [a for a in argv if a not in ("--work", str(work))]
     work.mkdir(parents=True, exist_ok=True)
-    sections = argv or ["stability", "convergence", "experiments", "split", "write"]
+    sections = argv or ["stability", "convergence", "experiments", "split", "phase", "write"]
     runners = {"stability": section_stability, "experiments": section_experiments,
-               "split": section_split}
+               "split": section_split, "phase": section_phase}
     for name in sections:
         if name in runners:
             res = runners[name](work)
