@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 
 from photoporo import Numerics, Parameters
+from photoporo.model import finite_strain_compiled as fc
 from photoporo.model import finite_strain_kernel as fk
 from photoporo.model.time_loop import Simulator
 from photoporo.results.dataset import to_dataset
@@ -59,7 +60,7 @@ def _assemble(nw, x, inj_scale=-1.0):
     F, Fw, J = np.empty(N_ + 1), np.empty(N_ + 1), np.empty(N_)
     kw = dict(dt=1e-3, P_old=1e4, r0_old=nw.X[0], phiL_old=phiL_old, S_old=S_old,
               up=up, inj_in=bool(dpf[0] >= 0), out_in=bool(dpf[-1] >= 0), steady=False)
-    _, isc = fk.assemble(x, 1e4, nw.X[0], phiL_old, S_old, up.astype(np.int64),
+    _, isc = fc.assemble(x, 1e4, nw.X[0], phiL_old, S_old, up.astype(np.int64),
                          kw["inj_in"], kw["out_in"], 1e-3, 1.0, inj_scale, wscale, c, X, dX,
                          sX, V0, ll, lr_, R, ab, F, Fw, J)
     return R, ab, isc, kw, wscale

@@ -14,17 +14,26 @@ PIVOT_THRESHOLD = 0.1  # keep the diagonal pivot unless 10x smaller than the col
 
 @njit(cache=True, error_model="numpy")
 def band_solve(ab, rhs):
-    """Solve A x = rhs in place (rhs); A row-wise banded, a[i, j] = ab[i, j - i + KL].
+    """Solve A x = rhs in place (rhs); A row-wise banded, a[i, j] = ab[i, j - i + KL]
+    (:func:`band_solve_work` with its work vector allocated). Returns 0, or 1 if a pivot is
+    zero."""
+    return band_solve_work(ab, rhs, np.empty(rhs.size, np.int64))
+
+
+@njit(cache=True, error_model="numpy")
+def band_solve_work(ab, rhs, ext):
+    """Solve A x = rhs in place (rhs); A row-wise banded, a[i, j] = ab[i, j - i + KL]; ``ext``
+    an int64 work vector of rhs.size. ab is overwritten by the factors.
 
     Gaussian elimination with threshold partial pivoting: the diagonal is kept as the pivot
     unless a candidate below it is more than 1/PIVOT_THRESHOLD times larger (the sparse-LU
     rule of MA48 / UMFPACK, growth bounded by (1 + 1/u) per step like partial pivoting's 2).
     The rows swapped in carry their columns to at most KL + KU above the diagonal; each row's
     last column (``ext``) is tracked so that without interchanges the updates span only KU
-    columns. Returns 0, or 1 if a pivot is zero.
+    columns, the common case, written out (5 x 5 products a step). The pivots' reciprocals
+    are kept on the diagonal for the back substitution. Returns 0, or 1 if a pivot is zero.
     """
     n = rhs.size
-    ext = np.empty(n, np.int64)
     for i in range(n):
         ext[i] = min(i + KU, n - 1)
     for k in range(n):
@@ -37,9 +46,7 @@ def band_solve(ab, rhs):
                 piv, best = i, v
         if best == 0.0:
             return 1
-        if piv != k and d >= PIVOT_THRESHOLD * best:
-            piv = k
-        if piv != k:
+        if piv != k and d < PIVOT_THRESHOLD * best:
             o = piv - k
             for q in range(KL, WIDTH):  # column j = k + q - KL of rows k and piv
                 t = ab[k, q]
@@ -52,20 +59,38 @@ def band_solve(ab, rhs):
             rhs[k] = rhs[piv]
             rhs[piv] = t
         inv = 1.0 / ab[k, KL]
-        m = ext[k] - k
+        ab[k, KL] = inv
+        ek = ext[k]
         rk = rhs[k]
+        if ek - k == KU and last == k + KL:  # no fill-in beyond the band: 5 x 5 products
+            u1, u2, u3, u4, u5 = (ab[k, KL + 1], ab[k, KL + 2], ab[k, KL + 3], ab[k, KL + 4],
+                                  ab[k, KL + 5])
+            for o in range(1, KL + 1):
+                i = k + o
+                q = KL - o
+                f = ab[i, q] * inv
+                if f != 0.0:
+                    ab[i, q + 1] -= f * u1
+                    ab[i, q + 2] -= f * u2
+                    ab[i, q + 3] -= f * u3
+                    ab[i, q + 4] -= f * u4
+                    ab[i, q + 5] -= f * u5
+                    rhs[i] -= f * rk
+                    if ek > ext[i]:
+                        ext[i] = ek
+            continue
         for i in range(k + 1, last + 1):
             o = i - k
             f = ab[i, KL - o] * inv
             if f != 0.0:
-                for q in range(1, m + 1):
+                for q in range(1, ek - k + 1):
                     ab[i, KL - o + q] -= f * ab[k, KL + q]
                 rhs[i] -= f * rk
-                if ext[k] > ext[i]:
-                    ext[i] = ext[k]
+                if ek > ext[i]:
+                    ext[i] = ek
     for k in range(n - 1, -1, -1):
         s = rhs[k]
         for q in range(1, ext[k] - k + 1):
             s -= ab[k, KL + q] * rhs[k + q]
-        rhs[k] = s / ab[k, KL]
+        rhs[k] = s * ab[k, KL]
     return 0

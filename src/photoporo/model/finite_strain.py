@@ -59,6 +59,8 @@ class FiniteStrainResult:
     iterations: int
     residual: float
     converged: bool
+    hoop: float | None = None  # the port's hoop effective stress [Pa], if the solver gives it
+    porosity_margin: float | None = None  # min_i min(n_i, 1 - n_i) [-], if the solver gives it
 
 
 def skeleton_compaction(skeleton: str, params: Parameters) -> float | None:

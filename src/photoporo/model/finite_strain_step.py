@@ -68,6 +68,7 @@ class FiniteStrainStepper(Stepper):
         lam_inj = sim.lam_inj_water if num.injection_mobility == "water" else None
         self.newton = newton_class(num.engine)(sim.grid, sim.params, num, sim.kr, lam_inj,
                                            permeability=num.permeability)
+        self._hoop = None  # (u of the last step's state, its port hoop stress from the solver)
 
     def step(self, st, dt: float, sign):
         sim, prm = self.sim, self.sim.params
@@ -76,6 +77,18 @@ class FiniteStrainStepper(Stepper):
                                 guess=guess)
         if not res.converged:
             raise StepRejected("finite-strain Newton did not converge", res.residual, 0.25)
+        if res.porosity_margin is None or not res.porosity_margin > 0.0:
+            self.check_porosity(st, dt, res)
+        phi_star = prm.phi + prm.b * st.eps + st.p / prm.M  # phi_L at the start of the step
+        new = sim.new_state(st, dt, phi_star, res.P_inj, res.u, res.p, res.S, res.J - 1.0,
+                             res.face_flux, res.water_flux)
+        self._hoop = (new.u, res.hoop) if res.hoop is not None and math.isfinite(
+            res.hoop) else None
+        return new, None, 1, res.iterations, 0.0
+
+    def check_porosity(self, st, dt: float, res) -> None:
+        """Refuse a step (or stop the run) whose current porosity leaves (0, 1) in a cell."""
+        sim, prm = self.sim, self.sim.params
         J = res.J
         n = lagrangian_porosity(J, res.p, prm.phi, prm.b, prm.M) / J
         if np.any(n <= 0.0) or np.any(n >= 1.0):
@@ -90,13 +103,11 @@ class FiniteStrainStepper(Stepper):
                        f"{sim.num.skeleton} skeleton is compacted to its grains")
                 raise ModelValidityError(msg)
             raise StepRejected("porosity outside (0, 1)", float(n[i]), 0.5)
-        phi_star = prm.phi + prm.b * st.eps + st.p / prm.M  # phi_L at the start of the step
-        new = sim.new_state(st, dt, phi_star, res.P_inj, res.u, res.p, res.S, J - 1.0,
-                             res.face_flux, res.water_flux)
-        return new, None, 1, res.iterations, 0.0
 
     def hoop_at_port(self, st) -> float:
         """Cauchy hoop effective stress at the deformed port [Pa] (node value)."""
+        if self._hoop is not None and self._hoop[0] is st.u:  # the compiled step's own
+            return self._hoop[1]
         prm = self.sim.params
         if hasattr(self.newton, "hoop_at_port"):  # the compiled solver's scalar Newton
             return self.newton.hoop_at_port(st.u[0], st.u[1], st.P)
