@@ -119,26 +119,32 @@ class FiniteStrainStepper(Stepper):
         return float(cauchy_effective(lr, lt, prm.lam, prm.G, J_c)[1])
 
 
-def port_radial_stretch(lt: float, P_inj: float, lam: float, G: float, b: float,
-                        guess: float = 1.0, J_c: float | None = None) -> float:
+def port_radial_stretch(lt, P_inj, lam: float, G: float, b: float, guess=1.0,
+                        J_c: float | None = None):
     """lambda_r at the port from the traction condition P_rR = -lambda_t P_inj [-].
 
-    Newton's method on the scalar, monotone equation (dP_rR/dlambda_r > 0); ``J_c``: the
-    Ehlers-Eipper skeleton's compaction point (None: neo-Hookean).
+    Newton's method on the scalar, monotone equation (dP_rR/dlambda_r > 0), elementwise for
+    arrays (``lt`` [-], ``P_inj`` [Pa], ``guess`` [-]; each element iterates as a scalar
+    would and stops on its own); ``J_c``: the Ehlers-Eipper skeleton's compaction point (None:
+    neo-Hookean). Returns a float for scalar arguments.
     """
-    lo = 0.0 if J_c is None else J_c / lt  # lambda_r above this: J > J_c
-    lr = guess if guess > lo else max(1.0, 2.0 * lo)
-    for _ in range(60):
-        PrR, _ = piola_total(lr, lt, P_inj, lam, G, b, J_c)
-        f = PrR + lt * P_inj
-        d = piola_total_derivatives(lr, lt, P_inj, lam, G, b, J_c)[0]
-        step = -f / d
-        while lr + step <= lo:
-            step *= 0.5
-        lr += step
-        if abs(step) <= 1e-14 * lr:
-            break
-    if not math.isfinite(lr):
+    lt, P_inj, guess = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (
+        lt, P_inj, guess)))
+    lo = np.zeros_like(lt) if J_c is None else J_c / lt  # lambda_r above this: J > J_c
+    lr = np.where(guess > lo, guess, np.maximum(1.0, 2.0 * lo))
+    active = np.ones(lr.shape, dtype=bool)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        for _ in range(60):
+            PrR, _ = piola_total(lr, lt, P_inj, lam, G, b, J_c)
+            d = piola_total_derivatives(lr, lt, P_inj, lam, G, b, J_c)[0]
+            step = np.where(active, -(PrR + lt * P_inj) / d, 0.0)
+            while np.any(lr + step <= lo):
+                step = np.where(lr + step <= lo, 0.5 * step, step)
+            lr = lr + step
+            active &= ~(np.abs(step) <= 1e-14 * lr)
+            if not active.any():
+                break
+    if not np.all(np.isfinite(lr)):
         msg = "the port's radial stretch did not converge"
         raise ArithmeticError(msg)
-    return lr
+    return float(lr) if lr.ndim == 0 else lr

@@ -45,10 +45,8 @@ def add_finite_strain_fields(ds: xr.Dataset, rec) -> xr.Dataset:
     J_c = skeleton_compaction(getattr(num, "skeleton", "neo-hookean"), prm)
     s_rr, s_tt = cauchy_effective(lr, lt, prm.lam, prm.G, J_c)
     lt0 = r[:, 0] / X[0]
-    port = np.array([cauchy_effective(port_radial_stretch(a, Pi, prm.lam, prm.G, prm.b,
-                                                          guess=g, J_c=J_c), a, prm.lam,
-                                      prm.G, J_c)[1]
-                     for a, Pi, g in zip(lt0, P, lr[:, 0], strict=True)])
+    lr0 = port_radial_stretch(lt0, P, prm.lam, prm.G, prm.b, guess=lr[:, 0], J_c=J_c)
+    port = cauchy_effective(lr0, lt0, prm.lam, prm.G, J_c)[1]
     J_w = wall_volume_ratio(grid, prm, J_c, lr[:, -1], lt[:, -1], p[:, -1])
     two_pi_h = 2.0 * math.pi * prm.h
     V0 = np.asarray(grid.volume)
