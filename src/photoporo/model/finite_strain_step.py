@@ -68,6 +68,7 @@ class FiniteStrainStepper(Stepper):
         lam_inj = sim.lam_inj_water if num.injection_mobility == "water" else None
         self.newton = newton_class(num.engine)(sim.grid, sim.params, num, sim.kr, lam_inj,
                                            permeability=num.permeability)
+        self._hoop = None  # (u of the last step's state, its port hoop stress from the solver)
 
     def step(self, st, dt: float, sign):
         sim, prm = self.sim, self.sim.params
@@ -76,6 +77,18 @@ class FiniteStrainStepper(Stepper):
                                 guess=guess)
         if not res.converged:
             raise StepRejected("finite-strain Newton did not converge", res.residual, 0.25)
+        if res.porosity_margin is None or not res.porosity_margin > 0.0:
+            self.check_porosity(st, dt, res)
+        phi_star = prm.phi + prm.b * st.eps + st.p / prm.M  # phi_L at the start of the step
+        new = sim.new_state(st, dt, phi_star, res.P_inj, res.u, res.p, res.S, res.J - 1.0,
+                             res.face_flux, res.water_flux)
+        self._hoop = (new.u, res.hoop) if res.hoop is not None and math.isfinite(
+            res.hoop) else None
+        return new, None, 1, res.iterations, 0.0
+
+    def check_porosity(self, st, dt: float, res) -> None:
+        """Refuse a step (or stop the run) whose current porosity leaves (0, 1) in a cell."""
+        sim, prm = self.sim, self.sim.params
         J = res.J
         n = lagrangian_porosity(J, res.p, prm.phi, prm.b, prm.M) / J
         if np.any(n <= 0.0) or np.any(n >= 1.0):
@@ -90,13 +103,11 @@ class FiniteStrainStepper(Stepper):
                        f"{sim.num.skeleton} skeleton is compacted to its grains")
                 raise ModelValidityError(msg)
             raise StepRejected("porosity outside (0, 1)", float(n[i]), 0.5)
-        phi_star = prm.phi + prm.b * st.eps + st.p / prm.M  # phi_L at the start of the step
-        new = sim.new_state(st, dt, phi_star, res.P_inj, res.u, res.p, res.S, J - 1.0,
-                             res.face_flux, res.water_flux)
-        return new, None, 1, res.iterations, 0.0
 
     def hoop_at_port(self, st) -> float:
         """Cauchy hoop effective stress at the deformed port [Pa] (node value)."""
+        if self._hoop is not None and self._hoop[0] is st.u:  # the compiled step's own
+            return self._hoop[1]
         prm = self.sim.params
         if hasattr(self.newton, "hoop_at_port"):  # the compiled solver's scalar Newton
             return self.newton.hoop_at_port(st.u[0], st.u[1], st.P)
@@ -108,26 +119,32 @@ class FiniteStrainStepper(Stepper):
         return float(cauchy_effective(lr, lt, prm.lam, prm.G, J_c)[1])
 
 
-def port_radial_stretch(lt: float, P_inj: float, lam: float, G: float, b: float,
-                        guess: float = 1.0, J_c: float | None = None) -> float:
+def port_radial_stretch(lt, P_inj, lam: float, G: float, b: float, guess=1.0,
+                        J_c: float | None = None):
     """lambda_r at the port from the traction condition P_rR = -lambda_t P_inj [-].
 
-    Newton's method on the scalar, monotone equation (dP_rR/dlambda_r > 0); ``J_c``: the
-    Ehlers-Eipper skeleton's compaction point (None: neo-Hookean).
+    Newton's method on the scalar, monotone equation (dP_rR/dlambda_r > 0), elementwise for
+    arrays (``lt`` [-], ``P_inj`` [Pa], ``guess`` [-]; each element iterates as a scalar
+    would and stops on its own); ``J_c``: the Ehlers-Eipper skeleton's compaction point (None:
+    neo-Hookean). Returns a float for scalar arguments.
     """
-    lo = 0.0 if J_c is None else J_c / lt  # lambda_r above this: J > J_c
-    lr = guess if guess > lo else max(1.0, 2.0 * lo)
-    for _ in range(60):
-        PrR, _ = piola_total(lr, lt, P_inj, lam, G, b, J_c)
-        f = PrR + lt * P_inj
-        d = piola_total_derivatives(lr, lt, P_inj, lam, G, b, J_c)[0]
-        step = -f / d
-        while lr + step <= lo:
-            step *= 0.5
-        lr += step
-        if abs(step) <= 1e-14 * lr:
-            break
-    if not math.isfinite(lr):
+    lt, P_inj, guess = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (
+        lt, P_inj, guess)))
+    lo = np.zeros_like(lt) if J_c is None else J_c / lt  # lambda_r above this: J > J_c
+    lr = np.where(guess > lo, guess, np.maximum(1.0, 2.0 * lo))
+    active = np.ones(lr.shape, dtype=bool)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        for _ in range(60):
+            PrR, _ = piola_total(lr, lt, P_inj, lam, G, b, J_c)
+            d = piola_total_derivatives(lr, lt, P_inj, lam, G, b, J_c)[0]
+            step = np.where(active, -(PrR + lt * P_inj) / d, 0.0)
+            while np.any(lr + step <= lo):
+                step = np.where(lr + step <= lo, 0.5 * step, step)
+            lr = lr + step
+            active &= ~(np.abs(step) <= 1e-14 * lr)
+            if not active.any():
+                break
+    if not np.all(np.isfinite(lr)):
         msg = "the port's radial stretch did not converge"
         raise ArithmeticError(msg)
-    return lr
+    return float(lr) if lr.ndim == 0 else lr
