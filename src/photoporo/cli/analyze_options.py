@@ -30,7 +30,8 @@ _RIM_HELP = {
 }
 #: PegsSettings' defaults (PeGS's force image)
 PEGS_DEFAULTS = {"force_channel": "green", "subtract_channel": "red", "subtract_weight": 0.5,
-                 "contrast_limits": (0.01, 0.99), "radius": "own"}
+                 "contrast_limits": (0.01, 0.99), "saturation_gain": 1.0, "exposure_gain": 1.0,
+                 "radius": "own"}
 #: AnalysisSettings.max_step_d's default [-]
 MAX_STEP_D = 0.5
 RGB = ("red", "green", "blue")
@@ -118,6 +119,12 @@ def add_analyze_arguments(a) -> None:
     p.add_argument("--pegs-contrast-limits", default=None, metavar="LOW,HIGH",
                    help="G2_pegs: quantiles stretched to 0 and 1 (imadjust) [-] (default "
                         "{:g},{:g})".format(*PEGS_DEFAULTS["contrast_limits"]))
+    p.add_argument("--pegs-saturation-gain", type=float, default=None,
+                   help="G2_pegs: factor on the HSV saturation before the complement [-] "
+                        "(default 1; Gsq_Method's image_process 1.15)")
+    p.add_argument("--pegs-exposure-gain", type=float, default=None,
+                   help="G2_pegs: factor on the RGB values after it [-] (default 1; "
+                        "Gsq_Method 1.2)")
     p.add_argument("--pegs-radius", default=None, choices=("own", "nominal"),
                    help="G2_pegs: radius r of each disk of summation (r - 1): own (each disk's "
                         "measured radius, at most the class's) or nominal (default "
@@ -166,6 +173,9 @@ def analysis_settings(args: argparse.Namespace, *, centre_px=None, snapshot_fram
         pegs["subtract_weight"] = args.pegs_subtract_weight
     if args.pegs_contrast_limits is not None:
         pegs["contrast_limits"] = _limits(args.pegs_contrast_limits)
+    for k in ("saturation_gain", "exposure_gain"):
+        if getattr(args, "pegs_" + k) is not None:
+            pegs[k] = getattr(args, "pegs_" + k)
     if args.pegs_radius is not None:
         pegs["radius"] = args.pegs_radius
     extra = {} if args.max_step_d is None else {"max_step_d": args.max_step_d}

@@ -13,9 +13,17 @@ where the bar is the complement 1 - I / I_max (a light-field photograph: fringes
 bright disk become bright), ``force`` the channel that carries the fringes (green), ``sub`` a
 channel subtracted with weight w (red, w = 0.5: it removes what is dark in every channel, the
 disk outline and shadows), and imadjust stretches the 1st-99th percentiles of G to [0, 1]
-(``contrast_limits``). In a darkfield image the fringes are already bright on dark: no
-complement. :func:`particle_intensity` keeps the per-pixel mean G^2 of the paper's (Howell et
-al.) definition; this is the other one, so that numbers compare with PeGS-derived pipelines.
+(``contrast_limits``; MATLAB's ``stretchlim`` of a double image: a 65536-bin histogram). In a
+darkfield image the fringes are already bright on dark: no complement. The sum over r - 1 of
+the whole frame's gradient is PeGS's own sum over its crop: PeGS masks the crop to radius r
+before ``gradient`` and sums within r - 1, where every central difference stays inside r.
+
+Gsq_Method (github.com/Joe-Lin2002/Gsq_Method, ``image_process.m``) first scales each pixel's
+HSV saturation by ``saturation_gain`` (1.15) and the RGB by ``exposure_gain`` (1.2), unclipped:
+c' = e (M - s (M - c)), M the pixel's largest channel; PeGS's defaults, 1 and 1, leave it.
+
+:func:`particle_intensity` keeps the per-pixel mean G^2 of the paper's (Howell et al.)
+definition; this is the other one, so that numbers compare with PeGS-derived pipelines.
 
 Light-field intensity has the opposite sign of darkfield intensity: a loaded disk is darker.
 :func:`imaging_mode` tells them apart by the background (bright between parallel polarisers,
@@ -42,18 +50,27 @@ def _check(name, value, valid):
 
 def imadjust(image: np.ndarray, contrast_limits: tuple[float, float] = (0.01, 0.99)
              ) -> np.ndarray:
-    """Map the ``contrast_limits`` quantiles of ``image`` to [0, 1], clipped (MATLAB's
-    ``imadjust(I, stretchlim(I))``; stretchlim's quantiles come from a 256-bin histogram, these
-    are exact) [-]."""
+    """Map the ``contrast_limits`` quantiles of ``image`` to [0, 1], clipped: MATLAB's
+    ``imadjust(I, stretchlim(I, limits))`` of a double image, whose quantiles come from a
+    65536-bin histogram of I clipped to [0, 1] (the first bin whose cumulative fraction exceeds
+    the low limit, the first that reaches the high one; [0, 1] if they coincide) [-]."""
     lo_q, hi_q = (float(v) for v in contrast_limits)
     if not 0.0 <= lo_q < hi_q <= 1.0:
         msg = (f"contrast_limits = {contrast_limits!r} is out of range; valid are two "
                "quantiles 0 <= low < high <= 1.")
         raise ValueError(msg)
-    lo, hi = np.quantile(image, [lo_q, hi_q])
+    img = np.asarray(image, float)
+    nbins = 65536
+    counts = np.bincount(np.rint(np.clip(img, 0.0, 1.0) * (nbins - 1)).astype(np.int64).ravel(),
+                         minlength=nbins)
+    cdf = np.cumsum(counts) / max(counts.sum(), 1)
+    i_lo, i_hi = int(np.argmax(cdf > lo_q)), int(np.argmax(cdf >= hi_q))
+    if i_lo == i_hi:
+        i_lo, i_hi = 0, nbins - 1
+    lo, hi = i_lo / (nbins - 1), i_hi / (nbins - 1)
     if not hi > lo:
-        return np.zeros_like(image, dtype=float)
-    return np.clip((np.asarray(image, float) - lo) / (hi - lo), 0.0, 1.0)
+        return np.zeros_like(img)
+    return (np.clip(img, lo, hi) - lo) / (hi - lo)
 
 
 @dataclass(frozen=True)
@@ -67,6 +84,10 @@ class PegsSettings:
         subtract_weight: its weight w [-], >= 0 (default 0.5).
         contrast_limits: imadjust's low and high quantiles [-], 0 <= low < high <= 1
             (default 0.01, 0.99: MATLAB's ``stretchlim``).
+        saturation_gain: factor s on each pixel's HSV saturation before the complement [-],
+            > 0 (default 1: PeGS; Gsq_Method's ``image_process`` uses 1.15).
+        exposure_gain: factor e on the RGB values after it [-], > 0 (default 1: PeGS;
+            Gsq_Method 1.2). Neither result is clipped, as in ``image_process``.
         radius: the radius r of each disk of summation (radius r - 1): "own" (default;
             each disk's own measured radius, :func:`.disk_radius.disk_radii`, at most its size
             class's nominal radius, the nominal where it cannot be measured) or "nominal"
@@ -77,6 +98,8 @@ class PegsSettings:
     subtract_channel: str | None = "red"
     subtract_weight: float = 0.5
     contrast_limits: tuple[float, float] = (0.01, 0.99)
+    saturation_gain: float = 1.0
+    exposure_gain: float = 1.0
     radius: str = "own"
 
     def __post_init__(self):
@@ -88,6 +111,11 @@ class PegsSettings:
         if not (isinstance(w, (int, float)) and np.isfinite(w) and w >= 0):
             msg = f"subtract_weight = {w!r} is out of range; valid range is [0, inf)."
             raise ValueError(msg)
+        for name in ("saturation_gain", "exposure_gain"):
+            g = getattr(self, name)
+            if not (isinstance(g, (int, float)) and np.isfinite(g) and g > 0):
+                msg = f"{name} = {g!r} is out of range; valid range is (0, inf)."
+                raise ValueError(msg)
         try:
             lo, hi = (float(v) for v in self.contrast_limits)
         except (TypeError, ValueError):
@@ -106,13 +134,17 @@ def force_image(frame: np.ndarray, *, mode: str = "lightfield",
     Args:
         frame: (rows, cols, 3) [counts], or (rows, cols) (then no subtraction).
         mode: "lightfield" (complement the channels first) or "darkfield".
-        settings: channels, weight and contrast limits (default :class:`PegsSettings`).
+        settings: channels, weight, gains and contrast limits (default :class:`PegsSettings`).
     """
     _check("mode", mode, IMAGING_MODES[1:])
     s = PegsSettings() if settings is None else settings
     f = np.asarray(frame)
     full = float(np.iinfo(f.dtype).max) if np.issubdtype(f.dtype, np.integer) else 1.0
     scaled = f.astype(float) / full
+    if scaled.ndim == 3 and (s.saturation_gain != 1.0 or s.exposure_gain != 1.0):
+        # HSV saturation x s at fixed hue and value: each channel c -> M - s (M - c)
+        top = scaled.max(axis=-1, keepdims=True)
+        scaled = s.exposure_gain * (top - s.saturation_gain * (top - scaled))
 
     def chan(name):
         c = scaled if scaled.ndim == 2 else scaled[..., CHANNEL_INDEX[name]]
@@ -127,8 +159,10 @@ def force_image(frame: np.ndarray, *, mode: str = "lightfield",
 def pegs_g2(G: np.ndarray, x_px, y_px, r_px) -> np.ndarray:
     """PeGS's g^2 of each disk: the sum of |grad G|^2 (central differences, MATLAB
     ``gradient``) over the pixels within r - 1 of the rounded centre, G the processed force
-    image of the whole frame (:func:`force_image`; on single-disk frames this reproduces the
-    reference g2 to 1e-3, see tests). NaN for a disk not wholly inside the frame [-]."""
+    image of the whole frame (:func:`force_image`; at the reference circles this reproduces the
+    g2 of Gsq_Method's data to 1e-3 on the shared single-disk frames with PeGS's defaults and on
+    color_comp and color_comp2 with its gains, see tests). NaN for a disk not wholly inside the
+    frame [-]."""
     G = np.asarray(G, float)
     gy, gx = np.gradient(G)
     g2 = gx * gx + gy * gy
