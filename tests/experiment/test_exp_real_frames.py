@@ -12,8 +12,10 @@ static_IMG_0765's reference labels only part of the disks in view (also inside i
 there only detections that conflict with a reference disk count as false; and 6 of its 144
 circles are misplaced by 0.10-0.14 d, each over a disk of the other size class (see
 docs/experiment.md, "Real photographs"): the size-class target is asserted on the disks whose
-reference circle lies within 0.1 d of ours (97.6 % measured), the agreement over all found
-disks (94.2 % measured, below the target) only as a floor that catches a regression.
+reference circle lies within 0.1 d of ours (98.4 % of 126 measured), the agreement over all
+found disks (94.96 % of 139 measured, below the target: those 6 and one large disk, ref id 107,
+whose silhouette is supported along 0.22 of its rays only) as a floor that catches a
+regression.
 """
 
 import numpy as np

@@ -196,9 +196,11 @@ def outer_rims(image: np.ndarray, found: dict, radii_px, *, settings: RimSetting
     farther out, its silhouette (the side wall between them); a rim drawn as a line has two
     steps a line width apart. The refinement may settle on the inner one, whose radius then
     calls a large disk small. Each disk is refined again from r (1 + ``SEARCH_BAND``); the
-    result replaces it if it is concentric (centre within ``rim_tolerance`` r, at least 1 px),
-    larger by more than twice the tolerance, within the classes' radius range and supported
-    along at least ``min_rim_support``.
+    result replaces it if it contains the inner circle (centres at most the difference of the
+    radii apart, or within ``rim_tolerance`` r, at least 1 px: in perspective the face lies
+    inside the silhouette but off its centre, toward the optical axis), is larger by more than
+    twice the tolerance, within the classes' radius range and supported along at least
+    ``min_rim_support``.
     """
     if len(found["x_px"]) == 0:
         return found
@@ -207,7 +209,8 @@ def outer_rims(image: np.ndarray, found: dict, radii_px, *, settings: RimSetting
                         max_shift=RESTART_SHIFT, g_min=g_min)
     tol = np.maximum(MIN_TOL_PX, settings.rim_tolerance * r)
     hi = np.max(radii_px) * (1 + settings.radius_tolerance + 0.05)
-    take = (np.hypot(again["x_px"] - x, again["y_px"] - y) <= tol) & (
+    take = (np.hypot(again["x_px"] - x, again["y_px"] - y)
+            <= np.maximum(tol, again["r_px"] - r)) & (
         again["r_px"] > r + 2 * tol) & (again["r_px"] <= hi) & (
         again["support"] >= settings.min_rim_support)
     return {k: (np.where(take, again[k], v) if k in again else v) for k, v in found.items()}
