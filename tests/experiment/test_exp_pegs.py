@@ -86,12 +86,18 @@ def test_pegs_g2_gaussian_closed_form_second_order():
     assert np.all((order > 1.8) & (order < 2.2)), (err, order)
 
 
-def test_imadjust_maps_the_quantiles_and_clips():
-    x = np.linspace(0.0, 1.0, 101).reshape(1, -1)
-    np.testing.assert_allclose(imadjust(x, (0.0, 1.0)), x, atol=1e-12)
-    y = imadjust(x, (0.1, 0.9))
-    np.testing.assert_allclose(y[0, 10:91], (x[0, 10:91] - 0.1) / 0.8, atol=1e-12)
-    assert y.min() == 0.0 and y.max() == 1.0
+def test_imadjust_is_matlab_stretchlim_of_a_double_image():
+    """MATLAB: stretchlim's limits are bins of a 65536-bin histogram, the low one the first bin
+    whose cumulative fraction exceeds the low quantile, the high one the first that reaches the
+    high quantile; imadjust maps them to 0 and 1, clipped. Values on the bin grid: exact."""
+    x = (655.0 * np.arange(101) / 65535.0).reshape(1, -1)
+    np.testing.assert_allclose(imadjust(x, (0.0, 1.0)), (x - 0) / x.max(), atol=1e-12)
+    y = imadjust(x, (0.1, 0.9))  # cumulative 11/101 > 0.1 at x[10]; 91/101 >= 0.9 at x[90]
+    np.testing.assert_allclose(y[0, 10:91], (x[0, 10:91] - x[0, 10]) / (x[0, 90] - x[0, 10]),
+                               atol=1e-12)
+    assert y[0, :10].max() == 0.0 and y[0, 90:].min() == 1.0
+    flat = np.full((4, 4), 0.3)  # one bin: the limits are [0, 1]
+    np.testing.assert_allclose(imadjust(flat), flat, atol=1e-12)
 
 
 def test_force_image_is_pegs_formula():
@@ -100,17 +106,31 @@ def test_force_image_is_pegs_formula():
     rgb = rng.integers(0, 256, (30, 40, 3), dtype=np.uint8)
     s = PegsSettings(subtract_weight=0.3, contrast_limits=(0.02, 0.97))
     inv = 1.0 - rgb / 255.0
-    ref = np.maximum(inv[..., 1] - 0.3 * inv[..., 0], 0.0)
-    lo, hi = np.quantile(ref, [0.02, 0.97])
-    ref = np.clip((ref - lo) / (hi - lo), 0, 1)
+    ref = imadjust(np.maximum(inv[..., 1] - 0.3 * inv[..., 0], 0.0), (0.02, 0.97))
     np.testing.assert_allclose(force_image(rgb, mode="lightfield", settings=s), ref,
                                atol=1e-12)
-    dark = np.maximum(rgb[..., 2] / 255.0, 0.0)
-    lo, hi = np.quantile(dark, [0.01, 0.99])
     np.testing.assert_allclose(
         force_image(rgb, mode="darkfield",
                     settings=PegsSettings(force_channel="blue", subtract_channel=None)),
-        np.clip((dark - lo) / (hi - lo), 0, 1), atol=1e-12)
+        imadjust(rgb[..., 2] / 255.0), atol=1e-12)
+
+
+def test_force_image_gains_are_gsq_image_process():
+    """Gsq_Method's image_process: rgb2hsv, saturation x 1.15, hsv2rgb, x 1.2, complement, all
+    unclipped; here through the standard library's HSV conversion, pixel by pixel."""
+    import colorsys
+
+    rng = np.random.default_rng(1)
+    rgb = rng.integers(0, 256, (12, 15, 3), dtype=np.uint8)
+    out = np.empty(rgb.shape)
+    for idx in np.ndindex(rgb.shape[:2]):
+        h, sat, v = colorsys.rgb_to_hsv(*(rgb[idx] / 255.0))
+        out[idx] = 1.2 * np.array(colorsys.hsv_to_rgb(h, 1.15 * sat, v))
+    inv = 1.0 - out
+    ref = imadjust(np.maximum(inv[..., 1] - 0.5 * inv[..., 0], 0.0))
+    got = force_image(rgb, settings=PegsSettings(saturation_gain=1.15, exposure_gain=1.2))
+    np.testing.assert_allclose(got, ref, atol=1e-9)
+    assert not np.allclose(got, force_image(rgb))
 
 
 @pytest.mark.parametrize("kw, name", [
@@ -118,7 +138,8 @@ def test_force_image_is_pegs_formula():
                                                        "contrast_limits"),
     ({"force_channel": "purple"}, "force_channel"), ({"subtract_channel": "x"},
                                                      "subtract_channel"),
-    ({"contrast_limits": (0.0, 1.5)}, "contrast_limits"), ({"radius": "big"}, "radius")])
+    ({"contrast_limits": (0.0, 1.5)}, "contrast_limits"), ({"radius": "big"}, "radius"),
+    ({"saturation_gain": 0.0}, "saturation_gain"), ({"exposure_gain": np.inf}, "exposure_gain")])
 def test_pegs_settings_one_line_errors(kw, name):
     with pytest.raises(ValueError, match=name) as e:
         PegsSettings(**kw)
@@ -271,22 +292,31 @@ def test_particle_intensity_imaging_error_names_it():
 
 # ---- the shared real frames: that pipeline's own g2 ------------------------------------------
 PX = 1e-4  # any pixel size: diameters are given in px through it [m/px]
+# The force image each shared reference was computed from, established by reproducing its g2
+# at its own circles to 1e-3 (measured: to 1e-15): PeGS's (the one-disk frames) or
+# Gsq_Method's (image_process.m: saturation x 1.15, exposure x 1.2; the color_comp frames).
+# test2_1 and video_trial match neither: see test_g2_rank_correlation_with_own_detection.
+GSQ = PegsSettings(saturation_gain=1.15, exposure_gain=1.2)
+REFERENCE_PROCESSING = {"brightness_adjusted_1": PegsSettings(),
+                        "brightness_adjusted_2": PegsSettings(), "test1": PegsSettings(),
+                        "color_comp": GSQ, "color_comp2": GSQ}
 
 
-@pytest.mark.parametrize("name", ["brightness_adjusted_1", "brightness_adjusted_2", "test1"])
+@pytest.mark.parametrize("name", list(REFERENCE_PROCESSING))
 def test_reference_g2_reproduced_at_the_reference_circles(name):
-    """One-disk frames processed exactly as SOURCE.md documents: our G2_pegs at that
-    pipeline's circles is its g2 to 1e-3 (JPEG decoding and stretchlim's 256-bin quantiles
-    are the only differences allowed for)."""
+    """Frames processed as their reference was (SOURCE.md; Gsq_Method's image_process for the
+    color_comp frames): our G2_pegs at that pipeline's circles is its g2 to 1e-3 (JPEG
+    decoding is the only difference allowed for)."""
     from real_frames import read_frame, read_truth
 
     t, img = read_truth(name), read_frame(name)
-    g = pegs_g2(force_image(img, mode=imaging_mode(img.mean(axis=-1), t["x"], t["y"],
-                                                     t["r_px"])), t["x"], t["y"], t["r_px"])
+    assert imaging_mode(img.mean(axis=-1), t["x"], t["y"], t["r_px"]) == "lightfield"
+    g = pegs_g2(force_image(img, mode="lightfield", settings=REFERENCE_PROCESSING[name]),
+                t["x"], t["y"], t["r_px"])
     np.testing.assert_allclose(g, t["g2"], rtol=1e-3)
 
 
-def _own_detection_g2(name):
+def _own_detection_g2(name, pegs=None):
     from real_frames import nominal_diameters_px, read_frame, read_truth, score
 
     from photoporo.experiment import locate_particles
@@ -296,7 +326,7 @@ def _own_detection_g2(name):
     f = locate_particles(img[None], particle_diameter_m=[d * PX for d in ds], pixel_size_m=PX)
     f["particle"] = np.arange(len(f))
     res = particle_intensity(img[None], f, particle_diameter_m=ds[0] * PX, pixel_size_m=PX,
-                             channel="green")
+                             channel="green", pegs=pegs)
     s = score(f["x_px"], f["y_px"], t)  # each disk judged by its own class diameter
     assert s["found"] >= 0.95, s
     g = res["G2_pegs"].to_numpy()[s["idx"]][s["ok"]]
@@ -307,18 +337,25 @@ def _own_detection_g2(name):
     "test2_1",
     "color_comp",
     pytest.param("color_comp2", marks=pytest.mark.xfail(
-        strict=True, reason="3 disks, one swap (0.5): our centre 4 px off the reference's on "
-                            "one disk lets its outline into r - 1 (docs/reproduction.md)")),
+        strict=True, reason="3 disks, one swap (0.5); at the reference circles exact (1e-15). "
+                            "Our centres are 3.0-4.1 px (<= 0.016 d) off theirs; g2 changes by "
+                            "+9-20 %/-8-15 % per px of radius (the dark outline is bright in G): "
+                            "disk 2 gives 177 at r = 129 (nominal) vs 126 at its r = 126, "
+                            "beyond disk 1's 143 (our centres with the reference radii: 1.0)")),
     pytest.param("video_trial", marks=[pytest.mark.slow, pytest.mark.xfail(
-        strict=True, reason="the reference g2 is not reproduced even at its own circles "
-                            "(rank 0.80): processed otherwise (docs/reproduction.md)")])])
+        strict=True, reason="0.61 (0.64 with Gsq's gains); the reference g2 is reproduced by "
+                            "neither processing even at its circles (rank 0.80 / 0.83, g2 "
+                            "ratio 0.32-158): processed otherwise. Its radii (81-87 px on one "
+                            "size, rank 0.43 with its g2) count too: g2 +23 %/-15 % per px; at "
+                            "its centres with one radius (86) 0.58")])])
 def test_g2_rank_correlation_with_own_detection(name):
     """Spearman rank correlation >= 0.9 (issue 19) between G2_pegs at our own detections
     (each disk's own measured radius, capped by its class's) and that pipeline's g2, on the
-    frames with >= 3 disks and g2."""
+    frames with >= 3 disks and g2; the force image processed as that reference's was where it
+    is known (REFERENCE_PROCESSING), else PeGS's."""
     from scipy.stats import spearmanr
 
-    g, ref, modes = _own_detection_g2(name)
+    g, ref, modes = _own_detection_g2(name, REFERENCE_PROCESSING.get(name))
     assert modes == {"lightfield"}
     assert spearmanr(g, ref).statistic >= 0.9
 
