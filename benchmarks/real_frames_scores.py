@@ -15,6 +15,10 @@ every other setting at its default. Columns:
 - ``err/d``: median centre error / d of the disks found (<= 0.03);
 - ``class``: size classes right, by the radius the rim fit measures (>= 95 %; bidisperse
   frames only);
+- ``g2 rho``: Spearman rank correlation of ``G2_pegs`` at our detections (each disk's own
+  measured radius, capped by its class's) with the reference g2 (>= 0.9; frames with >= 3
+  disks with g2), the force image processed as that reference's was where it is known
+  (``real_frames.REFERENCE_PEGS``), else PeGS's;
 - ``cpu s``: CPU time of the locate call (one core), and the detector and channel chosen.
 
 The video_trial frames other than 181 have no reference (the pack rearranges): their row
@@ -37,7 +41,14 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "tests" / "experiment"))
 
-from real_frames import FRAMES, ROOT, nominal_diameters_px, read_truth, score  # noqa: E402
+from real_frames import (  # noqa: E402
+    FRAMES,
+    REFERENCE_PEGS,
+    ROOT,
+    nominal_diameters_px,
+    read_truth,
+    score,
+)
 
 PX = 1e-4  # any pixel size: the diameters are given in px through it [m/px]
 PARTIAL_REFERENCE = ("static_IMG_0765",)
@@ -73,7 +84,25 @@ def row(name: str, image: np.ndarray, t, ds_px) -> dict:
     if len(ds_px) > 1 and s["ok"].any():
         pred = f["size_class"].to_numpy()[s["idx"]][s["ok"]]
         out["class"] = float(np.mean(pred == (t["color"] == "r").to_numpy()[s["ok"]]))
+    if "g2" in t and (t["g2"] > 0).sum() >= 3 and s["ok"].any():  # static_IMG_0765's are 0
+        out["g2_rho"] = g2_rank(image, f, t, s, ds_px, name.strip())
     return out
+
+
+def g2_rank(image, f, t, s, ds_px, name) -> float:
+    """Spearman rank correlation of G2_pegs at the detections with the reference g2."""
+    from scipy.stats import spearmanr
+
+    from photoporo.experiment.photoelastic import particle_intensity
+    from photoporo.experiment.photoelastic.pegs import PegsSettings
+
+    f = f.assign(particle=np.arange(len(f)))
+    res = particle_intensity(image[None], f, particle_diameter_m=ds_px[0] * PX, pixel_size_m=PX,
+                             channel="green", pegs=PegsSettings(**REFERENCE_PEGS.get(name, {})))
+    g = res["G2_pegs"].to_numpy()[s["idx"]][s["ok"]]
+    ref = t["g2"].to_numpy()[s["ok"]]
+    fin = np.isfinite(g) & np.isfinite(ref)
+    return float(spearmanr(g[fin], ref[fin]).statistic)
 
 
 def main(argv=None) -> int:
@@ -90,7 +119,7 @@ def main(argv=None) -> int:
     names = a.frames or list(FRAMES)
     rows = []
     head = (f"{'frame':<24}{'size':>10}{'d px':>9}{'ref':>5}{'det':>5}{'found':>7}"
-            f"{'false':>7}{'err/d':>7}{'class':>7}{'cpu s':>7}  detector/channel")
+            f"{'false':>7}{'err/d':>7}{'class':>7}{'g2 rho':>7}{'cpu s':>7}  detector/channel")
     print(head)
     print("-" * len(head))
 
@@ -98,8 +127,9 @@ def main(argv=None) -> int:
         def pct(k):
             return f"{100 * r[k]:6.1f}%" if k in r else f"{'':>7}"
         err = f"{r['err_d']:7.4f}" if "err_d" in r else f"{'':>7}"
+        rho = f"{r['g2_rho']:7.3f}" if "g2_rho" in r else f"{'':>7}"
         print(f"{r['frame']:<24}{r['size']:>10}{r['d_px']:>9}{r['n_ref']!s:>5}{r['n_det']:>5}"
-              f"{pct('found')}{pct('false')}{err}{pct('class')}{r['cpu_s']:7.2f}  "
+              f"{pct('found')}{pct('false')}{err}{pct('class')}{rho}{r['cpu_s']:7.2f}  "
               f"{r['detector']}/{r['channel']}", flush=True)
 
     for name in names:
@@ -121,7 +151,9 @@ def main(argv=None) -> int:
         print(f"least found {min(r['found'] for r in scored):.1%}, most false "
               f"{max(r['false'] for r in scored):.1%}, largest median error "
               f"{max(r['err_d'] for r in scored):.4f} d, least class right "
-              f"{min((r['class'] for r in scored if 'class' in r), default=float('nan')):.1%}")
+              f"{min((r['class'] for r in scored if 'class' in r), default=float('nan')):.2%}, "
+              f"least g2 rho "
+              f"{min((r['g2_rho'] for r in scored if 'g2_rho' in r), default=float('nan')):.3f}")
     return 0
 
 

@@ -21,6 +21,14 @@ FRAMES = {  # folder: image file
     "force_compare_2": "image2.jpg", "static_IMG_0765": "IMG_0765.jpg",
     "test1": "image.jpg", "test2_1": "image.jpg", "video_trial": "frame_181.jpg",
 }
+# The force-image processing (PegsSettings keywords) each reference's g2 was computed with,
+# established by reproducing it at the reference circles to 1e-3 (measured 1e-15;
+# tests/experiment/test_exp_pegs.py): PeGS's on the one-disk frames, Gsq_Method's
+# image_process.m (saturation x 1.15, exposure x 1.2) on the color_comp frames. test2_1,
+# video_trial and force_compare_2 match neither (PeGS's is used for them).
+GSQ_GAINS = {"saturation_gain": 1.15, "exposure_gain": 1.2}
+REFERENCE_PEGS = {"brightness_adjusted_1": {}, "brightness_adjusted_2": {}, "test1": {},
+                  "color_comp": GSQ_GAINS, "color_comp2": GSQ_GAINS}
 # Reference circles known not to be disks: test1's truth holds one 116-px disk and four
 # 30-54 px circles drawn inside it (fringes found by that pipeline; visible on the photo).
 SPURIOUS_BELOW_PX = {"test1": 100.0}

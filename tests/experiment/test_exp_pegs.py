@@ -292,26 +292,28 @@ def test_particle_intensity_imaging_error_names_it():
 
 # ---- the shared real frames: that pipeline's own g2 ------------------------------------------
 PX = 1e-4  # any pixel size: diameters are given in px through it [m/px]
-# The force image each shared reference was computed from, established by reproducing its g2
-# at its own circles to 1e-3 (measured: to 1e-15): PeGS's (the one-disk frames) or
-# Gsq_Method's (image_process.m: saturation x 1.15, exposure x 1.2; the color_comp frames).
-# test2_1 and video_trial match neither: see test_g2_rank_correlation_with_own_detection.
-GSQ = PegsSettings(saturation_gain=1.15, exposure_gain=1.2)
-REFERENCE_PROCESSING = {"brightness_adjusted_1": PegsSettings(),
-                        "brightness_adjusted_2": PegsSettings(), "test1": PegsSettings(),
-                        "color_comp": GSQ, "color_comp2": GSQ}
 
 
-@pytest.mark.parametrize("name", list(REFERENCE_PROCESSING))
+def _reference_pegs(name):
+    """The PegsSettings the shared reference ``name`` was processed with (real_frames), or
+    None (PeGS's defaults) where unknown."""
+    from real_frames import REFERENCE_PEGS
+
+    return PegsSettings(**REFERENCE_PEGS[name]) if name in REFERENCE_PEGS else None
+
+
+@pytest.mark.parametrize("name", ["brightness_adjusted_1", "brightness_adjusted_2",
+                                  "test1", "color_comp", "color_comp2"])
 def test_reference_g2_reproduced_at_the_reference_circles(name):
-    """Frames processed as their reference was (SOURCE.md; Gsq_Method's image_process for the
-    color_comp frames): our G2_pegs at that pipeline's circles is its g2 to 1e-3 (JPEG
-    decoding is the only difference allowed for)."""
+    """Frames processed as their reference was (real_frames.REFERENCE_PEGS: PeGS's as SOURCE.md
+    documents, Gsq_Method's image_process gains for the color_comp frames): our G2_pegs at
+    that pipeline's circles is its g2 to 1e-3 (JPEG decoding is the only difference allowed
+    for)."""
     from real_frames import read_frame, read_truth
 
     t, img = read_truth(name), read_frame(name)
     assert imaging_mode(img.mean(axis=-1), t["x"], t["y"], t["r_px"]) == "lightfield"
-    g = pegs_g2(force_image(img, mode="lightfield", settings=REFERENCE_PROCESSING[name]),
+    g = pegs_g2(force_image(img, mode="lightfield", settings=_reference_pegs(name)),
                 t["x"], t["y"], t["r_px"])
     np.testing.assert_allclose(g, t["g2"], rtol=1e-3)
 
@@ -352,10 +354,10 @@ def test_g2_rank_correlation_with_own_detection(name):
     """Spearman rank correlation >= 0.9 (issue 19) between G2_pegs at our own detections
     (each disk's own measured radius, capped by its class's) and that pipeline's g2, on the
     frames with >= 3 disks and g2; the force image processed as that reference's was where it
-    is known (REFERENCE_PROCESSING), else PeGS's."""
+    is known (real_frames.REFERENCE_PEGS), else PeGS's."""
     from scipy.stats import spearmanr
 
-    g, ref, modes = _own_detection_g2(name, REFERENCE_PROCESSING.get(name))
+    g, ref, modes = _own_detection_g2(name, _reference_pegs(name))
     assert modes == {"lightfield"}
     assert spearmanr(g, ref).statistic >= 0.9
 
