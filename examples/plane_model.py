@@ -166,7 +166,8 @@ def _summary(ds, figs_tag: str, work: Path) -> dict:
         figs.append(dest.name)
     keys = ("pattern", "pattern_fracture_length_m", "pattern_finger_count",
             "pattern_invaded_fraction", "max_hoop_effective_stress_Pa",
-            "max_hoop_effective_stress_time_s", "peak_P_inj_Pa", "breakthrough_time_s",
+            "max_hoop_effective_stress_time_s", "peak_P_inj_Pa", "peak_P_inj_time_s",
+            "breakthrough_time_s",
             "sigma_c", "steps")
     out = {k: (ds.attrs[k].item() if hasattr(ds.attrs[k], "item") else ds.attrs[k])
            for k in keys}

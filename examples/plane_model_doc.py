@@ -7,6 +7,8 @@ import math
 from photoporo import Parameters
 
 Q_TILDE = Parameters.paper().q_tilde
+R_WALL, R_PORT = Parameters.paper().R, Parameters.paper().r0  # [m]
+EXP_T_END_DOC = 2.4  # [s] examples/plane_model.py EXP_T_END
 
 HEADER = """# The plane (r, theta) model: fingering and phase-field fracture
 
@@ -267,6 +269,7 @@ parameter of the regularisation is calibrated (no experiment here measures a fin
     c = res["calibrated"]
     if "pattern" in c.get("C012", {}):
         f, g = c["C012"], c["C044"]
+        drop = 100 * (1 - f["peak_P_inj_Pa"] / u["C012"]["peak_P_inj_Pa"])
         out.append(f"""
 **Calibrated result.** C = 1.2 % gives **{f['pattern']}** (a broken band of
 {1e3 * f['pattern_fracture_length_m']:.1f} mm from the port, max damage {f['damage_max']:.2f},
@@ -275,10 +278,14 @@ breakthrough at {_f(f['breakthrough_time_s'], '.2f')} s against
 around the band: leak-off) and C = 4.4 % gives **{g['pattern']}** (max damage
 {g['damage_max']:.2f}). The pair matches the paper by construction of beta at the onset; not
 built in is that the band propagates past the 10 mm criterion. Unlike the paper, P_inj does
-not drop from a peak to a plateau after the fracture: it rises to
-{f['peak_P_inj_Pa'] / 1e3:.0f} kPa at the end of the run (the broken ring compacts under the
-Amor split, as in verification 6), and the fingering run's front stays compact at this grid
-(no viscous fingers: see the uncalibrated finding).
+not drop from a peak to a plateau after the fracture: its largest value,
+{f['peak_P_inj_Pa'] / 1e3:.0f} kPa, is at t = {_f(f.get('peak_P_inj_time_s', math.nan), '.2f')} s
+(the run ends at {EXP_T_END_DOC} s), {drop:.0f} % below the unbroken run's
+{u['C012']['peak_P_inj_Pa'] / 1e3:.0f} kPa: the band takes water
+(leak-off) but ends {1e3 * f['pattern_fracture_length_m']:.0f} mm from the port, short of the
+drained wall {1e3 * (R_WALL - R_PORT):.0f} mm away, so the injection system keeps
+pressurising. The fingering run's front stays compact at this grid (no viscous fingers: see
+the uncalibrated finding).
 """)
     return "\n".join(out)
 
