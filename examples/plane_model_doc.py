@@ -372,8 +372,7 @@ grows under refinement, 4.5, 5.6, 7.3 mm (changes 1.1, 1.7 mm), so it has not co
 grids, and it stays below the 5 grain diameters (10 mm) of the fracturing criterion: at 0.3 s
 the case is classified "fingering" on every grid. The slow test keeps its convergence assertion
 for the volumetric-deviatoric split and marks the spectral split's as a strict xfail with these
-numbers. The other sections above (verification 6's tables, the experiments) were computed
-with the volumetric-deviatoric split, before this change, and are not regenerated here.
+numbers. Every section of this page is computed with the default, spectral, split.
 """
 
 
