@@ -6,8 +6,16 @@ transmissibilities that differ by at most the step's growth factor. :class:`Reus
 SuperLU factorisation of an earlier matrix and solves the current one by GMRES preconditioned
 with it, to a relative residual ``rtol`` = 1e-14 of the right-hand side in the equilibrated rows
 (within ~1e-11 relative of the direct solve's P_inj; 1e-12 and 1e-13 left 2e-11), or twice
-the residual of the last direct solve where that is larger (on the default 200 x 128 grid a
-direct solve leaves ~1e-13 and GMRES cannot reach 1e-14). When GMRES needs more than
+the round-off a direct solve leaves where that is larger (on the default 200 x 128 grid a
+direct solve leaves ~1e-13 of ||b|| and GMRES cannot reach 1e-14). That round-off is carried
+from the last direct solve as its backward error ||b - A x|| / || |A| |x| + |b| ||, and scaled
+by the current || |A| |x0| + |b| ||: it is the residual's round-off, set by the size of the
+terms of A x, not by ||b||. (A floor relative to ||b|| let GMRES stop at 2.6e-6 of ||b|| in
+the first steps of the seeded-mode run on 128 x 64 cells, where ||b|| is 5e4 times smaller
+than at the next step while x is not: the solutions' non-axisymmetric error, ~1e-9 of P_inj,
+seeded grid-scale modes of the unstable front that became nonlinear and drove the measured
+mode 3 to 2.2 times the theory's growth, against 0.92 with direct solves; issue 18, test 3.)
+When GMRES needs more than
 ``refactor_after`` iterations the next solve factorises afresh (and is direct). Systems of
 fewer than ``REUSE_MIN_SIZE`` unknowns (grids below ~16 x 40) are always factorised: that
 costs less than 5 ms, and their solutions are the direct solve's (the axisymmetric-limit test
@@ -44,6 +52,12 @@ def factorise(A: sp.csc_matrix):
         return splu(A, permc_spec="COLAMD")
 
 
+def _roundoff_scale(A: sp.csc_matrix, x: np.ndarray, b: np.ndarray) -> float:
+    """|| |A| |x| + |b| ||: the size of the terms whose round-off makes up b - A x [b's unit]."""
+    absA = sp.csc_matrix((np.abs(A.data), A.indices, A.indptr), shape=A.shape)
+    return float(np.linalg.norm(absA @ np.abs(x) + np.abs(b)))
+
+
 class ReusedLU:
     """Solves a sequence of nearby sparse systems A x = b (same pattern), reusing one LU.
 
@@ -60,7 +74,7 @@ class ReusedLU:
         self.min_size = min_size
         self._lu = None
         self._stale = True
-        self._floor = 0.0  # relative residual of the last direct solve
+        self._floor = 0.0  # backward error of the last direct solve [-]
         self.factorisations = 0  # counters, read by the benchmark
         self.iterations = 0
         self.solves = 0
@@ -83,21 +97,22 @@ class ReusedLU:
         self.factorisations += 1
         self._stale = False
         x = self._lu.solve(b)
-        nb = float(np.linalg.norm(b))
-        if nb > 0.0:  # the residual a direct solve reaches: an iterative one need not beat it
-            self._floor = float(np.linalg.norm(b - A @ x)) / nb
+        scale = _roundoff_scale(A, x, b)
+        if scale > 0.0:  # the backward error a direct solve reaches: GMRES need not beat it
+            self._floor = float(np.linalg.norm(b - A @ x)) / scale
         return x
 
-    def _target(self) -> float:
-        """The relative residual an iterative solve stops at: ``rtol``, or twice the last
-        direct solve's if that is larger (large systems: the round-off of the residual)."""
-        return max(self.rtol, 2.0 * self._floor)
+    def _tolerance(self, A, b, x0) -> float:
+        """The residual norm an iterative solve stops at: ``rtol`` ||b||, or twice the last
+        direct solve's backward error times this system's round-off scale if larger."""
+        return max(self.rtol * float(np.linalg.norm(b)),
+                   2.0 * self._floor * _roundoff_scale(A, x0, b))
 
     def _iterate(self, A, b):
         lu = self._lu
         x0 = lu.solve(b)
-        nb = float(np.linalg.norm(b))
-        if nb == 0.0 or np.linalg.norm(b - A @ x0) <= self._target() * nb:
+        tol = self._tolerance(A, b, x0)
+        if tol == 0.0 or np.linalg.norm(b - A @ x0) <= tol:
             return x0, 0, True
         count = [0]
 
@@ -105,6 +120,6 @@ class ReusedLU:
             count[0] += 1
 
         x, info = gmres(A, b, x0=x0, M=LinearOperator(A.shape, lu.solve, dtype=float),
-                        rtol=self._target(), atol=0.0, restart=20, maxiter=MAX_ITERATIONS // 20,
+                        rtol=0.0, atol=tol, restart=20, maxiter=MAX_ITERATIONS // 20,
                         callback=counted, callback_type="pr_norm")
         return x, count[0], info == 0
