@@ -61,3 +61,28 @@ def test_small_systems_are_always_direct(rng):
     for k in range(3):
         solver.solve(_matrix(50, np.random.default_rng(k), 1.0), b)
     assert solver.factorisations == 3 and solver.iterations == 0
+
+
+def test_iterative_target_is_the_round_off_of_this_system(rng):
+    """The floor carried from a direct solve is its backward error, not its residual relative
+    to ||b||: after a system whose ||b|| is small against |A| |x| (its direct residual is 1e-7
+    of ||b||, all round-off), the next system, with ||b|| ~ |A| |x|, is solved to its own
+    direct residual, not left at 2e-7 of ||b|| (which gave 1e-3 relative error here, and
+    the seeded-mode run of issue 18 test 3 its grid-scale noise)."""
+    n = 300
+    main = np.full(n, 2.0)
+    main[0] = main[-1] = 1.0
+    lap = sp.diags([-np.ones(n - 1), main, -np.ones(n - 1)], [-1, 0, 1])  # singular (Neumann)
+    A1 = (lap + 1e-9 * sp.identity(n)).tocsc()
+    A2 = (lap + 1.5e-9 * sp.identity(n)).tocsc()
+    solver = ReusedLU(min_size=0)
+    b1 = A1 @ (1e7 + 1e-3 * rng.standard_normal(n))  # large x, small b
+    x1 = solver.solve(A1, b1)
+    assert np.linalg.norm(b1 - A1 @ x1) > 1e-9 * np.linalg.norm(b1)  # the case in question
+    b2 = A2 @ rng.standard_normal(n)
+    x2 = solver.solve(A2, b2)
+    x_ref = spsolve(A2, b2)
+    assert solver.factorisations == 1 and solver.iterations > 0  # GMRES ran on the old LU
+    assert np.linalg.norm(b2 - A2 @ x2) <= 4.0 * max(np.linalg.norm(b2 - A2 @ x_ref),
+                                                     1e-16 * np.linalg.norm(b2))
+    assert np.max(np.abs(x2 - x_ref)) <= 1e-7 * np.max(np.abs(x_ref))
