@@ -82,11 +82,13 @@ def _stability(res) -> str:
     lines = ["| grid (N x M) | steps | growth exponent / theory | error | order vs theory |",
              "|---|---|---|---|---|"]
     for k, row in enumerate(rows):
-        order = "" if k == 0 else f"{math.log2(e[k - 1] / e[k]):.2f}"
+        q = e[k - 1] / e[k] if k > 0 and e[k] != 0 else math.nan
+        order = "" if k == 0 else (f"{math.log2(q):.2f}" if q > 0 else "-")
         lines.append(f"| {row['cells']} x {row['cells_theta']} | {row['steps']} | "
                      f"{r[k]:.4f} | {e[k]:.3f} | {order} |")
-    p = math.log2((r[1] - r[0]) / (r[2] - r[1]))
-    rich = r[2] + (r[2] - r[1]) / (2.0**p - 1.0)
+    q = (r[1] - r[0]) / (r[2] - r[1]) if r[2] != r[1] else math.nan
+    p = math.log2(q) if q > 0 else math.nan  # nan: the changes do not fall
+    rich = r[2] + (r[2] - r[1]) / (2.0**p - 1.0) if p > 0 else math.nan
     return f"""
 ## Verification 3: flow off symmetry (a seeded angular mode of the front)
 
