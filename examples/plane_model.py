@@ -15,7 +15,7 @@ Run:  python examples/plane_model.py [stability] [convergence] [experiments] [sp
 - split: the damage split on a small fracturing case, once per ``damage_split``
   (examples/plane_damage_split.py); ~15 s of CPU.
 - phase: Fig. 10 from simulations, `photoporo phase-diagram plane` with :data:`PHASE_ARGS`
-  (55 runs at 16 x 32 cells, resumable), beside the radial model's own crossover.
+  (105 runs at 16 x 32 cells, resumable), beside the radial model's own crossover.
 - write: docs/plane_model.md from the cached results (each section caches its numbers as JSON
   in the work directory; a section not run reuses its cache).
 
@@ -202,10 +202,10 @@ def section_split(work: Path) -> list:
 
 
 # ---- Fig. 10 from simulations ----------------------------------------------------------------
-#: `photoporo phase-diagram plane` options of the section: 5 rates x 11 strengths (steps of
-#: 0.15); the strength range goes below the experiments' 0.37 to reach the radial model's
+#: `photoporo phase-diagram plane` options of the section: 5 rates x 21 strengths (steps of
+#: 0.075); the strength range goes below the experiments' 0.37 to reach the radial model's
 #: crossover (0.25-0.7)
-PHASE_ARGS = ["--q-points", "5", "--sigma-points", "11", "--sigma-range", "0.15", "1.65",
+PHASE_ARGS = ["--q-points", "5", "--sigma-points", "21", "--sigma-range", "0.15", "1.65",
               "--cells", "16", "--cells-theta", "32", "--workers", "1", "--quiet"]
 
 
