@@ -1,0 +1,81 @@
+"""The Fig. 10 section of docs/plane_model.md, from the cached results of
+``python examples/plane_model.py phase`` (rendered by examples/plane_model_doc.py)."""
+
+from __future__ import annotations
+
+PHASE_TEXT = """
+## Fig. 10 from simulations (`photoporo phase-diagram plane`)
+
+`python examples/plane_model.py phase`: `photoporo phase-diagram plane {args}`, every run at the
+paper's 300 kcSt oil, t_end = 100 mL/min / Q s, k0_heterogeneity 0.3, each classified by the
+pattern criterion above; {cpu:.0f} CPU s. Beside it, the radial model's own crossover: its
+maximum hoop effective stress at the port over K, sigma~'_t,max(q~) = A q~^B, fitted over its
+runs at the same oil and rates ({radial_n} runs at {radial_cells} cells): the radial model
+predicts fracturing where sigma~'_c < sigma~'_t,max(q~). The paper's crossover
+q~ = (38.67 C + 0.51)^6.0, with sigma~'_c = 28.23 C + 0.37, is defined for sigma~'_c >= 0.37
+only (C >= 0).
+
+![Fig. 10 from plane runs](figures/fig10_plane_phase_diagram.png)
+
+Pattern of each run (F fracturing, f fingering, - failed), rows sigma~'_c, columns q~:
+
+"""
+
+
+def _phase(res) -> str:
+    if not res:
+        return "\n## Fig. 10 from simulations\n\n(not run: `python examples/plane_model.py " \
+            "phase`)\n"
+    rf = res["fits"]["radial_model"]
+    out = [PHASE_TEXT.format(args=" ".join(res["args"]), cpu=res["cpu_s"],
+                             radial_n=rf["cases_used"], radial_cells=rf["cells"])]
+    rows = res["rows"]
+    qs = sorted({r["q_tilde"] for r in rows})
+    sig = sorted({r["sigma_tilde_c"] for r in rows})
+    A, B = rf["fit"]["A"], rf["fit"]["B"]
+    out.append("| sigma~'_c | " + " | ".join(f"{q:.3g}" for q in qs)
+               + " | simulated q~* | radial model's q~* | paper's q~* |")
+    out.append("|---" * (len(qs) + 4) + "|")
+    star = {p["sigma_tilde_c"]: p["q_tilde_star"] for p in res["fits"]["points"]}
+    for sv in sig:
+        cells = []
+        for q in qs:
+            r = next((r for r in rows if r["q_tilde"] == q and r["sigma_tilde_c"] == sv), None)
+            cells.append("-" if r is None or r["status"] != "ok"
+                         else ("F" if r["pattern"] == "fracturing" else "f"))
+        C = (sv - 0.37) / 28.23
+        paper = f"{(38.67 * C + 0.51) ** 6.0:.3g}" if C >= 0 else "(C < 0)"
+        sim = f"{star[sv]:.3g}" if sv in star else (
+            "all F" if set(cells) == {"F"} else "all f" if set(cells) == {"f"} else "mixed")
+        out.append(f"| {sv:.3g} | " + " | ".join(cells)
+                   + f" | {sim} | {(sv / A) ** (1.0 / B):.3g} | {paper} |")
+    fit = res["fits"]["fit"]
+    out.append("")
+    out.append(f"Radial model: sigma~'_t,max = {A:.3g} q~^{B:.3g} (95 % CI of B "
+               f"[{rf['fit']['B_ci'][0]:.3g}, {rf['fit']['B_ci'][1]:.3g}]), against the "
+               f"paper's 0.73 q~^0.17.")
+    if fit is None:
+        out.append(f"Simulated crossover: {len(star)} boundary point(s), too few for a fit "
+                   "(3 needed).")
+    else:
+        out.append(f"Simulated crossover: sigma~'_c* = {fit['A']:.3g} q~*^{fit['B']:.3g} "
+                   f"through {fit['n']} boundary points (95 % CI of B [{fit['B_ci'][0]:.3g}, "
+                   f"{fit['B_ci'][1]:.3g}]).")
+        ratio = fit["A"] / A * 10.0 ** (fit["B"] - B)  # at q~ = 10
+        out.append(f"""
+**Finding.** At q~ = 10 the strength below which the plane runs fracture is {ratio:.2f} of
+the radial model's hoop stress at the port, and {fit['A'] * 10 ** fit['B']
+                                                 / (0.73 * 10 ** 0.17):.2f} of the paper's
+crossover. The exponents agree with the radial model's within the (wide) interval. So no
+two-dimensional stress concentration lets stronger packs fracture than the radial model's
+onset predicts: the plane runs need packs weaker than that onset, likely because their
+criterion is a broken band running 5 grain diameters from the port, not the first damage,
+and because no fingers form whose tips would concentrate the stress (the invasion stays
+compact, section "Finding" above). Both lie far below the paper's crossover, for the
+reason of the Fig. 9b finding (docs/reproduction.md: the model's hoop stress at the port is
+about half the paper's fit). Caveat: these runs are at 16 x 32 cells, and verification 6
+shows the fracture length of the spectral split still growing under refinement, so the
+simulated boundary may move to slower rates on finer grids; the radial curve is converged
+(200 cells).""")
+    out.append("")
+    return "\n".join(out)
