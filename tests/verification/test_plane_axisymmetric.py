@@ -2,11 +2,11 @@
 
 With k0_heterogeneity = 0, fracture = "off" and no dispersion, the plane model's discrete
 equations on each ray are the radial model's with ``coupling="sequential"`` (same radial grid,
-same split, same step control): its stress-divergence force balance reduces, for
-theta-independent data and uniform moduli, to the radial model's (lambda + 2G) eps_kk - b p
-balance (the midpoint form is exact for the Lame solution), its face transmissibilities are the
-radial ones times dtheta, and its transport is the radial transport on each ray. The runs then
-take the same steps and agree to round-off.
+same split, same step control with the radial model's measure of the split's error): its
+stress-divergence force balance reduces, for theta-independent data and uniform moduli, to the
+radial model's (lambda + 2G) eps_kk - b p balance (the midpoint form is exact for the Lame
+solution), its face transmissibilities are the radial ones times dtheta, and its transport is
+the radial transport on each ray. The runs then take the same steps and agree to round-off.
 """
 
 from __future__ import annotations
@@ -17,6 +17,7 @@ import pytest
 from photoporo.model.time_loop import Simulator
 from photoporo.parameters import Numerics, Parameters
 from photoporo.plane.run import run_plane
+from photoporo.plane.stepper import PlaneStepper
 
 
 @pytest.fixture(scope="module")
@@ -24,7 +25,10 @@ def runs():
     prm = Parameters.paper(dispersion_length=0.0)
     kw = dict(cells=16, t_end=2.2, output_interval=0.55, coupling="sequential", engine="numpy")
     radial = Simulator(prm, Numerics(**kw)).run()
-    plane = run_plane(prm, Numerics(**kw, geometry="plane", cells_theta=4))
+    num = Numerics(**kw, geometry="plane", cells_theta=4)
+    # the radial model's measure of the split's error, so both take the same steps (the
+    # plane model's default measures the same error differently: PlaneStepper.split_error)
+    plane = run_plane(prm, num, stepper=PlaneStepper(prm, num.resolved(prm), split_estimate="flux"))
     return radial, plane
 
 

@@ -74,16 +74,21 @@ class CohesiveDamage:
     def local_damage(self, H, *, tol: float = 1e-13, iterations: int = 200) -> np.ndarray:
         """The homogeneous solution g'(d) H + 2 c1 (1 - d) = 0 in [0, 1) (bisection) [-]."""
         H = np.asarray(H, dtype=float)
-        lo, hi = np.zeros_like(H), np.full_like(H, D_MAX)
+        out = np.zeros_like(H)
+        driven = H > self.H0 * (1.0 + 1e-14)  # elsewhere d = 0
+        if not driven.any():
+            return out
+        Hd = H[driven]  # every interval halves at each pass: the passes are the same for all
+        lo, hi = np.zeros_like(Hd), np.full_like(Hd, D_MAX)
         for _ in range(iterations):
             mid = 0.5 * (lo + hi)
-            f = self.dg(mid)[0] * H + 2.0 * self.c1 * (1.0 - mid)
+            f = self.dg(mid)[0] * Hd + 2.0 * self.c1 * (1.0 - mid)
             lo = np.where(f < 0.0, mid, lo)  # still driven: d is larger
             hi = np.where(f < 0.0, hi, mid)
             if np.max(hi - lo) < tol:
                 break
-        out = 0.5 * (lo + hi)
-        return np.where(H <= self.H0 * (1.0 + 1e-14), 0.0, out)
+        out[driven] = 0.5 * (lo + hi)
+        return out
 
     def solve(self, H, d_old, area, laplacian: sp.csr_matrix, *, tol: float = 1e-9,
               max_iterations: int = 50):
@@ -95,10 +100,10 @@ class CohesiveDamage:
         Converged when that residual is below ``tol`` or the Newton update below 1e-13 (the
         round-off floor of the residual).
         """
-        d = np.maximum(d_old, np.minimum(self.local_damage(H), D_MAX))
         active = H > self.H0 * (1.0 + 1e-12)
         if not active.any() and not np.any(d_old > 0.0):
             return np.array(d_old, dtype=float), 0, 0.0, True
+        d = np.maximum(d_old, np.minimum(self.local_damage(H), D_MAX))
         scale = area * 2.0 * self.c1
         res = math.inf
         for it in range(1, max_iterations + 1):

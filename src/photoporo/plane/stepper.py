@@ -7,9 +7,9 @@ when the step fails, so it retries smaller) and the queries a controller needs:
 A step is the paper's split, as the radial model's
 ``coupling="sequential"``: (1) p, u, P_inj with S_w and damage frozen (:mod:`.flow`),
 (2) water transport with p, u fixed (:mod:`.transport`), the splitting error measured by
-solving (1) again with the new saturation, (3) with ``fracture="phase-field"`` the damage
-(:mod:`.damage`) from the new strains, which degrades the stiffness and raises the
-permeability of the next step (staggered).
+solving (1) again with the new saturation (:meth:`PlaneStepper.split_error`), (3) with
+``fracture="phase-field"`` the damage (:mod:`.damage`) from the new strains, which degrades
+the stiffness and raises the permeability of the next step (staggered).
 """
 
 from __future__ import annotations
@@ -34,6 +34,7 @@ from .transport import PlaneTransport
 RESIDUAL_STIFFNESS = 1e-3  # k_res: a broken cell keeps this fraction of its tensile stiffness
 MAX_DAMAGE_CHANGE = 0.5  # largest damage change of a cell in one accepted step [-]
 FLIP_FLOOR = 1e-9  # relative size below which a flux's direction is not re-iterated
+SPLIT_ESTIMATES = ("water-residual", "flux")  # measures of the split's saturation error
 
 
 @dataclass
@@ -61,9 +62,19 @@ class PlaneState:
 
 
 class PlaneStepper:
-    """The plane model's step for a parameter set and numerical settings."""
+    """The plane model's step for a parameter set and numerical settings.
 
-    def __init__(self, params: Parameters, numerics: Numerics) -> None:
+    ``split_estimate`` is the measure of the split's saturation error (:meth:`split_error`):
+    ``"water-residual"`` (the default) or ``"flux"``, the radial model's (the axisymmetric-limit
+    test compares the two models step by step with it).
+    """
+
+    def __init__(self, params: Parameters, numerics: Numerics, *,
+                 split_estimate: str = "water-residual") -> None:
+        if split_estimate not in SPLIT_ESTIMATES:
+            msg = f"split_estimate = {split_estimate!r}; valid: {', '.join(SPLIT_ESTIMATES)}"
+            raise ValueError(msg)
+        self.split_estimate = split_estimate
         self.params, self.num = params, numerics
         self.grid = g = PolarGrid(params.r0, params.R, numerics.cells, numerics.cells_theta)
         self.ops = MechanicsOperators(g)
@@ -210,6 +221,36 @@ class PlaneStepper:
             raise ModelValidityError(msg)
         raise StepRejected("storage coefficient phi + d zeta <= 0", float(c.min()), 0.5)
 
+    def split_error(self, st: PlaneState, dt: float, sol, sol2, S: np.ndarray,
+                    phi_star: np.ndarray) -> float:
+        """The split's saturation error of a step [-]: sub-problem 1 solved with the mobilities
+        of S^n (``sol``) and again with those of the transported S (``sol2``).
+
+        ``"water-residual"``: the largest |R_c| / (A_c phi*_c) of the water balance at S with
+        ``sol2``'s fluxes, dispersion and storage change (``sol``'s make it zero), the explicit
+        estimate of the change of S_c that re-solving the transport with them would make. On the
+        fracturing case (32 x 64 to 1.2 s, 873 steps) it was 0.94-1.0 (median 0.97) times that
+        change, computed by re-solving. ``"flux"``, the radial model's, dt sum_faces |dF| /
+        (A_c phi*_c), bounds it by counting every face's change of the *total* flux: in the crack
+        band, water-filled (f_w ~ 1) and carrying most of the flow, the changes in and out
+        cancel and leave S unchanged, but it counts them, and was a median 3.6 times the
+        change (up to 10 times in the band), which limited the steps after fracturing.
+        """
+        g = self.grid
+        if self.split_estimate == "flux":
+            dFr, dFt = np.abs(sol2.F_r - sol.F_r), np.abs(sol2.F_t - sol.F_t)
+            around = dFr[:-1] + dFr[1:] + dFt + np.roll(dFt, 1, axis=1)
+            return float(np.max(dt * around / (g.area * phi_star)))
+        prm = self.params
+        eps2 = self.ops.volumetric_strain(sol2.u).reshape(g.N, g.M)
+        dzeta2 = prm.b * (eps2 - st.eps) + (sol2.p.reshape(g.N, g.M) - st.p) / prm.M
+        Dr, Dt = self.transport.dispersion(sol2.F_r, sol2.F_t, self.trans,
+                                           prm.dispersion_length)
+        err = self.transport.saturation_error(S=S, S_old=st.S, F_r=sol2.F_r, F_t=sol2.F_t,
+                                              Dr=Dr, Dt=Dt, dt=dt, phi_star=phi_star,
+                                              dzeta=dzeta2)
+        return float(np.max(err))
+
     def step(self, st: PlaneState, dt: float) -> PlaneState:
         """One split step from ``st`` over ``dt`` [s]; raises :class:`StepRejected`."""
         prm, g = self.params, self.grid
@@ -242,9 +283,7 @@ class PlaneStepper:
                 raise StepRejected("transport Newton did not converge", tr.residual, 0.25)
             # splitting error: sub-problem 1 again with the new mobilities (as the radial split)
             sol2, sign2_r, sign2_t = self._pressure(st, dt, tr.S, sign_r, sign_t)
-            dFr, dFt = np.abs(sol2.F_r - sol.F_r), np.abs(sol2.F_t - sol.F_t)
-            around = dFr[:-1] + dFr[1:] + dFt + np.roll(dFt, 1, axis=1)
-            split_S = float(np.max(dt * around / (g.area * phi_star)))
+            split_S = self.split_error(st, dt, sol, sol2, tr.S, phi_star)
             split_P = abs(sol2.P_inj - sol.P_inj) / max(abs(sol.P_inj), self.P_floor)
             if max(split_S, split_P) <= self.num.coupling_tol or \
                     k == self.num.max_coupling_iterations:

@@ -84,6 +84,26 @@ class PlaneTransport:
         div[self.wall] += FwN
         return Vphi * (S - S_old) + S * Vdz + dt * div
 
+    @staticmethod
+    def _faces(F_r, F_t, Dr, Dt):
+        Fi = np.concatenate([F_r[1:-1].ravel(), F_t.ravel()])
+        Dc = (np.zeros_like(Fi) if Dr is None or Dt is None
+              else np.concatenate([Dr.ravel(), Dt.ravel()]))
+        return Fi, Dc, F_r[0], F_r[-1]
+
+    def saturation_error(self, *, S, S_old, F_r, F_t, Dr, Dt, dt, phi_star, dzeta):
+        """|R_c| / (A_c phi*_c) [-], flat: the water balance's residual at the saturation ``S``
+        (the solution for other fluxes) with these fluxes F, dispersion D and storage change
+        dzeta, as a saturation: the explicit estimate of the change of S_c that solving the
+        transport with them would make (all cell arrays (N, M))."""
+        A = self.A.ravel()
+        Fi, Dc, F0, FN = self._faces(F_r, F_t, Dr, Dt)
+        S = S.ravel()
+        Fw, _, _, Fw0, _, FwN, _ = self._fluxes(S, Fi, Dc, F0, FN)
+        R = self._residual(S, S_old.ravel(), A * phi_star.ravel(), A * dzeta.ravel(), dt,
+                           Fw, Fw0, FwN)
+        return np.abs(R) / (A * np.maximum(phi_star.ravel(), 1e-300))
+
     def solve(self, *, S_old, F_r, F_t, Dr, Dt, dt, phi_star, dzeta, S_guess=None):
         """One implicit step; all cell arrays (N, M). Returns :class:`PlaneTransportResult`."""
         shape = S_old.shape
@@ -94,10 +114,7 @@ class PlaneTransport:
         scale = A * np.maximum(phi_star.ravel(), 1e-300)
         S_old = S_old.ravel()
         S = (S_old if S_guess is None else S_guess.ravel()).copy()
-        Fi = np.concatenate([F_r[1:-1].ravel(), F_t.ravel()])
-        Dc = (np.zeros_like(Fi) if Dr is None or Dt is None
-              else np.concatenate([Dr.ravel(), Dt.ravel()]))
-        F0, FN = F_r[0], F_r[-1]
+        Fi, Dc, F0, FN = self._faces(F_r, F_t, Dr, Dt)
         S_infl = self.kr.S_inflection
         fa, fb = self.fa, self.fb
         res = np.inf
