@@ -22,9 +22,9 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.linalg import spsolve
 
 from ..model.transport import RelativePermeability
+from .linear_solver import solve_transport
 
 
 @dataclass
@@ -134,7 +134,7 @@ class PlaneTransport:
             cols = np.concatenate([np.arange(n), up, up, fa, fb, fa, fb])
             vals = np.concatenate([diag, d, -d, e, -e, -e, e])
             J = sp.csc_matrix((vals, (rows, cols)), shape=(n, n))
-            dS = spsolve(J, -R)
+            dS = solve_transport(J, -R)
             if not np.all(np.isfinite(dS)):
                 break
             dS = np.clip(dS, -self.max_change, self.max_change)
