@@ -2,22 +2,29 @@
 
 The case is the paper's fracturing experiment (Table 1, Q = 100 mL/min, 300 kcSt, C = 1.2 %:
 sigma_c from the paper's fit, :func:`photoporo.plane.damage.sigma_c_from_polymer`), with
-k0_heterogeneity = 0.3 and fracture = "phase-field".
+k0_heterogeneity = 0.3 and fracture = "phase-field"; ``--sigma-c 70e3 --heterogeneity 0.1`` is
+the README's plane case (which fractures from ~0.2 s).
 
 Part 1, for each grid of ``--grids`` (cells x cells_theta): ``--steps`` steps from t = 0 with
 dt = 1e-3 s; CPU seconds (``time.process_time``: the machine is shared) per step, per step and
 cell, and the parts of a step: sub-problem 1 (:mod:`photoporo.plane.flow`, solved by
 :mod:`photoporo.plane.linear_solver`), the transport Newton, the damage solve, the sub-problem
-1 solves per step, and the fitted growth of the step cost with the cell count.
+1 solves per step, and the fitted growth of the step cost with the cell count. Then
+``--memory-grid`` (default: the default grid, 200 x 128) builds its stepper and takes two steps:
+the peak resident memory of the process (``ru_maxrss``: the LU factors are not Python objects, so
+tracemalloc would not see them) is then that grid's, the largest.
 
 Part 2, for each grid of ``--run-grids``: the real loop (:func:`photoporo.plane.run.run_plane`,
 the package's step controller) to ``--run-t-end`` seconds, with the linear solver's counters
-(factorisations, GMRES iterations per solve), CPU time and the peak resident memory of the
-process; ``--direct`` factorises at every solve instead (the reference, for the comparison).
+(factorisations, GMRES iterations per solve), CPU time per step and per cell-step, and with two
+or more grids the growth of the run's cost and step count with the cell count; ``--direct``
+factorises at every solve instead (the reference, for the comparison). The default (part 1 and
+the memory grid, no runs) takes about a minute of CPU; runs to 6 s take many minutes.
 
 Run:  PYTHONPATH=src python benchmarks/bench_plane.py [--grids 16x32,32x64,64x128] [--steps 5]
-          [--run-grids 32x64 --run-t-end 0.5] [--direct] [--passes 3]
-          [--split spectral|volumetric-deviatoric] [--sigma-c PA]
+          [--memory-grid 200x128] [--run-grids 16x32,32x64 --run-t-end 0.5] [--direct]
+          [--passes 3] [--split spectral|volumetric-deviatoric] [--sigma-c PA]
+          [--heterogeneity CV]
 """
 
 from __future__ import annotations
@@ -75,11 +82,12 @@ _wrap(dmg.CohesiveDamage, "solve", "damage")
 
 SPLIT = {"damage_split": "spectral"}  # set by --split
 SIGMA_C: list = []  # set by --sigma-c
+HETEROGENEITY = {"k0_heterogeneity": 0.3}  # set by --heterogeneity
 
 
 def case(N: int, M: int, **num) -> tuple[Parameters, Numerics]:
     """The paper's fracturing case (C = 1.2 %) on an N x M grid."""
-    prm = Parameters.paper(k0_heterogeneity=0.3, fracture="phase-field", **SPLIT)
+    prm = Parameters.paper(fracture="phase-field", **HETEROGENEITY, **SPLIT)
     prm = prm.replace(sigma_c=SIGMA_C[0] if SIGMA_C else sigma_c_from_polymer(0.012, prm.K))
     return prm, Numerics(cells=N, cells_theta=M, geometry="plane", **num).resolved(prm)
 
@@ -113,7 +121,18 @@ def bench_grid(N: int, M: int, steps: int, direct: bool) -> dict:
             "solves_per_step": COUNTS.get("flow", 0) / steps}
 
 
-def bench_run(N: int, M: int, t_end: float, direct: bool, passes: int = 1) -> None:
+def bench_memory(N: int, M: int) -> None:
+    """Builds the N x M stepper, takes two steps; prints the process's peak resident memory."""
+    prm, num = case(N, M)
+    t0 = time.process_time()
+    stp = PlaneStepper(prm, num)
+    st = stp.step(stp.initial_state(), 1e-3)
+    stp.step(st, 1e-3)
+    print(f"memory grid {N}x{M} ({3 * N * M + 1} unknowns): two steps "
+          f"{time.process_time() - t0:.1f} CPU s, peak RSS of the process {_rss_mb():.0f} MB")
+
+
+def bench_run(N: int, M: int, t_end: float, direct: bool, passes: int = 1) -> dict:
     prm, num = case(N, M, t_end=t_end, output_interval=t_end, max_coupling_iterations=passes)
     stp = stepper(prm, num, direct)
     TIMERS.clear()
@@ -129,13 +148,17 @@ def bench_run(N: int, M: int, t_end: float, direct: bool, passes: int = 1) -> No
           f"steps, {rec.rejected_steps} rejected, {cpu:.1f} CPU s ({cpu / max(rec.steps, 1):.3f}"
           f" s/step; sub-problem 1 {TIMERS.get('flow', 0.0):.1f} s), {s.solves} solves, "
           f"{s.factorisations} factorisations, {s.iterations / max(s.solves, 1):.1f} GMRES "
-          f"iterations/solve; peak RSS {rss:.0f} MB")
+          f"iterations/solve; {1e6 * cpu / max(rec.steps, 1) / (N * M):.1f} us/cell/step; "
+          f"peak RSS {rss:.0f} MB")
+    return {"cells": N * M, "cpu": cpu, "steps": rec.steps}
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--grids", default="16x32,32x64,64x128")
     ap.add_argument("--steps", type=int, default=5)
+    ap.add_argument("--memory-grid", default="200x128",
+                    help="grid whose peak memory is measured ('' for none)")
     ap.add_argument("--run-grids", default="", help="grids run by the real loop, e.g. 32x64")
     ap.add_argument("--run-t-end", type=float, default=0.5, help="end time of those runs [s]")
     ap.add_argument("--direct", action="store_true", help="factorise at every solve")
@@ -143,8 +166,10 @@ def main() -> None:
     ap.add_argument("--split", default="spectral", help="damage_split of the case")
     ap.add_argument("--sigma-c", type=float, default=None,
                     help="sigma_c [Pa] instead of the paper's fit at C = 1.2 %%")
+    ap.add_argument("--heterogeneity", type=float, default=0.3, help="k0_heterogeneity [-]")
     args = ap.parse_args()
     SPLIT["damage_split"] = args.split
+    HETEROGENEITY["k0_heterogeneity"] = args.heterogeneity
     if args.sigma_c is not None:
         SIGMA_C.append(args.sigma_c)
     rows = [bench_grid(*map(int, g.split("x")), args.steps, args.direct)
@@ -164,9 +189,15 @@ def main() -> None:
         c = np.log([r["cells"] for r in rows])
         s = np.log([r["step_s"] for r in rows])
         print(f"cost per step grows as cells^{np.polyfit(c, s, 1)[0]:.2f}")
-    for g in args.run_grids.split(","):
-        if g:
-            bench_run(*map(int, g.split("x")), args.run_t_end, args.direct, args.passes)
+    if args.memory_grid:
+        bench_memory(*map(int, args.memory_grid.split("x")))
+    runs = [bench_run(*map(int, g.split("x")), args.run_t_end, args.direct, args.passes)
+            for g in args.run_grids.split(",") if g]
+    if len(runs) >= 2:
+        c = np.log([r["cells"] for r in runs])
+        grow = [np.polyfit(c, np.log([r[k] for r in runs]), 1)[0] for k in ("cpu", "steps")]
+        print(f"runs to {args.run_t_end:g} s: CPU grows as cells^{grow[0]:.2f}, "
+              f"steps as cells^{grow[1]:.2f}")
 
 
 if __name__ == "__main__":

@@ -221,6 +221,13 @@ class PlaneStepper:
             raise ModelValidityError(msg)
         raise StepRejected("storage coefficient phi + d zeta <= 0", float(c.min()), 0.5)
 
+    def _storage_change(self, st: PlaneState, sol):
+        """(eps_kk, p, d zeta = b d eps_kk + d p / M) of the cells after ``sol`` (N, M)."""
+        g, prm = self.grid, self.params
+        eps = self.ops.volumetric_strain(sol.u).reshape(g.N, g.M)
+        p = sol.p.reshape(g.N, g.M)
+        return eps, p, prm.b * (eps - st.eps) + (p - st.p) / prm.M
+
     def split_error(self, st: PlaneState, dt: float, sol, sol2, S: np.ndarray,
                     phi_star: np.ndarray) -> float:
         """The split's saturation error of a step [-]: sub-problem 1 solved with the mobilities
@@ -229,23 +236,22 @@ class PlaneStepper:
         ``"water-residual"``: the largest |R_c| / (A_c phi*_c) of the water balance at S with
         ``sol2``'s fluxes, dispersion and storage change (``sol``'s make it zero), the explicit
         estimate of the change of S_c that re-solving the transport with them would make. On the
-        fracturing case (32 x 64 to 1.2 s, 873 steps) it was 0.94-1.0 (median 0.97) times that
-        change, computed by re-solving. ``"flux"``, the radial model's, dt sum_faces |dF| /
-        (A_c phi*_c), bounds it by counting every face's change of the *total* flux: in the crack
-        band, water-filled (f_w ~ 1) and carrying most of the flow, the changes in and out
-        cancel and leave S unchanged, but it counts them, and was a median 3.6 times the
-        change (up to 10 times in the band), which limited the steps after fracturing.
+        README's fracturing case (32 x 64 to 1.2 s, 753 steps with an error above 1e-4) that
+        change, computed by re-solving, was 0.39-0.99 (median 0.97) times this estimate: never
+        above it. ``"flux"``, the radial model's, dt sum_faces |dF| / (A_c phi*_c), bounds it by
+        counting every face's change of the *total* flux: in the crack band, water-filled
+        (f_w ~ 1) and carrying most of the flow, the changes in and out cancel and leave S
+        unchanged, but it counts them; it was a median 3.6 times the change (95th percentile
+        16, largest 29), and bounded the steps after fracturing.
         """
         g = self.grid
         if self.split_estimate == "flux":
             dFr, dFt = np.abs(sol2.F_r - sol.F_r), np.abs(sol2.F_t - sol.F_t)
             around = dFr[:-1] + dFr[1:] + dFt + np.roll(dFt, 1, axis=1)
             return float(np.max(dt * around / (g.area * phi_star)))
-        prm = self.params
-        eps2 = self.ops.volumetric_strain(sol2.u).reshape(g.N, g.M)
-        dzeta2 = prm.b * (eps2 - st.eps) + (sol2.p.reshape(g.N, g.M) - st.p) / prm.M
+        _, _, dzeta2 = self._storage_change(st, sol2)
         Dr, Dt = self.transport.dispersion(sol2.F_r, sol2.F_t, self.trans,
-                                           prm.dispersion_length)
+                                           self.params.dispersion_length)
         err = self.transport.saturation_error(S=S, S_old=st.S, F_r=sol2.F_r, F_t=sol2.F_t,
                                               Dr=Dr, Dt=Dt, dt=dt, phi_star=phi_star,
                                               dzeta=dzeta2)
@@ -269,9 +275,7 @@ class PlaneStepper:
         S_it, newton = st.S, 0
         accel = Anderson(depth=2)
         for k in range(1, self.num.max_coupling_iterations + 1):
-            eps = self.ops.volumetric_strain(sol.u).reshape(g.N, g.M)
-            p = sol.p.reshape(g.N, g.M)
-            dzeta = prm.b * (eps - st.eps) + (p - st.p) / prm.M
+            eps, p, dzeta = self._storage_change(st, sol)
             self._check_storage(phi_star + dzeta, st.t + dt)
             Dr, Dt = self.transport.dispersion(sol.F_r, sol.F_t, self.trans,
                                                prm.dispersion_length)
