@@ -24,7 +24,7 @@ the memory grid, no runs) takes about a minute of CPU; runs to 6 s take many min
 Run:  PYTHONPATH=src python benchmarks/bench_plane.py [--grids 16x32,32x64,64x128] [--steps 5]
           [--memory-grid 200x128] [--run-grids 16x32,32x64 --run-t-end 0.5] [--direct]
           [--passes 3] [--split spectral|volumetric-deviatoric] [--sigma-c PA]
-          [--heterogeneity CV]
+          [--heterogeneity CV] [--split-estimate flux|water-residual]
 """
 
 from __future__ import annotations
@@ -83,6 +83,7 @@ _wrap(dmg.CohesiveDamage, "solve", "damage")
 SPLIT = {"damage_split": "spectral"}  # set by --split
 SIGMA_C: list = []  # set by --sigma-c
 HETEROGENEITY = {"k0_heterogeneity": 0.3}  # set by --heterogeneity
+ESTIMATE = {"split_estimate": "flux"}  # set by --split-estimate
 
 
 def case(N: int, M: int, **num) -> tuple[Parameters, Numerics]:
@@ -93,7 +94,7 @@ def case(N: int, M: int, **num) -> tuple[Parameters, Numerics]:
 
 
 def stepper(prm: Parameters, num: Numerics, direct: bool) -> PlaneStepper:
-    stp = PlaneStepper(prm, num)
+    stp = PlaneStepper(prm, num, **ESTIMATE)
     stp.fm.solver.reuse = not direct
     return stp
 
@@ -167,9 +168,12 @@ def main() -> None:
     ap.add_argument("--sigma-c", type=float, default=None,
                     help="sigma_c [Pa] instead of the paper's fit at C = 1.2 %%")
     ap.add_argument("--heterogeneity", type=float, default=0.3, help="k0_heterogeneity [-]")
+    ap.add_argument("--split-estimate", default="flux",
+                    help="PlaneStepper's measure of the split error: flux or water-residual")
     args = ap.parse_args()
     SPLIT["damage_split"] = args.split
     HETEROGENEITY["k0_heterogeneity"] = args.heterogeneity
+    ESTIMATE["split_estimate"] = args.split_estimate
     if args.sigma_c is not None:
         SIGMA_C.append(args.sigma_c)
     rows = [bench_grid(*map(int, g.split("x")), args.steps, args.direct)

@@ -1,6 +1,6 @@
 """The plane split's measure of its saturation error (PlaneStepper.split_error).
 
-The default, "water-residual", is the water balance's residual at the transported saturation
+"water-residual" is the water balance's residual at the transported saturation
 with the re-solved sub-problem 1, over A phi*: zero when the re-solve changes nothing, and the
 explicit estimate of the saturation change that re-solving the transport would make, which is
 checked here against that change computed by re-solving (an independent computation).
@@ -20,7 +20,7 @@ def split_step():
     """One split step of a 8 x 16 heterogeneous case with a moving front, as the stepper's."""
     prm = Parameters.paper(k0_heterogeneity=0.2, heterogeneity_seed=3)
     num = Numerics(cells=8, cells_theta=16, geometry="plane").resolved(prm)
-    stp = PlaneStepper(prm, num)
+    stp = PlaneStepper(prm, num, split_estimate="water-residual")
     st = stp.initial_state()
     for _ in range(30):
         st = stp.step(st, 2e-3)

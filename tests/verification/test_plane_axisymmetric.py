@@ -26,8 +26,8 @@ def runs():
     kw = dict(cells=16, t_end=2.2, output_interval=0.55, coupling="sequential", engine="numpy")
     radial = Simulator(prm, Numerics(**kw)).run()
     num = Numerics(**kw, geometry="plane", cells_theta=4)
-    # the radial model's measure of the split's error, so both take the same steps (the
-    # plane model's default measures the same error differently: PlaneStepper.split_error)
+    # the radial model's measure of the split's error (the plane model's default), so both
+    # take the same steps ("water-residual" measures it differently: PlaneStepper.split_error)
     plane = run_plane(prm, num, stepper=PlaneStepper(prm, num.resolved(prm), split_estimate="flux"))
     return radial, plane
 

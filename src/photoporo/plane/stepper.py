@@ -34,7 +34,7 @@ from .transport import PlaneTransport
 RESIDUAL_STIFFNESS = 1e-3  # k_res: a broken cell keeps this fraction of its tensile stiffness
 MAX_DAMAGE_CHANGE = 0.5  # largest damage change of a cell in one accepted step [-]
 FLIP_FLOOR = 1e-9  # relative size below which a flux's direction is not re-iterated
-SPLIT_ESTIMATES = ("water-residual", "flux")  # measures of the split's saturation error
+SPLIT_ESTIMATES = ("flux", "water-residual")  # measures of the split's saturation error
 
 
 @dataclass
@@ -65,12 +65,16 @@ class PlaneStepper:
     """The plane model's step for a parameter set and numerical settings.
 
     ``split_estimate`` is the measure of the split's saturation error (:meth:`split_error`):
-    ``"water-residual"`` (the default) or ``"flux"``, the radial model's (the axisymmetric-limit
-    test compares the two models step by step with it).
+    ``"flux"`` (the default, the radial model's) or ``"water-residual"`` (fewer steps after
+    fracturing: 418 against 634 on the README case at 64 x 128 to 0.3 s). Not the default yet:
+    with it the coarsest grid of the fracturing convergence test (8 x 16) gives its
+    time-converged fracture length at 0.3 s, 4.5 mm (also "flux"'s with coupling_tol <= 0.005),
+    where "flux" at coupling_tol = 0.01 gives 2.25 mm, and the test's 2.25, 4.5, 5.6 mm on
+    8 x 16, 16 x 32, 32 x 64 cells become 4.5, 4.5, 5.6 mm: not converging on these grids.
     """
 
     def __init__(self, params: Parameters, numerics: Numerics, *,
-                 split_estimate: str = "water-residual") -> None:
+                 split_estimate: str = "flux") -> None:
         if split_estimate not in SPLIT_ESTIMATES:
             msg = f"split_estimate = {split_estimate!r}; valid: {', '.join(SPLIT_ESTIMATES)}"
             raise ValueError(msg)
