@@ -7,9 +7,9 @@ when the step fails, so it retries smaller) and the queries a controller needs:
 A step is the paper's split, as the radial model's
 ``coupling="sequential"``: (1) p, u, P_inj with S_w and damage frozen (:mod:`.flow`),
 (2) water transport with p, u fixed (:mod:`.transport`), the splitting error measured by
-solving (1) again with the new saturation, (3) with ``fracture="phase-field"`` the damage
-(:mod:`.damage`) from the new strains, which degrades the stiffness and raises the
-permeability of the next step (staggered).
+solving (1) again with the new saturation (:meth:`PlaneStepper.split_error`), (3) with
+``fracture="phase-field"`` the damage (:mod:`.damage`) from the new strains, which degrades
+the stiffness and raises the permeability of the next step (staggered).
 """
 
 from __future__ import annotations
@@ -34,6 +34,7 @@ from .transport import PlaneTransport
 RESIDUAL_STIFFNESS = 1e-3  # k_res: a broken cell keeps this fraction of its tensile stiffness
 MAX_DAMAGE_CHANGE = 0.5  # largest damage change of a cell in one accepted step [-]
 FLIP_FLOOR = 1e-9  # relative size below which a flux's direction is not re-iterated
+SPLIT_ESTIMATES = ("flux", "water-residual")  # measures of the split's saturation error
 
 
 @dataclass
@@ -61,9 +62,23 @@ class PlaneState:
 
 
 class PlaneStepper:
-    """The plane model's step for a parameter set and numerical settings."""
+    """The plane model's step for a parameter set and numerical settings.
 
-    def __init__(self, params: Parameters, numerics: Numerics) -> None:
+    ``split_estimate`` is the measure of the split's saturation error (:meth:`split_error`):
+    ``"flux"`` (the default, the radial model's) or ``"water-residual"`` (fewer steps after
+    fracturing: 418 against 634 on the README case at 64 x 128 to 0.3 s). Not the default yet:
+    with it the coarsest grid of the fracturing convergence test (8 x 16) gives its
+    time-converged fracture length at 0.3 s, 4.5 mm (also "flux"'s with coupling_tol <= 0.005),
+    where "flux" at coupling_tol = 0.01 gives 2.25 mm, and the test's 2.25, 4.5, 5.6 mm on
+    8 x 16, 16 x 32, 32 x 64 cells become 4.5, 4.5, 5.6 mm: not converging on these grids.
+    """
+
+    def __init__(self, params: Parameters, numerics: Numerics, *,
+                 split_estimate: str = "flux") -> None:
+        if split_estimate not in SPLIT_ESTIMATES:
+            msg = f"split_estimate = {split_estimate!r}; valid: {', '.join(SPLIT_ESTIMATES)}"
+            raise ValueError(msg)
+        self.split_estimate = split_estimate
         self.params, self.num = params, numerics
         self.grid = g = PolarGrid(params.r0, params.R, numerics.cells, numerics.cells_theta)
         self.ops = MechanicsOperators(g)
@@ -210,6 +225,42 @@ class PlaneStepper:
             raise ModelValidityError(msg)
         raise StepRejected("storage coefficient phi + d zeta <= 0", float(c.min()), 0.5)
 
+    def _storage_change(self, st: PlaneState, sol):
+        """(eps_kk, p, d zeta = b d eps_kk + d p / M) of the cells after ``sol`` (N, M)."""
+        g, prm = self.grid, self.params
+        eps = self.ops.volumetric_strain(sol.u).reshape(g.N, g.M)
+        p = sol.p.reshape(g.N, g.M)
+        return eps, p, prm.b * (eps - st.eps) + (p - st.p) / prm.M
+
+    def split_error(self, st: PlaneState, dt: float, sol, sol2, S: np.ndarray,
+                    phi_star: np.ndarray) -> float:
+        """The split's saturation error of a step [-]: sub-problem 1 solved with the mobilities
+        of S^n (``sol``) and again with those of the transported S (``sol2``).
+
+        ``"water-residual"``: the largest |R_c| / (A_c phi*_c) of the water balance at S with
+        ``sol2``'s fluxes, dispersion and storage change (``sol``'s make it zero), the explicit
+        estimate of the change of S_c that re-solving the transport with them would make. On the
+        README's fracturing case (32 x 64 to 1.2 s, 753 steps with an error above 1e-4) that
+        change, computed by re-solving, was 0.39-0.99 (median 0.97) times this estimate: never
+        above it. ``"flux"``, the radial model's, dt sum_faces |dF| / (A_c phi*_c), bounds it by
+        counting every face's change of the *total* flux: in the crack band, water-filled
+        (f_w ~ 1) and carrying most of the flow, the changes in and out cancel and leave S
+        unchanged, but it counts them; it was a median 3.6 times the change (95th percentile
+        16, largest 29), and bounded the steps after fracturing.
+        """
+        g = self.grid
+        if self.split_estimate == "flux":
+            dFr, dFt = np.abs(sol2.F_r - sol.F_r), np.abs(sol2.F_t - sol.F_t)
+            around = dFr[:-1] + dFr[1:] + dFt + np.roll(dFt, 1, axis=1)
+            return float(np.max(dt * around / (g.area * phi_star)))
+        _, _, dzeta2 = self._storage_change(st, sol2)
+        Dr, Dt = self.transport.dispersion(sol2.F_r, sol2.F_t, self.trans,
+                                           self.params.dispersion_length)
+        err = self.transport.saturation_error(S=S, S_old=st.S, F_r=sol2.F_r, F_t=sol2.F_t,
+                                              Dr=Dr, Dt=Dt, dt=dt, phi_star=phi_star,
+                                              dzeta=dzeta2)
+        return float(np.max(err))
+
     def step(self, st: PlaneState, dt: float) -> PlaneState:
         """One split step from ``st`` over ``dt`` [s]; raises :class:`StepRejected`."""
         prm, g = self.params, self.grid
@@ -228,9 +279,7 @@ class PlaneStepper:
         S_it, newton = st.S, 0
         accel = Anderson(depth=2)
         for k in range(1, self.num.max_coupling_iterations + 1):
-            eps = self.ops.volumetric_strain(sol.u).reshape(g.N, g.M)
-            p = sol.p.reshape(g.N, g.M)
-            dzeta = prm.b * (eps - st.eps) + (p - st.p) / prm.M
+            eps, p, dzeta = self._storage_change(st, sol)
             self._check_storage(phi_star + dzeta, st.t + dt)
             Dr, Dt = self.transport.dispersion(sol.F_r, sol.F_t, self.trans,
                                                prm.dispersion_length)
@@ -242,9 +291,7 @@ class PlaneStepper:
                 raise StepRejected("transport Newton did not converge", tr.residual, 0.25)
             # splitting error: sub-problem 1 again with the new mobilities (as the radial split)
             sol2, sign2_r, sign2_t = self._pressure(st, dt, tr.S, sign_r, sign_t)
-            dFr, dFt = np.abs(sol2.F_r - sol.F_r), np.abs(sol2.F_t - sol.F_t)
-            around = dFr[:-1] + dFr[1:] + dFt + np.roll(dFt, 1, axis=1)
-            split_S = float(np.max(dt * around / (g.area * phi_star)))
+            split_S = self.split_error(st, dt, sol, sol2, tr.S, phi_star)
             split_P = abs(sol2.P_inj - sol.P_inj) / max(abs(sol.P_inj), self.P_floor)
             if max(split_S, split_P) <= self.num.coupling_tol or \
                     k == self.num.max_coupling_iterations:
