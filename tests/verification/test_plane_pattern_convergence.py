@@ -10,11 +10,10 @@ Convergence criterion (no exact value exists): for each continuous statistic the
 between successive grids falls, |x2 - x3| < |x1 - x2|, at an observed order
 p = log2(|x1 - x2| / |x2 - x3|) above 0.5 (the schemes are first order: upwind transport,
 a fracture length counted in whole cells); integer finger counts agree on the two finest
-grids. (A first version also bounded the last relative change, by 3 % and 15 %; the fracture
-length's last change is 20 % at order 1.0, so that bound was dropped for the order.) The
-fracturing case's invaded area at t = 0.3 s is not a converging statistic: the water has
-then barely left the port ring, and the area falls with dr (77, 34, 13 mm^2), a grid-scale
-quantity reported in docs/plane_model.md, not asserted. Slow: ~10 min of CPU.
+grids. The fingering case converges. The fracturing case does not on these grids, under either
+damage split, once its split error is time-converged (strict xfails with the numbers): a
+finding reported in docs/plane_model.md. Its invaded area at t = 0.3 s is reported there, not
+asserted. Slow: ~10 min of CPU.
 """
 
 from __future__ import annotations
@@ -39,7 +38,14 @@ def _example():
     return mod
 
 
-def _rows(case: str, split: str | None = None):
+#: the split's error tolerance of the fracturing runs: time-converged. The fracture length of
+#: the coarsest grid (8 x 16, volumetric-deviatoric split) is 4.5 mm at coupling_tol = 0.005,
+#: 0.0025 and 0.001; at the default 0.01 it is 2.25 mm, a time-step error that made the
+#: lengths look convergent (2.25, 4.5, 5.6 mm).
+FRACTURE_COUPLING_TOL = 0.0025
+
+
+def _rows(case: str, split: str | None = None, **numerics):
     ex = _example()
     prm = ex.convergence_params(case)
     if split is not None:
@@ -48,7 +54,7 @@ def _rows(case: str, split: str | None = None):
     for N, M in ex.CONV_GRIDS:
         ds = simulate(prm, Numerics(cells=N, cells_theta=M, geometry="plane",
                                     coupling="sequential", t_end=ex.CONV_CASES[case],
-                                    output_interval=0.01))
+                                    output_interval=0.01, **numerics))
         rows.append(statistics_at_breakthrough(ds) if case == "fingering"
                     else statistics_at(ds, ex.T_FRACTURE))
     return rows
@@ -78,18 +84,24 @@ def test_fingering_statistics_converge_at_fixed_lengths():
 @pytest.mark.timeout(3600)  # minutes of CPU, above the suite's 300 s default
 @pytest.mark.filterwarnings("ignore::photoporo.model.errors.ModelValidityWarning")
 @pytest.mark.parametrize("split", [
-    "volumetric-deviatoric",
+    pytest.param("volumetric-deviatoric", marks=pytest.mark.xfail(strict=True, reason=(
+        "a finding (docs/plane_model.md, verification 6): time-converged (coupling_tol = "
+        "0.0025), the fracture length at 0.3 s is 4.5, 4.5, 5.625 mm on 8 x 16, 16 x 32, "
+        "32 x 64 cells: not converged on these grids"))),
     pytest.param("spectral", marks=pytest.mark.xfail(strict=True, reason=(
         "a finding (docs/plane_model.md, 'The damage split'): with the spectral split the "
         "crack opens and the fracture length at 0.3 s grows under refinement, 4.5, 5.6, 7.3 mm "
-        "on 8 x 16, 16 x 32, 32 x 64 cells: not converged on these grids"))),
+        "on 8 x 16, 16 x 32, 32 x 64 cells (coupling_tol = 0.01): not converged on these "
+        "grids"))),
 ])
 def test_fracturing_statistics_converge_at_fixed_lengths(split):
     """The fracture length at t = 0.3 s converges (a broken band on every grid); the finger
-    count agrees on the two finest grids. Measured for both damage splits: the
-    volumetric-deviatoric split's (the case this test was written for) converges; the default
-    spectral split's does not on these grids (strict xfail, so a change is noticed)."""
-    rows = _rows("fracturing", split)
+    count agrees on the two finest grids. Measured for both damage splits with a time-
+    converged split error (:data:`FRACTURE_COUPLING_TOL`): neither converges on these grids
+    (strict xfails, so that a change is noticed). At the default tolerance the
+    volumetric-deviatoric split's lengths looked convergent only through the coarsest grid's
+    time-step error."""
+    rows = _rows("fracturing", split, coupling_tol=FRACTURE_COUPLING_TOL)
     assert all(row["fracture_length_m"] > 0.0 for row in rows), rows
     _converging(rows, "fracture_length_m")
     assert rows[1]["finger_count"] == rows[2]["finger_count"], rows
