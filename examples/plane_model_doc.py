@@ -142,10 +142,13 @@ the finger counts agree on the two finest grids. Asserted for the breakthrough t
 invaded area at breakthrough, the fracture length and the finger counts. Every run here uses
 the default spectral damage split. The fingering case (fracture off) converges. The
 fracturing case does not, on these grids: its fracture length grows under refinement and its
-invaded area falls slowly (the tables below), so the slow test keeps the convergence
-assertion for the volumetric-deviatoric split, under which the broken ring around the port
-compacts and the length converges at order 1.0 (section "The damage split"), and marks the
-spectral split's as a strict xfail. A finding; a likely reason, not tested here: a crack band
+invaded area falls slowly (the tables below, at the default coupling_tol = 0.01). Nor does it
+under the volumetric-deviatoric split once the split's error is time-converged: 4.5, 4.5,
+5.625 mm at coupling_tol = 0.0025 (the coarsest grid gives 4.5 mm at 0.005, 0.0025 and 0.001;
+at the default 0.01 its 2.25 mm, a time-step error, had made the lengths 2.25, 4.5, 5.6 mm
+look convergent at order 1.0). The slow test runs the fracturing case at 0.0025 and keeps
+both splits as strict xfails with these numbers. A finding; a likely reason, not tested here:
+a crack band
 one cell wide carries a smeared opening whose width is the cell's, so
 the stress it sheds at its tip, and with it how far it runs by 0.3 s, depends on dr at a fixed
 damage length ell = 3 mm until the cells are well below ell (here dr = 2.25, 1.1, 0.56 mm);
@@ -373,9 +376,9 @@ invaded area is now the water's, 564, 546, 529 mm^2 (under Amor's split 77, 34, 
 port ring), 2 fingers on every grid, fractal dimension 1.83, 1.85, 1.85; but the fracture length
 grows under refinement, 4.5, 5.6, 7.3 mm (changes 1.1, 1.7 mm), so it has not converged on these
 grids, and it stays below the 5 grain diameters (10 mm) of the fracturing criterion: at 0.3 s
-the case is classified "fingering" on every grid. The slow test keeps its convergence assertion
-for the volumetric-deviatoric split and marks the spectral split's as a strict xfail with these
-numbers. Every section of this page is computed with the default, spectral, split.
+the case is classified "fingering" on every grid. Neither split's fracture length converges on
+these grids (verification 6). Every section of this page is computed with the default,
+spectral, split.
 """
 
 
