@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 
+from plane_phase_doc import _phase  # examples/plane_phase_doc.py
+
 from photoporo import Parameters
 
 Q_TILDE = Parameters.paper().q_tilde
@@ -82,11 +84,13 @@ def _stability(res) -> str:
     lines = ["| grid (N x M) | steps | growth exponent / theory | error | order vs theory |",
              "|---|---|---|---|---|"]
     for k, row in enumerate(rows):
-        order = "" if k == 0 else f"{math.log2(e[k - 1] / e[k]):.2f}"
+        q = e[k - 1] / e[k] if k > 0 and e[k] != 0 else math.nan
+        order = "" if k == 0 else (f"{math.log2(q):.2f}" if q > 0 else "-")
         lines.append(f"| {row['cells']} x {row['cells_theta']} | {row['steps']} | "
                      f"{r[k]:.4f} | {e[k]:.3f} | {order} |")
-    p = math.log2((r[1] - r[0]) / (r[2] - r[1]))
-    rich = r[2] + (r[2] - r[1]) / (2.0**p - 1.0)
+    q = (r[1] - r[0]) / (r[2] - r[1]) if r[2] != r[1] else math.nan
+    p = math.log2(q) if q > 0 else math.nan  # nan: the changes do not fall
+    rich = r[2] + (r[2] - r[1]) / (2.0**p - 1.0) if p > 0 else math.nan
     return f"""
 ## Verification 3: flow off symmetry (a seeded angular mode of the front)
 
@@ -135,18 +139,20 @@ fracturing case (phase-field, sigma_c = 20 kPa) at t = 0.3 s. Convergence criter
 (`tests/verification/test_plane_pattern_convergence.py`, slow): the change between
 successive grids falls, at an observed order p = log2(|x1 - x2| / |x2 - x3|) above 0.5, and
 the finger counts agree on the two finest grids. Asserted for the breakthrough time, the
-invaded area at breakthrough, the fracture length and the finger counts. Not asserted, and a
-finding: the fracturing case's invaded area at 0.3 s falls with dr (the water has barely left
-the port ring while the band breaks, so the invaded set is the first ring or two of cells, a
-grid-scale quantity); its breakthrough lies beyond the run. The reason is in the damage law:
-with Amor's volumetric-deviatoric split the shear modulus is degraded in compression too, so
-a broken ring around the port, loaded by the effective pressure (1 - b) P_inj with p ~ P_inj,
-can no longer stretch in hoop and compacts (eps_kk < 0 in every cell of the 12 x 24 run with
-sigma_c = 20 kPa from 0.2 s) instead of opening: the oil-saturated pack beyond is undrained,
-so no room is made for the water, and P_inj rises at Q / (c_sys V_sys) as if the port were
-closed. A crack that opens under a compressive mean strain needs a split on the principal
-strains (Miehe's spectral split) or a crack-opening term: now the default (section "The
-damage split" below; the numbers of this section are still the old split's).
+invaded area at breakthrough, the fracture length and the finger counts. Every run here uses
+the default spectral damage split. The fingering case (fracture off) converges. The
+fracturing case does not, on these grids: its fracture length grows under refinement and its
+invaded area falls slowly (the tables below, at the default coupling_tol = 0.01). Nor does it
+under the volumetric-deviatoric split once the split's error is time-converged: 4.5, 4.5,
+5.625 mm at coupling_tol = 0.0025 (the coarsest grid gives 4.5 mm at 0.005, 0.0025 and 0.001;
+at the default 0.01 its 2.25 mm, a time-step error, had made the lengths 2.25, 4.5, 5.6 mm
+look convergent at order 1.0). The slow test runs the fracturing case at 0.0025 and keeps
+both splits as strict xfails with these numbers. A finding; a likely reason, not tested here:
+a crack band
+one cell wide carries a smeared opening whose width is the cell's, so
+the stress it sheds at its tip, and with it how far it runs by 0.3 s, depends on dr at a fixed
+damage length ell = 3 mm until the cells are well below ell (here dr = 2.25, 1.1, 0.56 mm);
+the finest grid here resolves ell with about five cells.
 
 At these lengths (dispersivity 3 mm in a 20 mm cell, CV 0.5) the fingering case's front
 stays compact on every grid (finger count 0, fractal dimension ~1.9), so its finger-count
@@ -370,72 +376,10 @@ invaded area is now the water's, 564, 546, 529 mm^2 (under Amor's split 77, 34, 
 port ring), 2 fingers on every grid, fractal dimension 1.83, 1.85, 1.85; but the fracture length
 grows under refinement, 4.5, 5.6, 7.3 mm (changes 1.1, 1.7 mm), so it has not converged on these
 grids, and it stays below the 5 grain diameters (10 mm) of the fracturing criterion: at 0.3 s
-the case is classified "fingering" on every grid. The slow test keeps its convergence assertion
-for the volumetric-deviatoric split and marks the spectral split's as a strict xfail with these
-numbers. Every section of this page is computed with the default, spectral, split.
+the case is classified "fingering" on every grid. Neither split's fracture length converges on
+these grids (verification 6). Every section of this page is computed with the default,
+spectral, split.
 """
-
-
-PHASE_TEXT = """
-## Fig. 10 from simulations (`photoporo phase-diagram plane`)
-
-`python examples/plane_model.py phase`: `photoporo phase-diagram plane {args}`, every run at the
-paper's 300 kcSt oil, t_end = 100 mL/min / Q s, k0_heterogeneity 0.3, each classified by the
-pattern criterion above; {cpu:.0f} CPU s. Beside it, the radial model's own crossover: its
-maximum hoop effective stress at the port over K, sigma~'_t,max(q~) = A q~^B, fitted over its
-runs at the same oil and rates ({radial_n} runs at {radial_cells} cells): the radial model
-predicts fracturing where sigma~'_c < sigma~'_t,max(q~). The paper's crossover
-q~ = (38.67 C + 0.51)^6.0, with sigma~'_c = 28.23 C + 0.37, is defined for sigma~'_c >= 0.37
-only (C >= 0).
-
-![Fig. 10 from plane runs](figures/fig10_plane_phase_diagram.png)
-
-Pattern of each run (F fracturing, f fingering, - failed), rows sigma~'_c, columns q~:
-
-"""
-
-
-def _phase(res) -> str:
-    if not res:
-        return "\n## Fig. 10 from simulations\n\n(not run: `python examples/plane_model.py " \
-            "phase`)\n"
-    rf = res["fits"]["radial_model"]
-    out = [PHASE_TEXT.format(args=" ".join(res["args"]), cpu=res["cpu_s"],
-                             radial_n=rf["cases_used"], radial_cells=rf["cells"])]
-    rows = res["rows"]
-    qs = sorted({r["q_tilde"] for r in rows})
-    sig = sorted({r["sigma_tilde_c"] for r in rows})
-    A, B = rf["fit"]["A"], rf["fit"]["B"]
-    out.append("| sigma~'_c | " + " | ".join(f"{q:.3g}" for q in qs)
-               + " | simulated q~* | radial model's q~* | paper's q~* |")
-    out.append("|---" * (len(qs) + 4) + "|")
-    star = {p["sigma_tilde_c"]: p["q_tilde_star"] for p in res["fits"]["points"]}
-    for sv in sig:
-        cells = []
-        for q in qs:
-            r = next((r for r in rows if r["q_tilde"] == q and r["sigma_tilde_c"] == sv), None)
-            cells.append("-" if r is None or r["status"] != "ok"
-                         else ("F" if r["pattern"] == "fracturing" else "f"))
-        C = (sv - 0.37) / 28.23
-        paper = f"{(38.67 * C + 0.51) ** 6.0:.3g}" if C >= 0 else "(C < 0)"
-        sim = f"{star[sv]:.3g}" if sv in star else (
-            "all F" if set(cells) == {"F"} else "all f" if set(cells) == {"f"} else "mixed")
-        out.append(f"| {sv:.3g} | " + " | ".join(cells)
-                   + f" | {sim} | {(sv / A) ** (1.0 / B):.3g} | {paper} |")
-    fit = res["fits"]["fit"]
-    out.append("")
-    out.append(f"Radial model: sigma~'_t,max = {A:.3g} q~^{B:.3g} (95 % CI of B "
-               f"[{rf['fit']['B_ci'][0]:.3g}, {rf['fit']['B_ci'][1]:.3g}]), against the "
-               f"paper's 0.73 q~^0.17.")
-    if fit is None:
-        out.append(f"Simulated crossover: {len(star)} boundary point(s), too few for a fit "
-                   "(3 needed).")
-    else:
-        out.append(f"Simulated crossover: sigma~'_c* = {fit['A']:.3g} q~*^{fit['B']:.3g} "
-                   f"through {fit['n']} boundary points (95 % CI of B [{fit['B_ci'][0]:.3g}, "
-                   f"{fit['B_ci'][1]:.3g}]).")
-    out.append("")
-    return "\n".join(out)
 
 
 def render(cache: dict) -> str:
