@@ -116,10 +116,14 @@ def test_seeded_mode_growth_converges_to_paterson():
     smeared over a few cells and the scheme is first-order upwind in space and backward Euler
     in time), and the finest grid is within 10 % of the theory (issue 18's tolerance).
 
-    Measured: 0.7147, 0.8526, 0.9155 (errors 0.285, 0.147, 0.085: orders 0.95, 0.80 against
-    the theory; self-convergence order 1.13), Richardson extrapolation 0.968, which is inside
-    the theory's own band [0.959, 1] for an inner mobility between 72 lambda_o (the shock) and
-    k0 / eta_w (module docstring). About 4 min of CPU, 12 min wall on a loaded machine.
+    Measured: 0.7147, 0.8527, 0.9187 with one BLAS thread, 0.9213 with several (errors 0.285,
+    0.147, 0.081: orders 0.95, 0.86 against the theory; self-convergence order 1.06),
+    Richardson extrapolation 0.979 (0.989), inside the theory's own band [0.959, 1] for an
+    inner mobility between 72 lambda_o (the shock) and k0 / eta_w (module docstring). The
+    finest grid's third digit depends on round-off: beyond r_f = 28 mm the seed's harmonics
+    (modes 24-30, ~3e-5 m) are near the nonlinear regime (over 14-28 mm all runs agree to 1e-3).
+    At d6e3308 (a direct solve every time): 0.9155, Richardson 0.968. About 1 min of CPU with
+    one BLAS thread (2-4 min with several, which spin in GMRES).
     """
     ratios = [_ratio(32, 16), _ratio(64, 32), _ratio(128, 64)]
     e = [abs(1.0 - r) for r in ratios]

@@ -10,13 +10,13 @@ the round-off a direct solve leaves where that is larger (on the default 200 x 1
 direct solve leaves ~1e-13 of ||b|| and GMRES cannot reach 1e-14). That round-off is carried
 from the last direct solve as its backward error ||b - A x|| / || |A| |x| + |b| ||, and scaled
 by the current || |A| |x0| + |b| ||: it is the residual's round-off, set by the size of the
-terms of A x, not by ||b||. (A floor relative to ||b|| let GMRES stop at 2.6e-6 of ||b|| in
-the first steps of the seeded-mode run on 128 x 64 cells, where ||b|| is 5e4 times smaller
-than at the next step while x is not: the solutions' non-axisymmetric error, ~1e-9 of P_inj,
-seeded grid-scale modes of the unstable front that became nonlinear and drove the measured
-mode 3 to 2.2 times the theory's growth, against 0.92 with direct solves; issue 18, test 3.)
-When GMRES needs more than
-``refactor_after`` iterations the next solve factorises afresh (and is direct). Systems of
+terms of A x, not by ||b||. (A floor relative to ||b|| let GMRES stop at up to 1.3e-6 of
+||b|| in the first steps of the seeded-mode run on 128 x 64 cells: the first solve's ||b|| is
+5e4 times smaller than the next one's while x is not. The solutions' non-axisymmetric error,
+up to 2e-9 of the largest pressure, seeded grid-scale modes of the unstable front at ~1e-10 m
+instead of ~1e-12 m; they became nonlinear and drove the measured mode 3 to 1.5-2.2 times the
+theory's growth, against 0.92 with direct solves; issue 18, test 3.) When GMRES needs more
+than ``refactor_after`` iterations the next solve factorises afresh (and is direct). Systems of
 fewer than ``REUSE_MIN_SIZE`` unknowns (grids below ~16 x 40) are always factorised: that
 costs less than 5 ms, and their solutions are the direct solve's (the axisymmetric-limit test
 compares with the radial model to round-off). Measured on the 32 x 64 grid, the paper's
