@@ -148,8 +148,7 @@ under the volumetric-deviatoric split once the split's error is time-converged: 
 at the default 0.01 its 2.25 mm, a time-step error, had made the lengths 2.25, 4.5, 5.6 mm
 look convergent at order 1.0). The slow test runs the fracturing case at 0.0025 and keeps
 both splits as strict xfails with these numbers. A finding; a likely reason, not tested here:
-a crack band
-one cell wide carries a smeared opening whose width is the cell's, so
+a crack band one cell wide carries a smeared opening whose width is the cell's, so
 the stress it sheds at its tip, and with it how far it runs by 0.3 s, depends on dr at a fixed
 damage length ell = 3 mm until the cells are well below ell (here dr = 2.25, 1.1, 0.56 mm);
 the finest grid here resolves ell with about five cells.
