@@ -199,8 +199,9 @@ def test_fuzz_case_toml_documents(runner, doc, tmp_path):
 
 @pytest.mark.parametrize("argv", [
     ["--set", "Q=true"],
-    ["--set", "bad\nname\x1b=1"],
-    ["--set", "output_interval=1e-9"],
+    # the default set keeps two real processes; the in-process fuzz covers these messages
+    pytest.param(["--set", "bad\nname\x1b=1"], marks=pytest.mark.slow),
+    pytest.param(["--set", "output_interval=1e-9"], marks=pytest.mark.slow),
     ["--config", "{cfg}"],
 ])
 def test_fuzz_real_processes(argv, tmp_path):

@@ -197,7 +197,8 @@ def _alive(pid: int) -> bool:
 
 
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc (Linux)")
-@pytest.mark.parametrize("method", ["cli", "forkserver"])
+@pytest.mark.parametrize("method", [
+    "cli", pytest.param("forkserver", marks=pytest.mark.slow)])  # the CLI variant stays default
 def test_sigkilled_parent_leaves_no_live_worker(tmp_path, method):
     """Issue 12: a SIGKILLed ``photoporo sweep --workers 2`` left its workers and the resource
     tracker alive for > 90 s. Now each worker dies with the sweep (PR_SET_PDEATHSIG under fork,
