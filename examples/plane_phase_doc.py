@@ -3,6 +3,14 @@
 
 from __future__ import annotations
 
+from photoporo.phase.crossover import paper_crossover
+from photoporo.phase.laws import (
+    PAPER_LINEAR_ALPHA,
+    PAPER_LINEAR_BETA,
+    PAPER_POWER_A,
+    PAPER_POWER_B,
+)
+
 PHASE_TEXT = """
 ## Fig. 10 from simulations (`photoporo phase-diagram plane`)
 
@@ -43,8 +51,8 @@ def _phase(res) -> str:
             r = next((r for r in rows if r["q_tilde"] == q and r["sigma_tilde_c"] == sv), None)
             cells.append("-" if r is None or r["status"] != "ok"
                          else ("F" if r["pattern"] == "fracturing" else "f"))
-        C = (sv - 0.37) / 28.23
-        paper = f"{(38.67 * C + 0.51) ** 6.0:.3g}" if C >= 0 else "(C < 0)"
+        C = (sv - PAPER_LINEAR_BETA) / PAPER_LINEAR_ALPHA  # the paper's sigma~'_c(C), inverted
+        paper = f"{float(paper_crossover(C)):.3g}" if C >= 0 else "(C < 0)"
         sim = f"{star[sv]:.3g}" if sv in star else (
             "all F" if set(cells) == {"F"} else "all f" if set(cells) == {"f"} else "mixed")
         out.append(f"| {sv:.3g} | " + " | ".join(cells)
@@ -53,7 +61,7 @@ def _phase(res) -> str:
     out.append("")
     out.append(f"Radial model: sigma~'_t,max = {A:.3g} q~^{B:.3g} (95 % CI of B "
                f"[{rf['fit']['B_ci'][0]:.3g}, {rf['fit']['B_ci'][1]:.3g}]), against the "
-               f"paper's 0.73 q~^0.17.")
+               f"paper's {PAPER_POWER_A} q~^{PAPER_POWER_B}.")
     if fit is None:
         out.append(f"Simulated crossover: {len(star)} boundary point(s), too few for a fit "
                    "(3 needed).")
@@ -62,10 +70,10 @@ def _phase(res) -> str:
                    f"through {fit['n']} boundary points (95 % CI of B [{fit['B_ci'][0]:.3g}, "
                    f"{fit['B_ci'][1]:.3g}]).")
         ratio = fit["A"] / A * 10.0 ** (fit["B"] - B)  # at q~ = 10
+        to_paper = fit["A"] * 10.0 ** fit["B"] / (PAPER_POWER_A * 10.0 ** PAPER_POWER_B)
         out.append(f"""
 **Finding.** At q~ = 10 the strength below which the plane runs fracture is {ratio:.2f} of
-the radial model's hoop stress at the port, and {fit['A'] * 10 ** fit['B']
-                                                 / (0.73 * 10 ** 0.17):.2f} of the paper's
+the radial model's hoop stress at the port, and {to_paper:.2f} of the paper's
 crossover. The exponents agree with the radial model's within the (wide) interval. So no
 two-dimensional stress concentration lets stronger packs fracture than the radial model's
 onset predicts: the plane runs need packs weaker than that onset, likely because their
