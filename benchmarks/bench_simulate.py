@@ -103,16 +103,14 @@ def child_cpu(argv: list[str]) -> float:
 # ~1 s, to look for dask arrays); the part scripts do the same so that they add up to the CLI
 HIDE_DASK = "import sys; sys.modules['dask'] = sys.modules['distributed'] = None\n"
 
-FLOOR = ("import time; t0 = time.process_time()\n"
-         "import numpy, numba, xarray, netCDF4, matplotlib.figure, PIL.Image\n"
-         "print(time.process_time() - t0)\n")
+_FLOOR_IMPORTS = ("import time; t0 = time.process_time()\n"
+                  "import numpy, numba, xarray, netCDF4, matplotlib.figure, PIL.Image\n")
+_PRINT_CPU = "print(time.process_time() - t0)\n"
+FLOOR = _FLOOR_IMPORTS + _PRINT_CPU
 """The third-party imports that `photoporo simulate --out DIR` cannot do without (numba for
 the kernel, xarray + netCDF4 for run.nc, matplotlib + Pillow for the figures)."""
 
-FLOOR_JIT = ("import time; t0 = time.process_time()\n"
-             "import numpy, numba, xarray, netCDF4, matplotlib.figure, PIL.Image\n"
-             "numba.njit(lambda x: x + 1.0)(1.0)\n"
-             "print(time.process_time() - t0)\n")
+FLOOR_JIT = _FLOOR_IMPORTS + "numba.njit(lambda x: x + 1.0)(1.0)\n" + _PRINT_CPU
 """The same, and numba's code generator initialised, as before any compiled call: a trivial
 function compiled and called (numba's CPU target loads its numpy and linalg implementations,
 which import scipy.linalg); a warm run's kernel load cannot cost less than this."""
