@@ -1,8 +1,8 @@
 """Regenerate docs/plane_model.md: the plane model, its verification 3 and 6, the two experiments.
 
-Run:  python examples/plane_model.py [stability] [convergence] [experiments] [split] [phase]
-      [write] (default: all six; "convergence:fingering" runs one case; --work DIR keeps the
-      runs, default build/plane_model)
+Run:  python examples/plane_model.py [stability] [convergence] [experiments] [mechanism]
+      [split] [phase] [write] (default: all seven; "convergence:fingering" runs one case;
+      --work DIR keeps the runs, default build/plane_model)
 
 - stability: verification 3, the seeded mode n = 3 of the front on three grids against the
   linear stability of a sharp radial front (tests/verification/test_plane_front_stability.py);
@@ -12,6 +12,8 @@ Run:  python examples/plane_model.py [stability] [convergence] [experiments] [sp
 - experiments: the paper's two representative experiments (Q = 100 mL/min, 300 kcSt;
   C = 4.4 % and 1.2 %) at the preview grid, to t = 2.4 s; snapshots under docs/figures/;
   ~30 min of CPU.
+- mechanism: why the fronts stay compact (examples/plane_mechanism.py): the water budget of
+  the C = 4.4 % run and a contrast run whose oil region drains; ~2 min of CPU.
 - split: the damage split on a small fracturing case, once per ``damage_split``
   (examples/plane_damage_split.py); ~15 s of CPU.
 - phase: Fig. 10 from simulations, `photoporo phase-diagram plane` with :data:`PHASE_ARGS`
@@ -192,6 +194,33 @@ def section_experiments(work: Path, cached_only: bool = False) -> dict:
     return out
 
 
+# ---- why the fronts stay compact ----------------------------------------------------------
+def section_mechanism(work: Path) -> dict:
+    """The water budget of the C = 4.4 % run (from `experiments`) and its drained contrast."""
+    import xarray as xr
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import plane_mechanism
+
+    ds = run_experiment(work, "C044", EXPERIMENTS["C044"][0], cached_only=True)
+    if ds is None:
+        raise SystemExit("section mechanism needs the experiments' C044.nc: run `experiments`")
+    res = plane_mechanism.measure(ds)
+    path = work / "C044_drained.nc"
+    if path.exists():
+        dd = xr.load_dataset(path)
+    else:
+        prm = plane_mechanism.drained_params(experiment_params(EXPERIMENTS["C044"][0]))
+        dd = simulate(prm, experiment_numerics())
+        from photoporo.io.files import write_atomic
+
+        write_atomic(path, dd.to_netcdf)
+    res["drained"] = {"k0_heterogeneity": EXP_HETEROGENEITY,
+                      "breakthrough_time_s": float(dd.attrs["breakthrough_time_s"]),
+                      "roughness": plane_mechanism.roughness(dd)}
+    return res
+
+
 # ---- the damage split ----------------------------------------------------------------------
 def section_split(work: Path) -> list:
     """The small fracturing case once per damage_split (examples/plane_damage_split.py)."""
@@ -236,9 +265,10 @@ def main(argv: list[str]) -> None:
         work = Path(argv[argv.index("--work") + 1])
         argv = [a for a in argv if a not in ("--work", str(work))]
     work.mkdir(parents=True, exist_ok=True)
-    sections = argv or ["stability", "convergence", "experiments", "split", "phase", "write"]
+    sections = argv or ["stability", "convergence", "experiments", "mechanism", "split", "phase",
+                        "write"]
     runners = {"stability": section_stability, "experiments": section_experiments,
-               "split": section_split, "phase": section_phase}
+               "mechanism": section_mechanism, "split": section_split, "phase": section_phase}
     for name in sections:
         if name in runners:
             res = runners[name](work)
