@@ -257,11 +257,10 @@ oil-saturated pack responds undrained and the hoop stress is set by the water vo
 in, not by the oil's viscosity; and the paper's sigma~'_c(C) is the injection pressure at
 onset over K, which the model's stresses are not commensurate with. The invasion is compact
 in both runs (at 32 x 64 cells with the 2 mm dispersivity, the largest standard deviation
-of S_w along a ring at the end is {u['C012']['ring_std_S']:.2g}): with the paper's relative
-permeabilities the water front is a shock to
-S_w = 0.206, just above S_wc = 0.2, so almost the whole invaded region has a mobility
-16-100 times the oil's, a graded front whose fingering the 10 % heterogeneity and the
-dispersion damp at this resolution.
+of S_w along a ring at the end is {u['C012']['ring_std_S']:.2g}): the oil region responds
+undrained, so the water fills the pack's dilation instead of displacing the oil and there is
+no Saffman-Taylor pressure field ahead of the front (section "Why the fronts stay compact"
+below, with a drained contrast run).
 
 **Calibration (one parameter, stated procedure, these two experiments only).** A factor
 beta on the strength, sigma_c = beta K (28.23 C + 0.37), the only damage-law parameter the
