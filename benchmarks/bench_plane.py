@@ -24,7 +24,7 @@ the memory grid, no runs) takes about a minute of CPU; runs to 6 s take many min
 Run:  PYTHONPATH=src python benchmarks/bench_plane.py [--grids 16x32,32x64,64x128] [--steps 5]
           [--memory-grid 200x128] [--run-grids 16x32,32x64 --run-t-end 0.5] [--direct]
           [--passes 3] [--split spectral|volumetric-deviatoric] [--sigma-c PA]
-          [--heterogeneity CV] [--split-estimate flux|water-residual]
+          [--heterogeneity CV] [--split-estimate flux|water-residual] [--solver lu|fixed-stress]
 """
 
 from __future__ import annotations
@@ -84,6 +84,7 @@ SPLIT = {"damage_split": "spectral"}  # set by --split
 SIGMA_C: list = []  # set by --sigma-c
 HETEROGENEITY = {"k0_heterogeneity": 0.3}  # set by --heterogeneity
 ESTIMATE = {"split_estimate": "flux"}  # set by --split-estimate
+SOLVER = {"solver": "lu"}  # set by --solver
 
 
 def case(N: int, M: int, **num) -> tuple[Parameters, Numerics]:
@@ -95,8 +96,19 @@ def case(N: int, M: int, **num) -> tuple[Parameters, Numerics]:
 
 def stepper(prm: Parameters, num: Numerics, direct: bool) -> PlaneStepper:
     stp = PlaneStepper(prm, num, **ESTIMATE)
+    stp.fm.use_solver(SOLVER["solver"])
     stp.fm.solver.reuse = not direct
     return stp
+
+
+def _counters(s) -> str:
+    """The linear solver's counters, as printed."""
+    out = (f"{s.solves} solves, {s.factorisations} factorisations, "
+           f"{s.iterations / max(s.solves, 1):.1f} GMRES iterations/solve")
+    if hasattr(s, "elastic_factorisations"):
+        out += (f" ({s.elastic_factorisations} elastic, {s.flow_factorisations} flow-block "
+                "factorisations)")
+    return out
 
 
 def bench_grid(N: int, M: int, steps: int, direct: bool) -> dict:
@@ -112,8 +124,7 @@ def bench_grid(N: int, M: int, steps: int, direct: bool) -> dict:
     for _ in range(steps):
         st = stp.step(st, 1e-3)
     per_step = (time.process_time() - t0) / steps
-    sv = stp.fm.solver
-    LAST.update(solves=sv.solves, factorisations=sv.factorisations, iterations=sv.iterations)
+    LAST["counters"] = _counters(stp.fm.solver)
     return {"grid": f"{N}x{M}", "cells": N * M, "setup_s": setup, "step_s": per_step,
             "us_per_cell_step": 1e6 * per_step / (N * M),
             "flow_s": TIMERS.get("flow", 0.0) / steps,
@@ -126,7 +137,7 @@ def bench_memory(N: int, M: int) -> None:
     """Builds the N x M stepper, takes two steps; prints the process's peak resident memory."""
     prm, num = case(N, M)
     t0 = time.process_time()
-    stp = PlaneStepper(prm, num)
+    stp = stepper(prm, num, False)
     st = stp.step(stp.initial_state(), 1e-3)
     stp.step(st, 1e-3)
     print(f"memory grid {N}x{M} ({3 * N * M + 1} unknowns): two steps "
@@ -144,13 +155,11 @@ def bench_run(N: int, M: int, t_end: float, direct: bool, passes: int = 1) -> di
     rss = _rss_mb()
     print(f"run {N}x{M} to {t_end:g} s, {prm.damage_split} split, sigma_c {prm.sigma_c:g} Pa, "
           f"max d {rec.outputs[-1].d.max():.3f} "
-          f"({'direct' if direct else 'reused LU'}, "
+          f"P_inj {rec.outputs[-1].P:.9g} Pa ({'direct' if direct else SOLVER['solver']}, "
           f"max_coupling_iterations {passes}): {rec.steps} "
           f"steps, {rec.rejected_steps} rejected, {cpu:.1f} CPU s ({cpu / max(rec.steps, 1):.3f}"
-          f" s/step; sub-problem 1 {TIMERS.get('flow', 0.0):.1f} s), {s.solves} solves, "
-          f"{s.factorisations} factorisations, {s.iterations / max(s.solves, 1):.1f} GMRES "
-          f"iterations/solve; {1e6 * cpu / max(rec.steps, 1) / (N * M):.1f} us/cell/step; "
-          f"peak RSS {rss:.0f} MB")
+          f" s/step; sub-problem 1 {TIMERS.get('flow', 0.0):.1f} s), {_counters(s)}; "
+          f"{1e6 * cpu / max(rec.steps, 1) / (N * M):.1f} us/cell/step; peak RSS {rss:.0f} MB")
     return {"cells": N * M, "cpu": cpu, "steps": rec.steps}
 
 
@@ -163,6 +172,8 @@ def main() -> None:
     ap.add_argument("--run-grids", default="", help="grids run by the real loop, e.g. 32x64")
     ap.add_argument("--run-t-end", type=float, default=0.5, help="end time of those runs [s]")
     ap.add_argument("--direct", action="store_true", help="factorise at every solve")
+    ap.add_argument("--solver", default="lu", choices=("lu", "fixed-stress"),
+                    help="sub-problem 1's linear solver (photoporo.plane.flow.use_solver)")
     ap.add_argument("--passes", type=int, default=1, help="max_coupling_iterations of the runs")
     ap.add_argument("--split", default="spectral", help="damage_split of the case")
     ap.add_argument("--sigma-c", type=float, default=None,
@@ -174,6 +185,7 @@ def main() -> None:
     SPLIT["damage_split"] = args.split
     HETEROGENEITY["k0_heterogeneity"] = args.heterogeneity
     ESTIMATE["split_estimate"] = args.split_estimate
+    SOLVER["solver"] = args.solver
     if args.sigma_c is not None:
         SIGMA_C.append(args.sigma_c)
     rows = [bench_grid(*map(int, g.split("x")), args.steps, args.direct)
@@ -186,9 +198,7 @@ def main() -> None:
               f"{r['us_per_cell_step']:13.1f} {r['flow_s']:8.3f} {r['transport_s']:9.3f} "
               f"{r['damage_s']:9.3f} {r['solves_per_step']:7.2f}")
     if rows:
-        print(f"last grid: {LAST['solves']} solves, {LAST['factorisations']} factorisations, "
-              f"{LAST['iterations'] / max(LAST['solves'], 1):.1f} GMRES iterations/solve; "
-              f"peak RSS of the process {_rss_mb():.0f} MB")
+        print(f"last grid: {LAST['counters']}; peak RSS of the process {_rss_mb():.0f} MB")
     if len(rows) >= 2:
         c = np.log([r["cells"] for r in rows])
         s = np.log([r["step_s"] for r in rows])

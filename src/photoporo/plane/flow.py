@@ -25,6 +25,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..parameters import Parameters
+from .block_solver import FixedStress
 from .grid import PolarGrid
 from .linear_solver import ReusedLU
 from .mechanics import MechanicsOperators
@@ -62,7 +63,8 @@ def harmonic(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 class FlowMechanics:
     """Assembles and solves sub-problem 1 on a polar grid."""
 
-    def __init__(self, grid: PolarGrid, params: Parameters, ops: MechanicsOperators) -> None:
+    def __init__(self, grid: PolarGrid, params: Parameters, ops: MechanicsOperators,
+                 solver: str = "lu") -> None:
         self.grid, self.params, self.ops = grid, params, ops
         self.tr = Transmissibility(grid)
         N, M = grid.N, grid.M
@@ -73,7 +75,15 @@ class FlowMechanics:
         self.A = grid.area.ravel()
         self.Dvol = (sp.diags(self.A) @ (ops.Err + ops.Ett)).tocsr()  # area * eps_kk
         self._K = None
-        self.solver = ReusedLU()  # one LU reused over solves (:mod:`.linear_solver`)
+        self._beta = np.zeros(N * M)  # fixed-stress b^2 A_c / K_dr [m^2/Pa]
+        self.use_solver(solver)
+
+    def use_solver(self, solver: str) -> None:
+        """``"lu"``: one LU reused over solves (:class:`.linear_solver.ReusedLU`);
+        ``"fixed-stress"``: the block preconditioner of :mod:`.block_solver`."""
+        if solver not in ("lu", "fixed-stress"):
+            raise ValueError(f"unknown linear solver {solver!r}")
+        self.solver = ReusedLU() if solver == "lu" else FixedStress(self.ops.nu)
 
     def set_moduli(self, lam: np.ndarray, G: np.ndarray | None = None) -> None:
         """(Re)build the static blocks for cell Lame constants [Pa] (flat arrays), or with
@@ -88,6 +98,11 @@ class FlowMechanics:
         nc, nu = g.size, ops.nu
         M = g.M
         E = ops.stiffness_voigt(lam) if G is None else ops.stiffness(lam, G)
+        # drained 2-D bulk modulus of each cell [Pa]: (C11 + 2 C12 + C22) / 4, or lambda + G
+        K_dr = 0.25 * (lam[0] + 2.0 * lam[1] + lam[3]) if G is None else lam + G
+        self._beta = prm.b ** 2 * self.A / K_dr
+        if isinstance(self.solver, FixedStress):
+            self.solver.invalidate()
         K = (E * self.s_u).tocoo()
         Dp = ops.Dp.tocoo()
         Dv = self.Dvol.tocoo()
@@ -157,7 +172,9 @@ class FlowMechanics:
         Amat = sp.csc_matrix((data, self._indices, self._indptr), shape=(self.n, self.n))
         rhs = np.concatenate([[dt * self.Q_hat + self.c_hat * P_old], np.zeros(self.ops.nu),
                               self.A * (prm.b * eps_old + p_old / prm.M)])
-        x = self.solver.solve(Amat, rhs * scale)
+        beta = np.zeros(self.n)
+        beta[1 + self.ops.nu:] = self._beta * scale[1 + self.ops.nu:]
+        x = self.solver.solve(Amat, rhs * scale, beta=beta)
         P = float(x[0])
         u = x[1:1 + self.ops.nu] * self.s_u
         p = x[1 + self.ops.nu:]

@@ -1,0 +1,127 @@
+"""A fixed-stress block preconditioner for sub-problem 1 (issue 18 §4; a measured alternative
+to :class:`.linear_solver.ReusedLU`).
+
+The unknowns x = [P_inj, u / s_u, p] split into the flow block f = [P_inj, p] and the elastic
+block u. The preconditioner is block lower triangular (flow first, the fixed-stress split):
+
+    y_f = (A_ff + diag(beta))^-1 r_f,        y_u = A_uu^-1 (r_u - A_uf y_f),
+
+with beta = b^2 A_c / K_dr on the pressure rows (the drained 2-D bulk modulus of each cell,
+in the equilibrated units: times the row's scale; 0 on the P_inj row), set by the caller
+(:class:`.flow.FlowMechanics`). It is the right preconditioner of GMRES on the whole system:
+GMRES solves A P^-1 z = r0 for the correction, so its residual is the true residual of x, and
+the stopping rule is :class:`.linear_solver.ReusedLU`'s (``rtol`` ||b||, or twice the last direct
+solve's backward error times the round-off scale; the first solve and every failed one are
+direct, which sets that floor). The flow block (dt and mobilities change at every solve) is
+factorised at every solve; the elastic block's factorisation is kept while GMRES needs at most
+``refactor_after`` iterations (with ``stale`` False also refreshed when the elastic block
+changed): a stale factor is still a fixed linear operator, so GMRES stays valid.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.linalg import LinearOperator, gmres
+
+from .linear_solver import REUSE_MIN_SIZE, RTOL, _roundoff_scale, factorise
+
+FS_REFACTOR_AFTER = 20  # GMRES iterations above which the elastic block is refactorised
+FS_RESTART = 40  # GMRES restart length
+FS_MAX_ITERATIONS = 80  # iterations before a solve falls back to a direct factorisation
+
+
+class FixedStress:
+    """Solves sub-problem 1's systems by GMRES with the fixed-stress block preconditioner.
+
+    Args:
+        n_u: number of displacement unknowns (rows 1 .. n_u of x) [-].
+        rtol: relative residual ||b - A x|| / ||b|| at which a solve stops [-].
+        refactor_after: GMRES iterations above which the elastic block is refactorised.
+        stale: keep the elastic factorisation over changes of the elastic block (until
+            ``refactor_after`` is exceeded); False refactorises it at each change.
+        min_size: systems with fewer unknowns are always solved directly.
+    """
+
+    def __init__(self, n_u: int, rtol: float = RTOL,
+                 refactor_after: int = FS_REFACTOR_AFTER, stale: bool = True,
+                 min_size: int = REUSE_MIN_SIZE) -> None:
+        self.n_u, self.rtol, self.refactor_after = n_u, rtol, refactor_after
+        self.stale, self.min_size = stale, min_size
+        self.reuse = True  # False: a direct solve every time (as ReusedLU(reuse=False))
+        self._lu_u = None
+        self._floor = 0.0  # backward error of the last direct solve [-]
+        self._changed = True  # the elastic block changed since its factorisation
+        self._refresh = True
+        self._ready = False  # a direct solve has set the floor
+        self.factorisations = 0  # full-system factorisations (counters, read by the benchmark)
+        self.elastic_factorisations = 0
+        self.flow_factorisations = 0
+        self.iterations = 0
+        self.solves = 0
+
+    def invalidate(self) -> None:
+        """The elastic block changed (called by :meth:`.flow.FlowMechanics.set_moduli`)."""
+        self._changed = True
+        if not self.stale:
+            self._refresh = True
+
+    def solve(self, A: sp.csc_matrix, b: np.ndarray, beta: np.ndarray | None = None):
+        """x with A x = b; ``beta`` (n,) the fixed-stress stabilisation on the diagonal
+        (equilibrated units, 0 outside the pressure rows) [-]."""
+        self.solves += 1
+        if not self.reuse or A.shape[0] < self.min_size or not self._ready or beta is None:
+            return self._direct(A, b)
+        n, nu = A.shape[0], self.n_u
+        if self._refresh:
+            self._lu_u = factorise(A[1:1 + nu, 1:1 + nu].tocsc())
+            self.elastic_factorisations += 1
+            self._refresh = self._changed = False
+        f = np.concatenate([[0], np.arange(1 + nu, n)])
+        Aff = A[f][:, f] + sp.diags(beta[f])
+        lu_f = factorise(Aff.tocsc())
+        self.flow_factorisations += 1
+        lu_u = self._lu_u
+
+        def apply(r):
+            y = np.zeros(n)
+            y[f] = lu_f.solve(r[f])
+            t = r - A @ y
+            y[1:1 + nu] = lu_u.solve(t[1:1 + nu])
+            return y
+
+        x0 = apply(b)
+        r0 = b - A @ x0
+        tol = max(self.rtol * float(np.linalg.norm(b)),
+                  2.0 * self._floor * _roundoff_scale(A, x0, b))
+        if np.linalg.norm(r0) <= tol:
+            return x0
+        count = [0]
+
+        def counted(_):
+            count[0] += 1
+
+        op = LinearOperator(A.shape, lambda z: A @ apply(z), dtype=float)
+        z, _ = gmres(op, r0, rtol=0.0, atol=tol, restart=FS_RESTART,
+                     maxiter=FS_MAX_ITERATIONS // FS_RESTART, callback=counted,
+                     callback_type="pr_norm")
+        x = x0 + apply(z)
+        self.iterations += count[0]
+        if count[0] > self.refactor_after and self._changed:
+            self._refresh = True
+        if np.linalg.norm(b - A @ x) <= tol:
+            return x
+        return self._direct(A, b)
+
+    def _direct(self, A, b):
+        """A full factorisation and solve; sets the backward-error floor and, on a system
+        large enough for the iteration, the elastic factorisation."""
+        lu = factorise(A)
+        self.factorisations += 1
+        x = lu.solve(b)
+        scale = _roundoff_scale(A, x, b)
+        if scale > 0.0:
+            self._floor = float(np.linalg.norm(b - A @ x)) / scale
+        self._ready = True
+        self._refresh = True
+        return x
