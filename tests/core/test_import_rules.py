@@ -43,7 +43,7 @@ NUMERICS = ("photoporo.units", "photoporo.checks", "photoporo.parameters", "phot
             "photoporo.plane.transport", "photoporo.plane.damage", "photoporo.plane.heterogeneity",
             "photoporo.plane.stepper", "photoporo.plane.run", "photoporo.plane.metrics",
             "photoporo.plane.dataset", "photoporo.plane.seeded_mode", "photoporo.plane.statistics",
-            "photoporo.plane.linear_solver")
+            "photoporo.plane.linear_solver", "photoporo.plane.block_solver")
 
 
 def _module_name(path: Path) -> tuple[str, str]:
