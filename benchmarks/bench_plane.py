@@ -6,7 +6,9 @@ k0_heterogeneity = 0.3 and fracture = "phase-field"; ``--sigma-c 70e3 --heteroge
 the README's plane case (which fractures from ~0.2 s).
 
 Part 1, for each grid of ``--grids`` (cells x cells_theta): ``--steps`` steps from t = 0 with
-dt = 1e-3 s; CPU seconds (``time.process_time``: the machine is shared) per step, per step and
+dt = 1e-3 s (with ``--damage D`` a band of damage D is imposed on the first step's state and dt
+halved until the next step is accepted); CPU seconds (``time.process_time``: the machine is
+shared) per step, per step and
 cell, and the parts of a step: sub-problem 1 (:mod:`photoporo.plane.flow`, solved by
 :mod:`photoporo.plane.linear_solver`), the transport Newton, the damage solve, the sub-problem
 1 solves per step, and the fitted growth of the step cost with the cell count. Then
@@ -25,6 +27,7 @@ Run:  PYTHONPATH=src python benchmarks/bench_plane.py [--grids 16x32,32x64,64x12
           [--memory-grid 200x128] [--run-grids 16x32,32x64 --run-t-end 0.5] [--direct]
           [--passes 3] [--split spectral|volumetric-deviatoric] [--sigma-c PA]
           [--heterogeneity CV] [--split-estimate flux|water-residual] [--solver lu|fixed-stress]
+          [--damage D]
 """
 
 from __future__ import annotations
@@ -38,6 +41,7 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
 import argparse  # noqa: E402
+import dataclasses  # noqa: E402
 import resource  # noqa: E402
 import time  # noqa: E402
 
@@ -46,6 +50,7 @@ import numpy as np  # noqa: E402
 import photoporo.plane.damage as dmg  # noqa: E402
 import photoporo.plane.flow as flow  # noqa: E402
 import photoporo.plane.transport as transport  # noqa: E402
+from photoporo.model.controller import StepRejected  # noqa: E402
 from photoporo.parameters import Numerics, Parameters  # noqa: E402
 from photoporo.plane.damage import sigma_c_from_polymer  # noqa: E402
 from photoporo.plane.run import run_plane  # noqa: E402
@@ -111,18 +116,29 @@ def _counters(s) -> str:
     return out
 
 
-def bench_grid(N: int, M: int, steps: int, direct: bool) -> dict:
+def bench_grid(N: int, M: int, steps: int, direct: bool, damage: float = 0.0) -> dict:
     prm, num = case(N, M)
     t0 = time.process_time()
     stp = stepper(prm, num, direct)
     st = stp.initial_state()
     st = stp.step(st, 1e-3)  # builds the matrix pattern and the first factorisation
+    if damage > 0.0:  # a band of damage: the elastic block anisotropic, changed every step
+        d = st.d.copy()
+        d[: N // 2, : max(M // 32, 1)] = damage
+        st = dataclasses.replace(st, d=d)
+    dt = 1e-3
+    while True:  # the damage step needs a smaller dt (damage change per step <= 0.5)
+        try:
+            st = stp.step(st, dt)
+            break
+        except StepRejected:
+            dt *= 0.5
     setup = time.process_time() - t0
     TIMERS.clear()
     COUNTS.clear()
     t0 = time.process_time()
     for _ in range(steps):
-        st = stp.step(st, 1e-3)
+        st = stp.step(st, dt)
     per_step = (time.process_time() - t0) / steps
     LAST["counters"] = _counters(stp.fm.solver)
     return {"grid": f"{N}x{M}", "cells": N * M, "setup_s": setup, "step_s": per_step,
@@ -174,6 +190,9 @@ def main() -> None:
     ap.add_argument("--direct", action="store_true", help="factorise at every solve")
     ap.add_argument("--solver", default="lu", choices=("lu", "fixed-stress"),
                     help="sub-problem 1's linear solver (photoporo.plane.flow.use_solver)")
+    ap.add_argument("--damage", type=float, default=0.0,
+                    help="part 1: damage imposed after the first step on rings < N/2 of the "
+                         "first M/32 sectors [-] (0: none)")
     ap.add_argument("--passes", type=int, default=1, help="max_coupling_iterations of the runs")
     ap.add_argument("--split", default="spectral", help="damage_split of the case")
     ap.add_argument("--sigma-c", type=float, default=None,
@@ -188,7 +207,7 @@ def main() -> None:
     SOLVER["solver"] = args.solver
     if args.sigma_c is not None:
         SIGMA_C.append(args.sigma_c)
-    rows = [bench_grid(*map(int, g.split("x")), args.steps, args.direct)
+    rows = [bench_grid(*map(int, g.split("x")), args.steps, args.direct, args.damage)
             for g in args.grids.split(",") if g]
     if rows:
         print(f"{'grid':>8} {'cells':>6} {'setup s':>8} {'step s':>8} {'us/cell/step':>13} "
