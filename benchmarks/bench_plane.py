@@ -6,7 +6,8 @@ k0_heterogeneity = 0.3 and fracture = "phase-field"; ``--sigma-c 70e3 --heteroge
 the README's plane case (which fractures from ~0.2 s).
 
 Part 1, for each grid of ``--grids`` (cells x cells_theta): ``--steps`` steps from t = 0 with
-dt = 1e-3 s (with ``--damage D`` a band of damage D is imposed on the first step's state and dt
+dt = 1e-3 s (with ``--damage F`` the history field of a band, rings < N/2 of the first M/32
+sectors, is multiplied by F after the first step and the damage solved from it; dt is then
 halved until the next step is accepted); CPU seconds (``time.process_time``: the machine is
 shared) per step, per step and
 cell, and the parts of a step: sub-problem 1 (:mod:`photoporo.plane.flow`, solved by
@@ -27,7 +28,7 @@ Run:  PYTHONPATH=src python benchmarks/bench_plane.py [--grids 16x32,32x64,64x12
           [--memory-grid 200x128] [--run-grids 16x32,32x64 --run-t-end 0.5] [--direct]
           [--passes 3] [--split spectral|volumetric-deviatoric] [--sigma-c PA]
           [--heterogeneity CV] [--split-estimate flux|water-residual] [--solver lu|fixed-stress]
-          [--damage D]
+          [--flow-reuse] [--damage F]
 """
 
 from __future__ import annotations
@@ -102,6 +103,8 @@ def case(N: int, M: int, **num) -> tuple[Parameters, Numerics]:
 def stepper(prm: Parameters, num: Numerics, direct: bool) -> PlaneStepper:
     stp = PlaneStepper(prm, num, **ESTIMATE)
     stp.fm.use_solver(SOLVER["solver"])
+    if SOLVER.get("flow_reuse"):
+        stp.fm.solver.flow_reuse = True
     stp.fm.solver.reuse = not direct
     return stp
 
@@ -123,9 +126,11 @@ def bench_grid(N: int, M: int, steps: int, direct: bool, damage: float = 0.0) ->
     st = stp.initial_state()
     st = stp.step(st, 1e-3)  # builds the matrix pattern and the first factorisation
     if damage > 0.0:  # a band of damage: the elastic block anisotropic, changed every step
-        d = st.d.copy()
-        d[: N // 2, : max(M // 32, 1)] = damage
-        st = dataclasses.replace(st, d=d)
+        H = st.H.copy()
+        H[: N // 2, : max(M // 32, 1)] *= damage
+        d, _, _, _ = stp.damage.solve(H.ravel(), st.d.ravel(), stp.grid.area.ravel(),
+                                      stp.laplacian)
+        st = dataclasses.replace(st, d=d.reshape(N, M), H=H)
     dt = 1e-3
     while True:  # the damage step needs a smaller dt (damage change per step <= 0.5)
         try:
@@ -140,7 +145,7 @@ def bench_grid(N: int, M: int, steps: int, direct: bool, damage: float = 0.0) ->
     for _ in range(steps):
         st = stp.step(st, dt)
     per_step = (time.process_time() - t0) / steps
-    LAST["counters"] = _counters(stp.fm.solver)
+    LAST["counters"] = _counters(stp.fm.solver) + f"; max d {st.d.max():.3f}, dt {dt:g} s"
     return {"grid": f"{N}x{M}", "cells": N * M, "setup_s": setup, "step_s": per_step,
             "us_per_cell_step": 1e6 * per_step / (N * M),
             "flow_s": TIMERS.get("flow", 0.0) / steps,
@@ -190,9 +195,11 @@ def main() -> None:
     ap.add_argument("--direct", action="store_true", help="factorise at every solve")
     ap.add_argument("--solver", default="lu", choices=("lu", "fixed-stress"),
                     help="sub-problem 1's linear solver (photoporo.plane.flow.use_solver)")
+    ap.add_argument("--flow-reuse", action="store_true",
+                    help="fixed-stress: keep the flow block's factorisation over solves")
     ap.add_argument("--damage", type=float, default=0.0,
-                    help="part 1: damage imposed after the first step on rings < N/2 of the "
-                         "first M/32 sectors [-] (0: none)")
+                    help="part 1: factor on the history field of a band (rings < N/2 of the "
+                         "first M/32 sectors) after the first step [-] (0: none)")
     ap.add_argument("--passes", type=int, default=1, help="max_coupling_iterations of the runs")
     ap.add_argument("--split", default="spectral", help="damage_split of the case")
     ap.add_argument("--sigma-c", type=float, default=None,
@@ -205,6 +212,7 @@ def main() -> None:
     HETEROGENEITY["k0_heterogeneity"] = args.heterogeneity
     ESTIMATE["split_estimate"] = args.split_estimate
     SOLVER["solver"] = args.solver
+    SOLVER["flow_reuse"] = args.flow_reuse
     if args.sigma_c is not None:
         SIGMA_C.append(args.sigma_c)
     rows = [bench_grid(*map(int, g.split("x")), args.steps, args.direct, args.damage)

@@ -15,7 +15,9 @@ solve's backward error times the round-off scale; the first solve and every fail
 direct, which sets that floor). The flow block (dt and mobilities change at every solve) is
 factorised at every solve; the elastic block's factorisation is kept while GMRES needs at most
 ``refactor_after`` iterations (with ``stale`` False also refreshed when the elastic block
-changed): a stale factor is still a fixed linear operator, so GMRES stays valid.
+changed): a stale factor is still a fixed linear operator, so GMRES stays valid. With
+``flow_reuse`` the flow block's factorisation is kept likewise (refreshed after a solve of more
+than ``refactor_after`` iterations).
 """
 
 from __future__ import annotations
@@ -45,9 +47,10 @@ class FixedStress:
 
     def __init__(self, n_u: int, rtol: float = RTOL,
                  refactor_after: int = FS_REFACTOR_AFTER, stale: bool = True,
-                 min_size: int = REUSE_MIN_SIZE) -> None:
+                 min_size: int = REUSE_MIN_SIZE, flow_reuse: bool = False) -> None:
         self.n_u, self.rtol, self.refactor_after = n_u, rtol, refactor_after
-        self.stale, self.min_size = stale, min_size
+        self.stale, self.min_size, self.flow_reuse = stale, min_size, flow_reuse
+        self._lu_f = None
         self.reuse = True  # False: a direct solve every time (as ReusedLU(reuse=False))
         self._lu_u = None
         self._floor = 0.0  # backward error of the last direct solve [-]
@@ -78,10 +81,10 @@ class FixedStress:
             self.elastic_factorisations += 1
             self._refresh = self._changed = False
         f = np.concatenate([[0], np.arange(1 + nu, n)])
-        Aff = A[f][:, f] + sp.diags(beta[f])
-        lu_f = factorise(Aff.tocsc())
-        self.flow_factorisations += 1
-        lu_u = self._lu_u
+        if not self.flow_reuse or self._lu_f is None:
+            self._lu_f = factorise((A[f][:, f] + sp.diags(beta[f])).tocsc())
+            self.flow_factorisations += 1
+        lu_f, lu_u = self._lu_f, self._lu_u
 
         def apply(r):
             y = np.zeros(n)
@@ -107,8 +110,9 @@ class FixedStress:
                      callback_type="pr_norm")
         x = x0 + apply(z)
         self.iterations += count[0]
-        if count[0] > self.refactor_after and self._changed:
-            self._refresh = True
+        if count[0] > self.refactor_after:
+            self._refresh = self._refresh or self._changed
+            self._lu_f = None
         if np.linalg.norm(b - A @ x) <= tol:
             return x
         return self._direct(A, b)
@@ -124,4 +128,5 @@ class FixedStress:
             self._floor = float(np.linalg.norm(b - A @ x)) / scale
         self._ready = True
         self._refresh = True
+        self._lu_f = None
         return x
