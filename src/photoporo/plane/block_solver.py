@@ -18,6 +18,20 @@ factorised at every solve; the elastic block's factorisation is kept while GMRES
 changed): a stale factor is still a fixed linear operator, so GMRES stays valid. With
 ``flow_reuse`` the flow block's factorisation is kept likewise (refreshed after a solve of more
 than ``refactor_after`` iterations).
+
+Measured (issue 18 §4, ``benchmarks/bench_plane.py --solver fixed-stress``, one core, CPU
+time, load 2-3): not the default. The README case (``--sigma-c 70e3 --heterogeneity 0.1``)
+at 64 x 128 to 0.3 s: 607 CPU s against 741 s (647 s in a second run) with ReusedLU, the same
+634 steps, 2193 solves and P_inj; 15.6 GMRES iterations a solve, 89 elastic
+factorisations; peak RSS 395 MB against 533 MB. But slower on an imposed damage band
+(``--damage 30``: 4 steps, 1.6 against 0.76 s a step at 64 x 128, 9.0 against 3.9 s at
+200 x 128; undamaged 200 x 128 0.71 against 0.50 s): there the split needs ~30 iterations
+even with fresh inner factorisations (32 on a captured 64 x 128 system), against ~15 on the
+fracturing run's state, and an elastic solve costs 0.7 of a full one (4.4e6 against 7.2e6
+entries in L + U at 64 x 128). Cost per solve grows as cells^1.55 against cells^1.3.
+pyamg, measured on the 64 x 128 blocks: the flow block to 1e-12 costs 50 ms (Ruge-Stuben,
+setup 15 ms) against 28 ms for its SuperLU factorisation and solve; smoothed aggregation
+on the row-equilibrated elastic block needed 168 iterations to 1e-12.
 """
 
 from __future__ import annotations
