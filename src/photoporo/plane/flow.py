@@ -13,7 +13,8 @@ model's distances d_k), an angular face of ring i has dr_i lambda / (r_c,i dthet
 the upwind total mobility times the face permeability (harmonic mean of the two cells'
 k / k0; the injection face takes the injected water's mobility, as the radial model's default).
 Unknowns x = [P_inj, u / s_u, p], rows equilibrated, solved with a reused sparse LU
-(:mod:`.linear_solver`).
+(:mod:`.linear_solver`; the fixed-stress block preconditioner of :mod:`.block_solver` is a
+measured, slower option: :meth:`FlowMechanics.use_solver`).
 Everything is per unit height h.
 """
 
@@ -172,9 +173,12 @@ class FlowMechanics:
         Amat = sp.csc_matrix((data, self._indices, self._indptr), shape=(self.n, self.n))
         rhs = np.concatenate([[dt * self.Q_hat + self.c_hat * P_old], np.zeros(self.ops.nu),
                               self.A * (prm.b * eps_old + p_old / prm.M)])
-        beta = np.zeros(self.n)
-        beta[1 + self.ops.nu:] = self._beta * scale[1 + self.ops.nu:]
-        x = self.solver.solve(Amat, rhs * scale, beta=beta)
+        if isinstance(self.solver, FixedStress):  # its stabilisation, in equilibrated units
+            beta = np.zeros(self.n)
+            beta[1 + self.ops.nu:] = self._beta * scale[1 + self.ops.nu:]
+            x = self.solver.solve(Amat, rhs * scale, beta=beta)
+        else:
+            x = self.solver.solve(Amat, rhs * scale)
         P = float(x[0])
         u = x[1:1 + self.ops.nu] * self.s_u
         p = x[1 + self.ops.nu:]

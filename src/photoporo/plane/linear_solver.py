@@ -84,9 +84,8 @@ class ReusedLU:
         """Factorise at the next solve (e.g. after a change of the elastic block)."""
         self._stale = True
 
-    def solve(self, A: sp.csc_matrix, b: np.ndarray, beta=None) -> np.ndarray:
-        """x with A x = b (to ``rtol`` relative residual, or direct after a factorisation);
-        ``beta`` (the fixed-stress stabilisation of :mod:`.block_solver`) is not used."""
+    def solve(self, A: sp.csc_matrix, b: np.ndarray) -> np.ndarray:
+        """x with A x = b (to ``rtol`` relative residual, or direct after a factorisation)."""
         self.solves += 1
         reuse = self.reuse and A.shape[0] >= self.min_size
         if reuse and not self._stale and self._lu is not None:
