@@ -1,14 +1,16 @@
 """Regenerate docs/plane_model.md: the plane model, its verification 3 and 6, the two experiments.
 
-Run:  python examples/plane_model.py [stability] [convergence] [experiments] [mechanism]
-      [split] [phase] [write] (default: all seven; "convergence:fingering" runs one case;
-      --work DIR keeps the runs, default build/plane_model)
+Run:  python examples/plane_model.py [stability] [convergence] [resolved] [experiments]
+      [mechanism] [split] [phase] [write] (default: all eight; "convergence:fingering" runs
+      one case; --work DIR keeps the runs, default build/plane_model)
 
 - stability: verification 3, the seeded mode n = 3 of the front on three grids against the
   linear stability of a sharp radial front (tests/verification/test_plane_front_stability.py);
   ~4 min of CPU.
 - convergence: verification 6, pattern statistics on three grids at fixed physical lengths
   (a fingering case at breakthrough, a fracturing case at a fixed time); ~15 min of CPU.
+- resolved: verification 6's fracturing case on 16 x 32, 32 x 64 and 64 x 128 cells (the damage
+  length resolved by 2.7-10.7 cells) with a time-converged split; ~50 min of CPU.
 - experiments: the paper's two representative experiments (Q = 100 mL/min, 300 kcSt;
   C = 4.4 % and 1.2 %) at the preview grid, to t = 2.4 s; snapshots under docs/figures/;
   ~30 min of CPU.
@@ -108,6 +110,40 @@ def section_convergence(work: Path, cases=tuple(CONV_CASES)) -> dict:
         write_text_atomic(work / f"convergence_{case}.json",
                           json.dumps(rows, indent=1, default=float))
     return out
+
+
+#: verification 6's fracturing case on grids that resolve the damage length (ell / dr = 2.7,
+#: 5.3, 10.7), with the split's error time-converged (the slow test's coupling_tol)
+RESOLVED_GRIDS = [(16, 32), (32, 64), (64, 128)]
+RESOLVED_COUPLING_TOL = 0.0025
+
+
+def section_resolved(work: Path) -> dict:
+    """The fracturing case on :data:`RESOLVED_GRIDS` (each run cached as resolved_NxM.nc;
+    ~45 CPU min for the finest)."""
+    import xarray as xr
+
+    from photoporo.io.files import write_atomic
+
+    prm = convergence_params("fracturing")
+    rows = []
+    for N, M in RESOLVED_GRIDS:
+        path = work / f"resolved_{N}x{M}.nc"
+        t0 = time.process_time()
+        if path.exists():
+            ds = xr.load_dataset(path)
+        else:
+            ds = simulate(prm, Numerics(cells=N, cells_theta=M, geometry="plane",
+                                        coupling="sequential", t_end=T_FRACTURE,
+                                        output_interval=0.01,
+                                        coupling_tol=RESOLVED_COUPLING_TOL))
+            write_atomic(path, ds.to_netcdf)
+        st = statistics_at(ds, T_FRACTURE)
+        st.update(cells=N, cells_theta=M, steps=int(ds.attrs["steps"]),
+                  cpu_s=time.process_time() - t0)
+        rows.append(st)
+        print("resolved", st, flush=True)
+    return {"coupling_tol": RESOLVED_COUPLING_TOL, "rows": rows}
 
 
 # ---- the two experiments -------------------------------------------------------------------
@@ -265,10 +301,11 @@ def main(argv: list[str]) -> None:
         work = Path(argv[argv.index("--work") + 1])
         argv = [a for a in argv if a not in ("--work", str(work))]
     work.mkdir(parents=True, exist_ok=True)
-    sections = argv or ["stability", "convergence", "experiments", "mechanism", "split", "phase",
-                        "write"]
+    sections = argv or ["stability", "convergence", "resolved", "experiments", "mechanism",
+                        "split", "phase", "write"]
     runners = {"stability": section_stability, "experiments": section_experiments,
-               "mechanism": section_mechanism, "split": section_split, "phase": section_phase}
+               "resolved": section_resolved, "mechanism": section_mechanism,
+               "split": section_split, "phase": section_phase}
     for name in sections:
         if name in runners:
             res = runners[name](work)

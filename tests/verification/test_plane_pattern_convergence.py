@@ -105,3 +105,26 @@ def test_fracturing_statistics_converge_at_fixed_lengths(split):
     assert all(row["fracture_length_m"] > 0.0 for row in rows), rows
     _converging(rows, "fracture_length_m")
     assert rows[1]["finger_count"] == rows[2]["finger_count"], rows
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(7200)  # about an hour of CPU, most of it the 64 x 128 grid
+@pytest.mark.filterwarnings("ignore::photoporo.model.errors.ModelValidityWarning")
+def test_fracture_length_converges_on_grids_resolving_ell():
+    """The fracturing case with the default (spectral) split on grids that resolve the damage
+    length (ell / dr = 2.7, 5.3, 10.7: examples/plane_model.py RESOLVED_GRIDS), the split's
+    error time-converged: the fracture length at 0.3 s converges at the same criterion, and
+    the finger counts agree on the two finest grids. Measured (docs/plane_model.md): 5.625,
+    7.3125, 7.03125 mm. The grids were chosen after the coarser three-grid test failed."""
+    ex = _example()
+    prm = ex.convergence_params("fracturing")
+    rows = []
+    for N, M in ex.RESOLVED_GRIDS:
+        ds = simulate(prm, Numerics(cells=N, cells_theta=M, geometry="plane",
+                                    coupling="sequential", t_end=ex.T_FRACTURE,
+                                    output_interval=0.01,
+                                    coupling_tol=ex.RESOLVED_COUPLING_TOL))
+        rows.append(statistics_at(ds, ex.T_FRACTURE))
+    assert all(row["fracture_length_m"] > 0.0 for row in rows), rows
+    _converging(rows, "fracture_length_m")
+    assert rows[1]["finger_count"] == rows[2]["finger_count"], rows
