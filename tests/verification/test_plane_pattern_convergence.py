@@ -45,13 +45,13 @@ def _example():
 FRACTURE_COUPLING_TOL = 0.0025
 
 
-def _rows(case: str, split: str | None = None, **numerics):
+def _rows(case: str, split: str | None = None, grids=None, **numerics):
     ex = _example()
     prm = ex.convergence_params(case)
     if split is not None:
         prm = prm.replace(damage_split=split)
     rows = []
-    for N, M in ex.CONV_GRIDS:
+    for N, M in grids or ex.CONV_GRIDS:
         ds = simulate(prm, Numerics(cells=N, cells_theta=M, geometry="plane",
                                     coupling="sequential", t_end=ex.CONV_CASES[case],
                                     output_interval=0.01, **numerics))
@@ -117,14 +117,7 @@ def test_fracture_length_converges_on_grids_resolving_ell():
     the finger counts agree on the two finest grids. Measured (docs/plane_model.md): 5.625,
     7.3125, 7.03125 mm. The grids were chosen after the coarser three-grid test failed."""
     ex = _example()
-    prm = ex.convergence_params("fracturing")
-    rows = []
-    for N, M in ex.RESOLVED_GRIDS:
-        ds = simulate(prm, Numerics(cells=N, cells_theta=M, geometry="plane",
-                                    coupling="sequential", t_end=ex.T_FRACTURE,
-                                    output_interval=0.01,
-                                    coupling_tol=ex.RESOLVED_COUPLING_TOL))
-        rows.append(statistics_at(ds, ex.T_FRACTURE))
+    rows = _rows("fracturing", grids=ex.RESOLVED_GRIDS, coupling_tol=ex.RESOLVED_COUPLING_TOL)
     assert all(row["fracture_length_m"] > 0.0 for row in rows), rows
     _converging(rows, "fracture_length_m")
     assert rows[1]["finger_count"] == rows[2]["finger_count"], rows
