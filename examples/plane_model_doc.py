@@ -225,9 +225,12 @@ def _resolved(res) -> str:
         f"converges once ell is resolved by five or more cells. The last change is one cell "
         f"of the finest grid ({dr_fine:.3g} mm): the band's length is counted in whole cells, "
         "so the order is bounded by that resolution and says little beyond \"the change fell "
-        f"below a cell\". Invaded area: changes {da1:.3g} and {da2:.3g} mm^2 (p = {pa:.2f}), "
-        "falling slowly. The band stays shorter than the 10 mm criterion at 0.3 s on every "
-        "grid (pattern \"fingering\" at that time).\n")
+        f"below a cell\". Invaded area: changes {da1:.3g} and {da2:.3g} mm^2 "
+        f"({100 * da1 / a[1]:.1f} % and {100 * da2 / a[2]:.1f} %, p = {pa:.2f}): not converging on "
+        "these grids (the test asserts only the fracture length and the finger counts for this "
+        "case; the invaded area is the fingering case's statistic). The band stays shorter "
+        "than the 10 mm criterion at 0.3 s on every grid (pattern \"fingering\" at that "
+        "time).\n")
     return "\n".join(lines)
 
 
