@@ -18,6 +18,7 @@ from .frames import FrameSequence, blue_channel, list_frames, read_frames, selec
 from .invasion import front_metrics, invaded_region, invasion_front, water_pixels
 from .kinematics import displacements, find_centre, fit_circle
 from .linking import link_particles, read_positions
+from .pattern import image_pattern_metrics
 from .photoelastic import (
     Calibration,
     calibrate_F,
@@ -49,7 +50,8 @@ __all__ = [
     "best_fit_strain", "blue_channel", "calibrate_F", "calibrate_from_frames",
     "chain_anisotropy", "chain_sign", "delta_sigma_field", "delta_sigma_from_intensity",
     "displacements", "find_centre", "fit_F", "fit_affine", "fit_circle", "front_metrics",
-    "invaded_region", "invasion_front", "link_particles", "list_frames", "locate_particles",
+    "image_pattern_metrics", "invaded_region", "invasion_front", "link_particles",
+    "list_frames", "locate_particles",
     "model_profiles", "particle_chain_anisotropy", "particle_intensity", "pixel_radii_m",
     "polar_structure_tensor", "radial_average", "radial_average_image", "radial_bin_edges",
     "read_analysis", "read_frames", "read_positions", "run_radius", "sample_disks",

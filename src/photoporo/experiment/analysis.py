@@ -140,7 +140,7 @@ def analyze_experiment(frames=None, settings: AnalysisSettings | None = None, *,
             raise ValueError(msg)
         inv = invasion_front(tr.seq, centre_px=centre, pixel_size_m=s.pixel_size_m,
                              frame_rate_hz=s.frame_rate_hz, particle_diameter_m=tr.d_m,
-                             quiet=s.quiet)
+                             cell_radius_m=s.cell_radius_m, quiet=s.quiet)
     meta = _describe(tr, steps, failures, particles, centre, r_max, width, darkfield, s)
     return ExperimentAnalysis(particles=particles, radial=radial, stress_radial=stress_radial,
                               invasion=inv, tracks=steps, link_failures=failures, meta=meta,

@@ -15,8 +15,10 @@ from scipy import ndimage
 
 from ..progress import progress_bar
 from .frames import FrameSequence
+from .pattern import image_pattern_metrics
 
-FRONT_COLUMNS = ("frame", "t_s", "area_m2", "r_mean_m", "r_max_m", "r_equiv_m")
+FRONT_COLUMNS = ("frame", "t_s", "area_m2", "r_mean_m", "r_max_m", "r_equiv_m", "finger_count",
+                 "fractal_dimension")
 
 
 def water_pixels(frame: np.ndarray, *, blue_excess: float = 0.05, min_blue: float = 0.3
@@ -79,8 +81,9 @@ def front_metrics(mask: np.ndarray, *, centre_px: tuple[float, float], pixel_siz
 def invasion_front(frames, *, centre_px: tuple[float, float], pixel_size_m: float,
                    frame_rate_hz: float, particle_diameter_m: float,
                    seed_radius_m: float | None = None, blue_excess: float = 0.05,
-                   min_blue: float = 0.3, min_fraction: float = 0.05, quiet: bool = True
-                   ) -> pd.DataFrame:
+                   min_blue: float = 0.3, min_fraction: float = 0.05,
+                   port_radius_m: float = 0.0, cell_radius_m: float | None = None,
+                   quiet: bool = True) -> pd.DataFrame:
     """The invaded region's area and radii over time.
 
     Args:
@@ -90,10 +93,14 @@ def invasion_front(frames, *, centre_px: tuple[float, float], pixel_size_m: floa
         seed_radius_m: water must connect to within this radius of the centre (default 3 d).
         blue_excess, min_blue: colour thresholds (:func:`water_pixels`).
         min_fraction: smoothed water-pixel fraction of the invaded region.
+        port_radius_m, cell_radius_m: r0 and R [m] of the plane model's pattern metrics
+            (:func:`.pattern.image_pattern_metrics`; defaults: the centre, the farthest
+            invaded pixel).
 
     Returns:
         ``frame``, ``t_s`` [s] (frame / frame_rate_hz), ``area_m2`` [m^2], ``r_mean_m``,
-        ``r_max_m``, ``r_equiv_m`` [m].
+        ``r_max_m``, ``r_equiv_m`` [m], and the plane model's ``finger_count`` and
+        ``fractal_dimension`` [-] of the invaded region.
     """
     seq = FrameSequence.open(frames)
     d_px = particle_diameter_m / pixel_size_m
@@ -105,6 +112,10 @@ def invasion_front(frames, *, centre_px: tuple[float, float], pixel_size_m: floa
                                   seed_radius_px=seed, blue_excess=blue_excess,
                                   min_blue=min_blue, min_fraction=min_fraction)
             rows.append({"frame": i, "t_s": i / frame_rate_hz,
-                         **front_metrics(mask, centre_px=centre_px, pixel_size_m=pixel_size_m)})
+                         **front_metrics(mask, centre_px=centre_px, pixel_size_m=pixel_size_m),
+                         **image_pattern_metrics(mask, centre_px=centre_px,
+                                                 pixel_size_m=pixel_size_m,
+                                                 port_radius_m=port_radius_m,
+                                                 cell_radius_m=cell_radius_m)})
             bar.update(1)
     return pd.DataFrame(rows, columns=list(FRONT_COLUMNS))

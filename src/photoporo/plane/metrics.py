@@ -1,6 +1,7 @@
 """Pattern metrics of a plane-model state and the fingering / fracturing classification.
 
-Definitions (the same for the model and, where it applies, a binarised brightfield frame):
+Definitions (the same for the model and, where it applies, a binarised brightfield frame:
+:func:`photoporo.experiment.pattern.image_pattern_metrics`):
 
 - **invaded**: cells whose water is mobile, S_w > S_wc (for a frame: pixels classified water);
 - **invaded area** [m^2]: the area of the invaded cells (per unit height, i.e. in the plane);
@@ -55,20 +56,31 @@ def label_periodic(mask: np.ndarray) -> tuple[np.ndarray, int]:
     return out, int(uniq.size - 1)
 
 
+PROBE_FRACTION = 2.0 / 3.0  # the finger-count circle: this fraction of the invasion depth
+
+
+def probe_radius(r0: float, r_far: float) -> float:
+    """The finger-count circle's radius [m, or px]: r0 + 2/3 (r_far - r0)."""
+    return r0 + PROBE_FRACTION * (r_far - r0)
+
+
+def arc_count(ring: np.ndarray) -> int:
+    """Separate invaded arcs of a periodic boolean sample of a circle (0 if all or none)."""
+    ring = np.asarray(ring, dtype=bool)
+    if ring.all() or not ring.any():
+        return 0
+    starts = ring & ~np.roll(ring, 1)  # an arc starts where the previous sample is dry
+    return int(starts.sum())
+
+
 def finger_count(grid: PolarGrid, invaded: np.ndarray) -> int:
     """Separate invaded arcs on the circle at 2/3 of the invasion depth (0 if all invaded)."""
     rows = np.nonzero(invaded.any(axis=1))[0]
     if rows.size == 0:
         return 0
     r = grid.radial.r
-    r_probe = grid.r0 + (2.0 / 3.0) * (r[rows.max()] - grid.r0)
-    ring = invaded[int(np.argmin(np.abs(r - r_probe)))]
-    if ring.all():
-        return 0
-    if not ring.any():
-        return 0
-    starts = ring & ~np.roll(ring, 1)  # an arc starts where the previous sector is dry
-    return int(starts.sum())
+    r_probe = probe_radius(grid.r0, r[rows.max()])
+    return arc_count(invaded[int(np.argmin(np.abs(r - r_probe)))])
 
 
 def raster(grid: PolarGrid, field: np.ndarray, n: int = RASTER) -> np.ndarray:
