@@ -1,7 +1,7 @@
 """Regenerate docs/plane_model.md: the plane model, its verification 3 and 6, the two experiments.
 
 Run:  python examples/plane_model.py [stability] [convergence] [resolved] [experiments]
-      [mechanism] [split] [phase] [write] (default: all eight; "convergence:fingering" runs
+      [mechanism] [split] [phase] [phase32] [write] (default: all nine; "convergence:fingering" runs
       one case; --work DIR keeps the runs, default build/plane_model)
 
 - stability: verification 3, the seeded mode n = 3 of the front on three grids against the
@@ -20,6 +20,7 @@ Run:  python examples/plane_model.py [stability] [convergence] [resolved] [exper
   (examples/plane_damage_split.py); ~15 s of CPU.
 - phase: Fig. 10 from simulations, `photoporo phase-diagram plane` with :data:`PHASE_ARGS`
   (105 runs at 16 x 32 cells, resumable), beside the radial model's own crossover.
+- phase32: the phase diagram's grid check, 5 rates x 11 strengths at 32 x 64 cells (2 workers).
 - write: docs/plane_model.md from the cached results (each section caches its numbers as JSON
   in the work directory; a section not run reuses its cache).
 
@@ -274,24 +275,39 @@ PHASE_ARGS = ["--q-points", "5", "--sigma-points", "21", "--sigma-range", "0.15"
               "--cells", "16", "--cells-theta", "32", "--workers", "1", "--quiet"]
 
 
-def section_phase(work: Path) -> dict:
+#: the grid check of the phase diagram: 32 x 64 cells over the strengths that hold the 16 x 32
+#: boundary (the same lattice of sigma~'_c, steps of 0.075)
+PHASE32_ARGS = ["--q-points", "5", "--sigma-points", "11", "--sigma-range", "0.15", "0.9",
+                "--cells", "32", "--cells-theta", "64", "--workers", "2", "--quiet"]
+
+
+def section_phase(work: Path, args=None, name: str = "phase") -> dict:
     """The simulated phase diagram (resumable: the sweep keeps its finished cases)."""
     import pandas as pd
 
     from photoporo.cli import main as cli
 
-    out = work / "phase"
+    args = PHASE_ARGS if args is None else args
+    out = work / name
     t0 = time.process_time()
-    code = cli(["phase-diagram", "plane", *PHASE_ARGS, "--out", str(out)])
+    t_wall = time.perf_counter()
+    code = cli(["phase-diagram", "plane", *args, "--out", str(out)])
     if code != 0:
         raise SystemExit(f"phase-diagram plane failed with exit code {code}")
-    FIGS.mkdir(parents=True, exist_ok=True)
-    (FIGS / "fig10_plane_phase_diagram.png").write_bytes(
-        (out / "fig10_plane_phase_diagram.png").read_bytes())
+    if name == "phase":
+        FIGS.mkdir(parents=True, exist_ok=True)
+        (FIGS / "fig10_plane_phase_diagram.png").write_bytes(
+            (out / "fig10_plane_phase_diagram.png").read_bytes())
     table = pd.read_csv(out / "plane_phase_diagram.csv")
-    return {"args": PHASE_ARGS, "cpu_s": time.process_time() - t0,
+    return {"args": args, "cpu_s": time.process_time() - t0,
+            "wall_s": time.perf_counter() - t_wall,
             "rows": table.to_dict(orient="records"),
             "fits": json.loads((out / "plane_crossover_fit.json").read_text())}
+
+
+def section_phase32(work: Path) -> dict:
+    """The phase diagram's grid check at 32 x 64 cells (:data:`PHASE32_ARGS`)."""
+    return section_phase(work, PHASE32_ARGS, "phase32")
 
 
 # ---- the document --------------------------------------------------------------------------
@@ -302,10 +318,10 @@ def main(argv: list[str]) -> None:
         argv = [a for a in argv if a not in ("--work", str(work))]
     work.mkdir(parents=True, exist_ok=True)
     sections = argv or ["stability", "convergence", "resolved", "experiments", "mechanism",
-                        "split", "phase", "write"]
+                        "split", "phase", "phase32", "write"]
     runners = {"stability": section_stability, "experiments": section_experiments,
                "resolved": section_resolved, "mechanism": section_mechanism,
-               "split": section_split, "phase": section_phase}
+               "split": section_split, "phase": section_phase, "phase32": section_phase32}
     for name in sections:
         if name in runners:
             res = runners[name](work)
