@@ -81,9 +81,52 @@ criterion is a broken band running 5 grain diameters from the port, not the firs
 and because no fingers form whose tips would concentrate the stress (the invasion stays
 compact, section "Finding" above). Both lie far below the paper's crossover, for the
 reason of the Fig. 9b finding (docs/reproduction.md: the model's hoop stress at the port is
-about half the paper's fit). Caveat: these runs are at 16 x 32 cells, and verification 6
-shows the fracture length of the spectral split still growing under refinement, so the
-simulated boundary may move to slower rates on finer grids; the radial curve is converged
-(200 cells).""")
+about half the paper's fit). Caveat: these runs are at 16 x 32 cells, dr = 3.1 mm, coarser
+than the damage length ell = 2 mm; verification 6 finds the fracture length converged only
+once ell is resolved by about five cells (here ~128 radial cells), so the simulated boundary
+is not grid-converged (next paragraph); the radial curve is (200 cells).""")
     out.append("")
     return "\n".join(out)
+
+
+def _pattern_rows(res) -> dict:
+    """{sigma~'_c: {q~: "F" | "f" | "-"}} of a phase-diagram result."""
+    table: dict = {}
+    for r in res["rows"]:
+        mark = "-" if r["status"] != "ok" else ("F" if r["pattern"] == "fracturing" else "f")
+        table.setdefault(round(r["sigma_tilde_c"], 6), {})[r["q_tilde"]] = mark
+    return table
+
+
+def _phase_grid(coarse, fine) -> str:
+    """The grid check: the same rates and strengths at 16 x 32 and 32 x 64 cells."""
+    head = "\n### Grid check: 32 x 64 cells\n\n"
+    if not fine:
+        return head + "(not run: `python examples/plane_model.py phase32 write`)\n"
+    a, b = _pattern_rows(coarse), _pattern_rows(fine)
+    qs = sorted({r["q_tilde"] for r in fine["rows"]})
+    lines = [head, f"`photoporo phase-diagram plane {' '.join(fine['args'])}` "
+             f"({len(fine['rows'])} runs, {fine['wall_s'] / 60:.0f} min wall on two workers): "
+             "each run's pattern at 16 x 32 / 32 x 64 cells.\n",
+             "| sigma~'_c | " + " | ".join(f"{q:.3g}" for q in qs) + " |",
+             "|---" * (len(qs) + 1) + "|"]
+    changed = 0
+    for sv in sorted(b):
+        cells = []
+        for q in qs:
+            c, f = a.get(sv, {}).get(q, "?"), b[sv].get(q, "?")
+            changed += c != f
+            cells.append(f"{c} / {f}")
+        lines.append(f"| {sv:.3g} | " + " | ".join(cells) + " |")
+    fit = fine["fits"]["fit"]
+    fc = coarse["fits"]["fit"]
+    if fit is None:
+        law = (f"{len(fine['fits']['points'])} boundary point(s) at 32 x 64, too few for a "
+               "fit")
+    else:
+        law = (f"at 32 x 64 sigma~'_c* = {fit['A']:.3g} q~*^{fit['B']:.3g} through {fit['n']} "
+               f"boundary points (95 % CI of B [{fit['B_ci'][0]:.3g}, {fit['B_ci'][1]:.3g}]), "
+               f"against {fc['A']:.3g} q~*^{fc['B']:.3g} at 16 x 32")
+    lines.append(f"\n{changed} of {len(fine['rows'])} runs change their pattern with the grid; "
+                 f"{law}.\n")
+    return "\n".join(lines)
