@@ -20,7 +20,7 @@ Run:  python examples/plane_model.py [stability] [convergence] [resolved] [exper
   (examples/plane_damage_split.py); ~15 s of CPU.
 - phase: Fig. 10 from simulations, `photoporo phase-diagram plane` with :data:`PHASE_ARGS`
   (105 runs at 16 x 32 cells, resumable), beside the radial model's own crossover.
-- phase32: the phase diagram's grid check, 5 rates x 11 strengths at 32 x 64 cells (2 workers).
+- phase32: the phase diagram's grid check, 5 rates x 5 strengths at 32 x 64 cells (2 workers).
 - write: docs/plane_model.md from the cached results (each section caches its numbers as JSON
   in the work directory; a section not run reuses its cache).
 
@@ -277,7 +277,7 @@ PHASE_ARGS = ["--q-points", "5", "--sigma-points", "21", "--sigma-range", "0.15"
 
 #: the grid check of the phase diagram: 32 x 64 cells over the strengths that hold the 16 x 32
 #: boundary (the same lattice of sigma~'_c, steps of 0.075)
-PHASE32_ARGS = ["--q-points", "5", "--sigma-points", "11", "--sigma-range", "0.15", "0.9",
+PHASE32_ARGS = ["--q-points", "5", "--sigma-points", "5", "--sigma-range", "0.225", "0.525",
                 "--cells", "32", "--cells-theta", "64", "--workers", "2", "--quiet"]
 
 
