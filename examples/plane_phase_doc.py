@@ -127,6 +127,18 @@ def _phase_grid(coarse, fine) -> str:
         law = (f"at 32 x 64 sigma~'_c* = {fit['A']:.3g} q~*^{fit['B']:.3g} through {fit['n']} "
                f"boundary points (95 % CI of B [{fit['B_ci'][0]:.3g}, {fit['B_ci'][1]:.3g}]), "
                f"against {fc['A']:.3g} q~*^{fc['B']:.3g} at 16 x 32")
+    rf = coarse["fits"]["radial_model"]["fit"]
+    ratios = ""
+    if fit is not None:
+        at10 = [f["A"] / rf["A"] * 10.0 ** (f["B"] - rf["B"]) for f in (fc, fit)]
+        ratios = (f" At q~ = 10 the simulated crossover strength is {at10[0]:.2f} of the radial "
+                  f"model's hoop stress at 16 x 32 cells and {at10[1]:.2f} at 32 x 64")
     lines.append(f"\n{changed} of {len(fine['rows'])} runs change their pattern with the grid; "
-                 f"{law}.\n")
+                 f"{law}.{ratios}. " + (
+                     "The boundary moves with the grid: it is not grid-converged, and the "
+                     "comparison with the radial model's onset (whether 2-D stress "
+                     "concentration moves the crossover) holds only at each resolution."
+                     if changed else
+                     "No run changes between these grids, though neither resolves ell.")
+                 + "\n")
     return "\n".join(lines)
