@@ -40,7 +40,14 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.linalg import LinearOperator, gmres
 
-from .linear_solver import REUSE_MIN_SIZE, RTOL, _roundoff_scale, factorise
+from .linear_solver import (
+    REUSE_MIN_SIZE,
+    RTOL,
+    counter,
+    direct_solve,
+    factorise,
+    stopping_tolerance,
+)
 
 FS_REFACTOR_AFTER = 20  # GMRES iterations above which the elastic block is refactorised
 FS_RESTART = 40  # GMRES restart length
@@ -109,15 +116,10 @@ class FixedStress:
 
         x0 = apply(b)
         r0 = b - A @ x0
-        tol = max(self.rtol * float(np.linalg.norm(b)),
-                  2.0 * self._floor * _roundoff_scale(A, x0, b))
+        tol = stopping_tolerance(self.rtol, self._floor, A, b, x0)
         if np.linalg.norm(r0) <= tol:
             return x0
-        count = [0]
-
-        def counted(_):
-            count[0] += 1
-
+        count, counted = counter()
         op = LinearOperator(A.shape, lambda z: A @ apply(z), dtype=float)
         z, _ = gmres(op, r0, rtol=0.0, atol=tol, restart=FS_RESTART,
                      maxiter=FS_MAX_ITERATIONS // FS_RESTART, callback=counted,
@@ -134,12 +136,10 @@ class FixedStress:
     def _direct(self, A, b):
         """A full factorisation and solve; sets the backward-error floor and, on a system
         large enough for the iteration, the elastic factorisation."""
-        lu = factorise(A)
+        _, x, floor = direct_solve(A, b)
         self.factorisations += 1
-        x = lu.solve(b)
-        scale = _roundoff_scale(A, x, b)
-        if scale > 0.0:
-            self._floor = float(np.linalg.norm(b - A @ x)) / scale
+        if floor is not None:
+            self._floor = floor
         self._ready = True
         self._refresh = True
         self._lu_f = None

@@ -59,6 +59,33 @@ def _roundoff_scale(A: sp.csc_matrix, x: np.ndarray, b: np.ndarray) -> float:
     return float(np.linalg.norm(absA @ np.abs(x) + np.abs(b)))
 
 
+def direct_solve(A: sp.csc_matrix, b: np.ndarray):
+    """(lu, x, floor): a fresh factorisation of A, x = A^-1 b, and the solve's backward error
+    ||b - A x|| / || |A| |x| + |b| || [-] (None when that scale is 0), the round-off an
+    iterative solve need not beat."""
+    lu = factorise(A)
+    x = lu.solve(b)
+    scale = _roundoff_scale(A, x, b)
+    floor = float(np.linalg.norm(b - A @ x)) / scale if scale > 0.0 else None
+    return lu, x, floor
+
+
+def stopping_tolerance(rtol: float, floor: float, A, b, x0) -> float:
+    """The residual norm an iterative solve stops at: ``rtol`` ||b||, or twice the last direct
+    solve's backward error ``floor`` times this system's round-off scale if larger."""
+    return max(rtol * float(np.linalg.norm(b)), 2.0 * floor * _roundoff_scale(A, x0, b))
+
+
+def counter():
+    """(count, callback): a one-element list counting GMRES's calls of the callback."""
+    count = [0]
+
+    def counted(_):
+        count[0] += 1
+
+    return count, counted
+
+
 class ReusedLU:
     """Solves a sequence of nearby sparse systems A x = b (same pattern), reusing one LU.
 
@@ -94,32 +121,21 @@ class ReusedLU:
             self._stale = its > self.refactor_after
             if ok:
                 return x
-        self._lu = factorise(A)
+        lu, x, floor = direct_solve(A, b)
+        self._lu = lu
         self.factorisations += 1
         self._stale = False
-        x = self._lu.solve(b)
-        scale = _roundoff_scale(A, x, b)
-        if scale > 0.0:  # the backward error a direct solve reaches: GMRES need not beat it
-            self._floor = float(np.linalg.norm(b - A @ x)) / scale
+        if floor is not None:  # the backward error a direct solve reaches: GMRES need not beat it
+            self._floor = floor
         return x
-
-    def _tolerance(self, A, b, x0) -> float:
-        """The residual norm an iterative solve stops at: ``rtol`` ||b||, or twice the last
-        direct solve's backward error times this system's round-off scale if larger."""
-        return max(self.rtol * float(np.linalg.norm(b)),
-                   2.0 * self._floor * _roundoff_scale(A, x0, b))
 
     def _iterate(self, A, b):
         lu = self._lu
         x0 = lu.solve(b)
-        tol = self._tolerance(A, b, x0)
+        tol = stopping_tolerance(self.rtol, self._floor, A, b, x0)
         if tol == 0.0 or np.linalg.norm(b - A @ x0) <= tol:
             return x0, 0, True
-        count = [0]
-
-        def counted(_):
-            count[0] += 1
-
+        count, counted = counter()
         x, info = gmres(A, b, x0=x0, M=LinearOperator(A.shape, lu.solve, dtype=float),
                         rtol=0.0, atol=tol, restart=20, maxiter=MAX_ITERATIONS // 20,
                         callback=counted, callback_type="pr_norm")
