@@ -90,6 +90,19 @@ def convergence_params(case: str) -> Parameters:
 CONV_CASES = {"fingering": 0.6, "fracturing": T_FRACTURE}  # case: t_end [s]
 
 
+def convergence_numerics(N: int, M: int, t_end: float, **changes) -> Numerics:
+    """Verification 6's numerics on N x M cells to t_end [s] (outputs every 10 ms)."""
+    return Numerics(cells=N, cells_theta=M, geometry="plane", coupling="sequential",
+                    t_end=t_end, output_interval=0.01, **changes)
+
+
+def _row(st: dict, ds, N: int, M: int, t0: float) -> dict:
+    """A statistics row with its grid, steps and CPU seconds since t0."""
+    st.update(cells=N, cells_theta=M, steps=int(ds.attrs["steps"]),
+              cpu_s=time.process_time() - t0)
+    return st
+
+
 def section_convergence(work: Path, cases=tuple(CONV_CASES)) -> dict:
     """Each case's three grids; a case is cached in convergence_<case>.json."""
     out = {}
@@ -98,14 +111,10 @@ def section_convergence(work: Path, cases=tuple(CONV_CASES)) -> dict:
         rows = []
         for N, M in CONV_GRIDS:
             t0 = time.process_time()
-            ds = simulate(prm, Numerics(cells=N, cells_theta=M, geometry="plane",
-                                        coupling="sequential", t_end=CONV_CASES[case],
-                                        output_interval=0.01))
+            ds = simulate(prm, convergence_numerics(N, M, CONV_CASES[case]))
             st = (statistics_at_breakthrough(ds) if case == "fingering"
                   else statistics_at(ds, T_FRACTURE))
-            st.update(cells=N, cells_theta=M, steps=int(ds.attrs["steps"]),
-                      cpu_s=time.process_time() - t0)
-            rows.append(st)
+            rows.append(_row(st, ds, N, M, t0))
             print(case, st, flush=True)
         out[case] = rows
         write_text_atomic(work / f"convergence_{case}.json",
@@ -134,16 +143,11 @@ def section_resolved(work: Path) -> dict:
         if path.exists():
             ds = xr.load_dataset(path)
         else:
-            ds = simulate(prm, Numerics(cells=N, cells_theta=M, geometry="plane",
-                                        coupling="sequential", t_end=T_FRACTURE,
-                                        output_interval=0.01,
-                                        coupling_tol=RESOLVED_COUPLING_TOL))
+            ds = simulate(prm, convergence_numerics(N, M, T_FRACTURE,
+                                                    coupling_tol=RESOLVED_COUPLING_TOL))
             write_atomic(path, ds.to_netcdf)
-        st = statistics_at(ds, T_FRACTURE)
-        st.update(cells=N, cells_theta=M, steps=int(ds.attrs["steps"]),
-                  cpu_s=time.process_time() - t0)
-        rows.append(st)
-        print("resolved", st, flush=True)
+        rows.append(_row(statistics_at(ds, T_FRACTURE), ds, N, M, t0))
+        print("resolved", rows[-1], flush=True)
     return {"coupling_tol": RESOLVED_COUPLING_TOL, "rows": rows}
 
 

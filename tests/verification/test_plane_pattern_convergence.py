@@ -25,7 +25,6 @@ from pathlib import Path
 import pytest
 
 from photoporo.model import simulate
-from photoporo.parameters import Numerics
 from photoporo.plane.statistics import statistics_at, statistics_at_breakthrough
 
 EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "plane_model.py"
@@ -52,9 +51,7 @@ def _rows(case: str, split: str | None = None, grids=None, **numerics):
         prm = prm.replace(damage_split=split)
     rows = []
     for N, M in grids or ex.CONV_GRIDS:
-        ds = simulate(prm, Numerics(cells=N, cells_theta=M, geometry="plane",
-                                    coupling="sequential", t_end=ex.CONV_CASES[case],
-                                    output_interval=0.01, **numerics))
+        ds = simulate(prm, ex.convergence_numerics(N, M, ex.CONV_CASES[case], **numerics))
         rows.append(statistics_at_breakthrough(ds) if case == "fingering"
                     else statistics_at(ds, ex.T_FRACTURE))
     return rows
