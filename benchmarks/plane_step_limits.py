@@ -12,6 +12,7 @@ S_w).
 
 Run:  PYTHONPATH=src python benchmarks/plane_step_limits.py [--cells 32] [--cells-theta 64]
           [--t-end 6] [--split-estimate flux|water-residual] [--passes-at 1.5]
+          [--coupling sequential|implicit]
 """
 
 from __future__ import annotations
@@ -38,10 +39,10 @@ def case() -> Parameters:
     return Parameters.paper(fracture="phase-field", sigma_c=70e3, k0_heterogeneity=0.1)
 
 
-def logged_run(prm, num, estimate):
+def logged_run(prm, num, estimate, coupling="sequential"):
     """The run, and one row per tried step (t, dt, three ratios, CPU s, max d; -1 if failed)."""
     nr = num.resolved(prm)
-    stp = PlaneStepper(prm, nr, split_estimate=estimate)
+    stp = PlaneStepper(prm, nr, split_estimate=estimate, coupling=coupling)
     log = []
     step = stp.step
 
@@ -65,8 +66,8 @@ def logged_run(prm, num, estimate):
 
 
 def report(rec, stp, log, cpu) -> None:
-    s = stp.fm.solver
-    print(f"steps {rec.steps}, rejected {rec.rejected_steps}, {cpu:.1f} CPU s, breakthrough "
+    s = stp.fm.solver if stp.implicit is None else stp.implicit.solver
+    print(f"coupling {stp.coupling}: steps {rec.steps}, rejected {rec.rejected_steps}, {cpu:.1f} CPU s, breakthrough "
           f"{rec.breakthrough_time:.4f} s; solves {s.solves}, factorisations "
           f"{s.factorisations}, GMRES iterations {s.iterations}")
     ok = log[log[:, 2] >= 0]
@@ -135,6 +136,8 @@ def main() -> None:
     ap.add_argument("--cells-theta", type=int, default=64)
     ap.add_argument("--t-end", type=float, default=6.0)
     ap.add_argument("--split-estimate", default="flux", choices=("flux", "water-residual"))
+    ap.add_argument("--coupling", default="sequential", choices=("sequential", "implicit"),
+                    help="the split, or one Newton solve of all unknowns (part 1 only)")
     ap.add_argument("--passes-at", type=float, default=None,
                     help="run to this time [s] and try 1-3 split passes there (part 2 only)")
     args = ap.parse_args()
@@ -144,7 +147,7 @@ def main() -> None:
         return
     num = Numerics(cells=args.cells, cells_theta=args.cells_theta, geometry="plane",
                    coupling="sequential", t_end=args.t_end, output_interval=args.t_end)
-    report(*logged_run(prm, num, args.split_estimate))
+    report(*logged_run(prm, num, args.split_estimate, args.coupling))
 
 
 if __name__ == "__main__":

@@ -64,6 +64,7 @@ USUAL_UNITS: dict[str, str] = {"Q": "mL/min", "K": "kPa", "M": "kPa", "r0": "mm"
 # Choices where the paper is ambiguous (see docs/reproduction.md).
 INJECTION_MOBILITIES = ("water", "cell")
 COUPLINGS = ("implicit", "sequential")
+PLANE_COUPLINGS = ("sequential", "implicit")  # the plane model's (docs/plane_model.md)
 WATER_STORAGE_FORMS = ("conservative", "paper")
 ENGINES = ("numba", "numpy")
 GEOMETRIES = ("radial", "plane")  # plane: the two-dimensional model (docs/plane_model.md)
@@ -317,10 +318,14 @@ class Numerics:
         "radial", "", "'radial' (the paper's axisymmetric model) or 'plane' (two-dimensional, "
         "docs/plane_model.md)")
     cells_theta: int = _field_doc(128, "1", "angular cells of the plane model (geometry='plane')")
+    plane_coupling: str = _field_doc(
+        "sequential", "", "coupling of the plane model: 'sequential' (the paper's split, as the "
+        "radial 'sequential') or 'implicit' (one Newton solve of p, u, P_inj, S_w per step)")
 
     def __post_init__(self) -> None:
         convert_fields(self)
         _check_choice("geometry", self.geometry, GEOMETRIES)
+        _check_choice("plane_coupling", self.plane_coupling, PLANE_COUPLINGS)
         v = self.cells_theta
         if isinstance(v, bool) or not isinstance(v, int | np.integer) or not 4 <= v <= 100_000:
             msg = f"cells_theta = {v!r} is out of range; valid range is integers in [4, 10^5]."

@@ -151,11 +151,13 @@ class FlowMechanics:
         mt = kt * np.where(sign_t >= 0.0, lam_cell, np.roll(lam_cell, -1, axis=1))
         return mr, mt
 
-    def solve(self, *, dt: float, mob_r: np.ndarray, mob_t: np.ndarray, p_old: np.ndarray,
-              eps_old: np.ndarray, P_old: float) -> FlowSolution:
-        """One backward-Euler step [SI]; eps_old, p_old flat (N M,)."""
+    def assemble(self, *, dt: float, mob_r: np.ndarray, mob_t: np.ndarray, p_old: np.ndarray,
+                 eps_old: np.ndarray, P_old: float):
+        """(A, rhs, Tr, Tt): sub-problem 1's matrix (CSC, unknowns [P_inj, u / s_u, p], rows
+        not equilibrated) and right-hand side for these face mobilities, and the face
+        transmissibilities times mobility Tr (N+1, M), Tt (N, M) [m^2/(Pa s)]."""
         g, prm = self.grid, self.params
-        N, M = g.N, g.M
+        N = g.N
         Tr = self.tr.radial * mob_r  # (N+1, M)
         Tt = self.tr.angular * mob_t  # (N, M)
         diag = self.A / prm.M + dt * (Tr[:-1] + Tr[1:] + Tt + np.roll(Tt, 1, axis=1)).ravel()
@@ -165,14 +167,34 @@ class FlowMechanics:
             -dt * Tr[0]])
         data = np.bincount(self._inv, np.concatenate([self._static_vals, dyn]),
                            minlength=self._nnz)
+        Amat = sp.csc_matrix((data, self._indices, self._indptr), shape=(self.n, self.n))
+        rhs = np.concatenate([[dt * self.Q_hat + self.c_hat * P_old], np.zeros(self.ops.nu),
+                              self.A * (prm.b * eps_old + p_old / prm.M)])
+        return Amat, rhs, Tr, Tt
+
+    @staticmethod
+    def fluxes(P: float, p: np.ndarray, Tr: np.ndarray, Tt: np.ndarray):
+        """(F_r, F_t): total fluxes per unit height [m^2/s] of the pressures (P_inj [Pa], cell
+        p (N, M) [Pa]) through the radial (N+1, M) and angular (N, M) faces."""
+        N = p.shape[0]
+        F_r = np.empty((N + 1, p.shape[1]))
+        F_r[0] = Tr[0] * (P - p[0])
+        F_r[1:N] = Tr[1:N] * (p[:-1] - p[1:])
+        F_r[N] = Tr[N] * p[-1]
+        return F_r, Tt * (p - np.roll(p, -1, axis=1))
+
+    def solve(self, *, dt: float, mob_r: np.ndarray, mob_t: np.ndarray, p_old: np.ndarray,
+              eps_old: np.ndarray, P_old: float) -> FlowSolution:
+        """One backward-Euler step [SI]; eps_old, p_old flat (N M,)."""
+        g = self.grid
+        Amat, rhs, Tr, Tt = self.assemble(dt=dt, mob_r=mob_r, mob_t=mob_t, p_old=p_old,
+                                          eps_old=eps_old, P_old=P_old)
+        data = Amat.data
         # row equilibration (largest entry of each row = 1)
         rowmax = np.zeros(self.n)
         np.maximum.at(rowmax, self._rows_of_data, np.abs(data))
         scale = 1.0 / rowmax
         data *= scale[self._rows_of_data]
-        Amat = sp.csc_matrix((data, self._indices, self._indptr), shape=(self.n, self.n))
-        rhs = np.concatenate([[dt * self.Q_hat + self.c_hat * P_old], np.zeros(self.ops.nu),
-                              self.A * (prm.b * eps_old + p_old / prm.M)])
         if isinstance(self.solver, FixedStress):  # its stabilisation, in equilibrated units
             beta = np.zeros(self.n)
             beta[1 + self.ops.nu:] = self._beta * scale[1 + self.ops.nu:]
@@ -182,10 +204,5 @@ class FlowMechanics:
         P = float(x[0])
         u = x[1:1 + self.ops.nu] * self.s_u
         p = x[1 + self.ops.nu:]
-        p2 = p.reshape(N, M)
-        F_r = np.empty((N + 1, M))
-        F_r[0] = Tr[0] * (P - p2[0])
-        F_r[1:N] = Tr[1:N] * (p2[:-1] - p2[1:])
-        F_r[N] = Tr[N] * p2[-1]
-        F_t = Tt * (p2 - np.roll(p2, -1, axis=1))
+        F_r, F_t = self.fluxes(P, p.reshape(g.N, g.M), Tr, Tt)
         return FlowSolution(P_inj=P, u=u, p=p, F_r=F_r, F_t=F_t)

@@ -41,13 +41,16 @@ RTOL = 1e-14  # relative residual of an iterative solve [-]
 REFACTOR_AFTER = 12  # GMRES iterations above which the next solve factorises afresh
 MAX_ITERATIONS = 40  # GMRES iterations before a solve falls back to a fresh factorisation
 REUSE_MIN_SIZE = 2000  # unknowns below which every solve is direct (a factorisation < 5 ms)
+PIVOT_THRESHOLD = 0.1  # SuperLU's diag_pivot_thresh for sub-problem 1
 ILU_DROP_TOL, ILU_FILL = 1e-4, 5.0  # the incomplete LU of the transport Jacobian
 
 
-def factorise(A: sp.csc_matrix):
-    """SuperLU of ``A``: symmetric-mode minimum degree, else COLAMD with partial pivoting."""
+def factorise(A: sp.csc_matrix, pivot_threshold: float = PIVOT_THRESHOLD):
+    """SuperLU of ``A``: symmetric-mode minimum degree (a row exchange where a diagonal pivot is
+    below ``pivot_threshold`` times its column's largest entry), else COLAMD with partial
+    pivoting."""
     try:
-        return splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.1,
+        return splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=pivot_threshold,
                     options={"SymmetricMode": True})
     except RuntimeError:  # singular without row exchanges
         return splu(A, permc_spec="COLAMD")
@@ -59,11 +62,11 @@ def _roundoff_scale(A: sp.csc_matrix, x: np.ndarray, b: np.ndarray) -> float:
     return float(np.linalg.norm(absA @ np.abs(x) + np.abs(b)))
 
 
-def direct_solve(A: sp.csc_matrix, b: np.ndarray):
+def direct_solve(A: sp.csc_matrix, b: np.ndarray, pivot_threshold: float = PIVOT_THRESHOLD):
     """(lu, x, floor): a fresh factorisation of A, x = A^-1 b, and the solve's backward error
     ||b - A x|| / || |A| |x| + |b| || [-] (None when that scale is 0), the round-off an
     iterative solve need not beat."""
-    lu = factorise(A)
+    lu = factorise(A, pivot_threshold)
     x = lu.solve(b)
     scale = _roundoff_scale(A, x, b)
     floor = float(np.linalg.norm(b - A @ x)) / scale if scale > 0.0 else None
@@ -94,11 +97,14 @@ class ReusedLU:
         refactor_after: GMRES iterations above which the next solve factorises afresh.
         reuse: False factorises at every solve (the direct reference).
         min_size: systems with fewer unknowns are always solved directly.
+        pivot_threshold: SuperLU's ``diag_pivot_thresh`` [-] (:func:`factorise`).
     """
 
     def __init__(self, rtol: float = RTOL, refactor_after: int = REFACTOR_AFTER,
-                 reuse: bool = True, min_size: int = REUSE_MIN_SIZE) -> None:
+                 reuse: bool = True, min_size: int = REUSE_MIN_SIZE,
+                 pivot_threshold: float = PIVOT_THRESHOLD) -> None:
         self.rtol, self.refactor_after, self.reuse = rtol, refactor_after, reuse
+        self.pivot_threshold = pivot_threshold
         self.min_size = min_size
         self._lu = None
         self._stale = True
@@ -111,17 +117,18 @@ class ReusedLU:
         """Factorise at the next solve (e.g. after a change of the elastic block)."""
         self._stale = True
 
-    def solve(self, A: sp.csc_matrix, b: np.ndarray) -> np.ndarray:
-        """x with A x = b (to ``rtol`` relative residual, or direct after a factorisation)."""
+    def solve(self, A: sp.csc_matrix, b: np.ndarray, rtol: float | None = None) -> np.ndarray:
+        """x with A x = b (to ``rtol`` relative residual, by default the solver's, or direct
+        after a factorisation): an inexact Newton passes a looser ``rtol`` far from its root."""
         self.solves += 1
         reuse = self.reuse and A.shape[0] >= self.min_size
         if reuse and not self._stale and self._lu is not None:
-            x, its, ok = self._iterate(A, b)
+            x, its, ok = self._iterate(A, b, self.rtol if rtol is None else rtol)
             self.iterations += its
             self._stale = its > self.refactor_after
             if ok:
                 return x
-        lu, x, floor = direct_solve(A, b)
+        lu, x, floor = direct_solve(A, b, self.pivot_threshold)
         self._lu = lu
         self.factorisations += 1
         self._stale = False
@@ -129,10 +136,10 @@ class ReusedLU:
             self._floor = floor
         return x
 
-    def _iterate(self, A, b):
+    def _iterate(self, A, b, rtol):
         lu = self._lu
         x0 = lu.solve(b)
-        tol = stopping_tolerance(self.rtol, self._floor, A, b, x0)
+        tol = stopping_tolerance(rtol, self._floor, A, b, x0)
         if tol == 0.0 or np.linalg.norm(b - A @ x0) <= tol:
             return x0, 0, True
         count, counted = counter()

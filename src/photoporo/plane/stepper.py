@@ -22,12 +22,13 @@ import numpy as np
 from ..model.anderson import Anderson
 from ..model.controller import StepRejected  # the controller's: it retries these smaller
 from ..model.transport import RelativePermeability
-from ..parameters import Numerics, Parameters
+from ..parameters import PLANE_COUPLINGS, Numerics, Parameters
 from . import damage as dmg
 from . import split
 from .flow import FlowMechanics, Transmissibility
 from .grid import PolarGrid
 from .heterogeneity import permeability_multiplier
+from .implicit import ImplicitCoupling
 from .mechanics import MechanicsOperators
 from .transport import PlaneTransport
 
@@ -74,11 +75,15 @@ class PlaneStepper:
     """
 
     def __init__(self, params: Parameters, numerics: Numerics, *,
-                 split_estimate: str = "flux") -> None:
+                 split_estimate: str = "flux", coupling: str | None = None) -> None:
+        coupling = numerics.plane_coupling if coupling is None else coupling
         if split_estimate not in SPLIT_ESTIMATES:
             msg = f"split_estimate = {split_estimate!r}; valid: {', '.join(SPLIT_ESTIMATES)}"
             raise ValueError(msg)
-        self.split_estimate = split_estimate
+        if coupling not in PLANE_COUPLINGS:
+            msg = f"coupling = {coupling!r}; valid: {', '.join(PLANE_COUPLINGS)}"
+            raise ValueError(msg)
+        self.split_estimate, self.coupling = split_estimate, coupling
         self.params, self.num = params, numerics
         self.grid = g = PolarGrid(params.r0, params.R, numerics.cells, numerics.cells_theta)
         self.ops = MechanicsOperators(g)
@@ -100,6 +105,8 @@ class PlaneStepper:
             2.0 * math.pi * params.h * self.lam_inj)
         self._moduli_key = None
         self._moduli = None  # the cell moduli of the assembled elastic block
+        self.implicit = None if coupling == "sequential" else ImplicitCoupling(
+            self, tol=numerics.newton_tol, max_iterations=numerics.max_newton_iterations)
 
     # ---- state --------------------------------------------------------------------------
     def initial_state(self) -> PlaneState:
@@ -262,8 +269,8 @@ class PlaneStepper:
         return float(np.max(err))
 
     def step(self, st: PlaneState, dt: float) -> PlaneState:
-        """One split step from ``st`` over ``dt`` [s]; raises :class:`StepRejected`."""
-        prm, g = self.params, self.grid
+        """One step from ``st`` over ``dt`` [s] (the split, or with ``coupling = "implicit"``
+        one Newton solve of p, u, P_inj and S_w); raises :class:`StepRejected`."""
         key = self._moduli_key
         fresh = key is not None and key[0] is st.d and key[1] is st.eps
         if self.fm._K is None or (self.fracture and not fresh):
@@ -275,6 +282,20 @@ class PlaneStepper:
                 self._moduli = mod
             self._moduli_key = (st.d, st.eps)  # held, so identity is a valid cache key
         phi_star = self._phi_star(st)
+        if self.implicit is not None:
+            res = self.implicit.solve(st, dt, phi_star, self.k_cell(st.d))
+            if not res.converged:
+                raise StepRejected("coupled Newton did not converge", res.residual, 0.5)
+            eps, p, dzeta = self._storage_change(st, res.sol)
+            self._check_storage(phi_star + dzeta, st.t + dt)
+            return self._finish(st, dt, res.sol, res.S, res.Fw_in, res.Fw_out, phi_star,
+                                (eps, p, dzeta), (res.sign_r, res.sign_t), 0.0,
+                                res.iterations, 1)
+        return self._split_step(st, dt, phi_star)
+
+    def _split_step(self, st: PlaneState, dt: float, phi_star: np.ndarray) -> PlaneState:
+        """The split's flow-transport passes of a step (``coupling = "sequential"``)."""
+        prm = self.params
         sol, sign_r, sign_t = self._pressure(st, dt, st.S, st.sign_r, st.sign_t)
         S_it, newton = st.S, 0
         accel = Anderson(depth=2)
@@ -303,6 +324,15 @@ class PlaneStepper:
             else:
                 sol, sign_r, sign_t = self._pressure(st, dt, S_new, sign2_r, sign2_t)
             S_it = S_new
+        return self._finish(st, dt, sol, tr.S, tr.Fw_in, tr.Fw_out, phi_star, (eps, p, dzeta),
+                            (sign_r, sign_t), max(split_S, split_P), newton, k)
+
+    def _finish(self, st: PlaneState, dt: float, sol, S, Fw_in, Fw_out, phi_star, fields,
+                signs, split_err: float, newton: int, k: int) -> PlaneState:
+        """The damage (staggered) and the new state with its balances, after the coupling."""
+        prm, g = self.params, self.grid
+        eps, p, dzeta = fields
+        sign_r, sign_t = signs
         d, H = st.d, st.H
         if self.fracture:
             H = self.damage.history(st.H.ravel(), self._undamaged_sigma1(sol.u))
@@ -315,15 +345,15 @@ class PlaneStepper:
                 raise StepRejected("damage change per step", dd, 0.5)
             d, H = d_new.reshape(g.N, g.M), H.reshape(g.N, g.M)
         h = prm.h
-        stored = h * float(np.sum(g.area * (phi_star * (tr.S - st.S) + tr.S * dzeta)))
+        stored = h * float(np.sum(g.area * (phi_star * (S - st.S) + S * dzeta)))
         F0, FN = sol.F_r[0], sol.F_r[-1]
         return PlaneState(
-            t=st.t + dt, P=sol.P_inj, p=p, u=sol.u, S=tr.S, eps=eps, d=d, H=H,
+            t=st.t + dt, P=sol.P_inj, p=p, u=sol.u, S=S, eps=eps, d=d, H=H,
             sign_r=np.where(np.sign(sol.F_r) == 0, sign_r, np.sign(sol.F_r)),
             sign_t=np.where(np.sign(sol.F_t) == 0, sign_t, np.sign(sol.F_t)),
             V_w_stored=st.V_w_stored + stored,
-            V_o_system=st.V_o_system + dt * h * float(np.sum(tr.Fw_in - F0)),
-            V_w_produced=st.V_w_produced + dt * h * float(np.sum(tr.Fw_out)),
-            V_o_produced=st.V_o_produced + dt * h * float(np.sum(FN - tr.Fw_out)),
-            split=max(split_S, split_P), newton_iterations=newton,
+            V_o_system=st.V_o_system + dt * h * float(np.sum(Fw_in - F0)),
+            V_w_produced=st.V_w_produced + dt * h * float(np.sum(Fw_out)),
+            V_o_produced=st.V_o_produced + dt * h * float(np.sum(FN - Fw_out)),
+            split=split_err, newton_iterations=newton,
             coupling_iterations=k)
