@@ -67,11 +67,12 @@ class ImplicitCoupling:
         tol: residual of the water and total balances, as a saturation [-].
         max_iterations: Newton iterations before the step fails.
         max_change: largest saturation change of a Newton update [-].
-        guess: Newton's first iterate, ``"split"`` (one pass of the split) or ``"state"``.
+        guess: Newton's first iterate: ``"extrapolate"``, ``"state"`` or ``"split"``
+            (:meth:`_guess`).
     """
 
     def __init__(self, stepper, *, tol: float, max_iterations: int,
-                 max_change: float = 0.2, guess: str = "split") -> None:
+                 max_change: float = 0.2, guess: str = "extrapolate") -> None:
         self.stp, self.guess = stepper, guess
         self.tol, self.max_iterations, self.max_change = tol, max_iterations, max_change
         fm, g = stepper.fm, stepper.grid
@@ -113,12 +114,20 @@ class ImplicitCoupling:
         return np.concatenate([Dr.ravel(), Dt.ravel()])
 
     def _guess(self, st, dt: float, phi_star: np.ndarray):
-        """Newton's first iterate: one pass of the split (``guess = "split"``) or the state at
-        the start of the step (``"state"``); as (x, S flat, radial and angular signs)."""
+        """Newton's first iterate, as (x, S flat, radial and angular signs): the state at the
+        start of the step extrapolated linearly in time from the one before
+        (``guess = "extrapolate"``; the state itself on the first step), the state
+        (``"state"``), or one pass of the split (``"split"``)."""
         stp, fm = self.stp, self.stp.fm
-        if self.guess == "state":
+        if self.guess in ("state", "extrapolate"):
             x = np.concatenate([[st.P], st.u / fm.s_u, st.p.ravel()])
-            return x, st.S.ravel().copy(), st.sign_r.copy(), st.sign_t.copy()
+            S = st.S.ravel().copy()
+            if self.guess == "extrapolate" and st.prev is not None and st.t > st.prev[0]:
+                t0, P0, u0, p0, S0 = st.prev
+                w = dt / (st.t - t0)
+                x += w * (x - np.concatenate([[P0], u0 / fm.s_u, p0.ravel()]))
+                S = np.clip(S + w * (S - S0.ravel()), 0.0, 1.0)
+            return x, S, st.sign_r.copy(), st.sign_t.copy()
         sol, sign_r, sign_t = stp._pressure(st, dt, st.S, st.sign_r, st.sign_t)
         _, _, dzeta = stp._storage_change(st, sol)
         Dr, Dt = stp.transport.dispersion(sol.F_r, sol.F_t, stp.trans,
@@ -129,9 +138,11 @@ class ImplicitCoupling:
         x = np.concatenate([[sol.P_inj], sol.u / fm.s_u, sol.p])
         return x, S, sign_r.copy(), sign_t.copy()
 
-    def solve(self, st, dt: float, phi_star: np.ndarray, kc: np.ndarray) -> ImplicitResult:
+    def solve(self, st, dt: float, phi_star: np.ndarray, kc: np.ndarray,
+              start: ImplicitResult | None = None) -> ImplicitResult:
         """One backward-Euler step from the state ``st`` over ``dt`` [s] (cell arrays (N, M):
-        phi* the water storage coefficient [-], kc = k / k0 [-])."""
+        phi* the water storage coefficient [-], kc = k / k0 [-]); Newton starts from the
+        solution ``start`` of the same step (another damage), else from :meth:`_guess`."""
         stp = self.stp
         fm, prm, g, kr = stp.fm, stp.params, stp.grid, stp.kr
         N, M = g.N, g.M
@@ -143,7 +154,12 @@ class ImplicitCoupling:
         Vphi = A * phi_star.ravel()
         scale_S = A * np.maximum(phi_star.ravel(), 1e-300)
         S_old, p_old, eps_old = st.S.ravel(), st.p.ravel(), st.eps.ravel()
-        x, S, sgn_r, sgn_t = self._guess(st, dt, phi_star)
+        if start is None:
+            x, S, sgn_r, sgn_t = self._guess(st, dt, phi_star)
+        else:
+            sol0 = start.sol
+            x = np.concatenate([[sol0.P_inj], sol0.u / fm.s_u, sol0.p])
+            S, sgn_r, sgn_t = start.S.ravel().copy(), start.sign_r.copy(), start.sign_t.copy()
         S_infl = kr.S_inflection
         dv_r, dv_c, dv_v = self._dv
         Dc = self._dispersion(st, kc)

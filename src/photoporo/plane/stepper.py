@@ -15,7 +15,7 @@ the stiffness and raises the permeability of the next step (staggered).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -34,6 +34,7 @@ from .transport import PlaneTransport
 
 RESIDUAL_STIFFNESS = 1e-3  # k_res: a broken cell keeps this fraction of its tensile stiffness
 MAX_DAMAGE_CHANGE = 0.5  # largest damage change of a cell in one accepted step [-]
+DAMAGE_ITERATIONS = 10  # staggered damage-flow-mechanics iterations of an implicit step
 FLIP_FLOOR = 1e-9  # relative size below which a flux's direction is not re-iterated
 SPLIT_ESTIMATES = ("flux", "water-residual")  # measures of the split's saturation error
 
@@ -60,6 +61,7 @@ class PlaneState:
     newton_iterations: int = 0
     coupling_iterations: int = 1  # flow-transport passes of the step that made this state
     info: dict = field(default_factory=dict)
+    prev: tuple | None = None  # (t, P, u, p, S) of the state before: the implicit's predictor
 
 
 class PlaneStepper:
@@ -105,6 +107,7 @@ class PlaneStepper:
             2.0 * math.pi * params.h * self.lam_inj)
         self._moduli_key = None
         self._moduli = None  # the cell moduli of the assembled elastic block
+        self.damage_iterations = DAMAGE_ITERATIONS  # of an implicit step (_implicit_step)
         self.implicit = None if coupling == "sequential" else ImplicitCoupling(
             self, tol=numerics.newton_tol, max_iterations=numerics.max_newton_iterations)
 
@@ -268,9 +271,8 @@ class PlaneStepper:
                                               dzeta=dzeta2)
         return float(np.max(err))
 
-    def step(self, st: PlaneState, dt: float) -> PlaneState:
-        """One step from ``st`` over ``dt`` [s] (the split, or with ``coupling = "implicit"``
-        one Newton solve of p, u, P_inj and S_w); raises :class:`StepRejected`."""
+    def _use_moduli(self, st: PlaneState) -> None:
+        """Assemble the elastic block for the state's damage (kept while it is unchanged)."""
         key = self._moduli_key
         fresh = key is not None and key[0] is st.d and key[1] is st.eps
         if self.fm._K is None or (self.fracture and not fresh):
@@ -281,17 +283,46 @@ class PlaneStepper:
                 self.fm.set_moduli(*mod)  # rebuilt only when a modulus changed
                 self._moduli = mod
             self._moduli_key = (st.d, st.eps)  # held, so identity is a valid cache key
+
+    def step(self, st: PlaneState, dt: float) -> PlaneState:
+        """One step from ``st`` over ``dt`` [s] (the split, or with ``coupling = "implicit"``
+        one Newton solve of p, u, P_inj and S_w); raises :class:`StepRejected`."""
+        self._use_moduli(st)
         phi_star = self._phi_star(st)
         if self.implicit is not None:
-            res = self.implicit.solve(st, dt, phi_star, self.k_cell(st.d))
+            return self._implicit_step(st, dt, phi_star)
+        return self._split_step(st, dt, phi_star)
+
+    def _implicit_step(self, st: PlaneState, dt: float, phi_star: np.ndarray) -> PlaneState:
+        """The coupled Newton solve, and with damage the staggered iterations: the damage of
+        the solution, the coupled solve again with it, until the damage changes by at most
+        ``coupling_tol`` between iterations (at most ``DAMAGE_ITERATIONS``; the last change is
+        the step's splitting error, so the step control shortens steps that need more).
+
+        Without them (one damage update a step, as the split) the crack's growth lags by a
+        step, and the implicit coupling's longer steps made it grow too slowly: on the README
+        case at 32 x 64 the breakthrough came at 1.007 s against 0.814-0.818 s time-converged
+        (docs/plane_model.md, "The two couplings")."""
+        d_it, newton, change, k = st.d, 0, 0.0, 0
+        dH = res = None
+        for k in range(1, self.damage_iterations + 1):
+            res = self.implicit.solve(st, dt, phi_star, self.k_cell(d_it), start=res)
             if not res.converged:
                 raise StepRejected("coupled Newton did not converge", res.residual, 0.5)
-            eps, p, dzeta = self._storage_change(st, res.sol)
-            self._check_storage(phi_star + dzeta, st.t + dt)
-            return self._finish(st, dt, res.sol, res.S, res.Fw_in, res.Fw_out, phi_star,
-                                (eps, p, dzeta), (res.sign_r, res.sign_t), 0.0,
-                                res.iterations, 1)
-        return self._split_step(st, dt, phi_star)
+            newton += res.iterations
+            if not self.fracture:
+                break
+            dH = self._damage(st, res.sol)
+            change = float(np.max(np.abs(dH[0] - d_it)))
+            if change <= self.num.coupling_tol or k == self.damage_iterations:
+                break
+            d_it = dH[0]
+            self._use_moduli(replace(st, d=d_it))
+        eps, p, dzeta = self._storage_change(st, res.sol)
+        self._check_storage(phi_star + dzeta, st.t + dt)
+        return self._finish(st, dt, res.sol, res.S, res.Fw_in, res.Fw_out, phi_star,
+                            (eps, p, dzeta), (res.sign_r, res.sign_t),
+                            change if k > 1 else 0.0, newton, k, dH)
 
     def _split_step(self, st: PlaneState, dt: float, phi_star: np.ndarray) -> PlaneState:
         """The split's flow-transport passes of a step (``coupling = "sequential"``)."""
@@ -327,23 +358,27 @@ class PlaneStepper:
         return self._finish(st, dt, sol, tr.S, tr.Fw_in, tr.Fw_out, phi_star, (eps, p, dzeta),
                             (sign_r, sign_t), max(split_S, split_P), newton, k)
 
+    def _damage(self, st: PlaneState, sol) -> tuple[np.ndarray, np.ndarray]:
+        """(d, H) (N, M) of the step's displacements from the state's history (staggered)."""
+        g = self.grid
+        H = self.damage.history(st.H.ravel(), self._undamaged_sigma1(sol.u))
+        d_new, _, res, ok = self.damage.solve(H, st.d.ravel(), g.area.ravel(), self.laplacian)
+        if not ok:
+            raise StepRejected("damage Newton did not converge", res, 0.5)
+        dd = float(np.max(d_new - st.d.ravel()))
+        if dd > MAX_DAMAGE_CHANGE:
+            raise StepRejected("damage change per step", dd, 0.5)
+        return d_new.reshape(g.N, g.M), H.reshape(g.N, g.M)
+
     def _finish(self, st: PlaneState, dt: float, sol, S, Fw_in, Fw_out, phi_star, fields,
-                signs, split_err: float, newton: int, k: int) -> PlaneState:
-        """The damage (staggered) and the new state with its balances, after the coupling."""
+                signs, split_err: float, newton: int, k: int, dH=None) -> PlaneState:
+        """The damage (staggered; ``dH`` if computed) and the new state with its balances."""
         prm, g = self.params, self.grid
         eps, p, dzeta = fields
         sign_r, sign_t = signs
         d, H = st.d, st.H
         if self.fracture:
-            H = self.damage.history(st.H.ravel(), self._undamaged_sigma1(sol.u))
-            d_new, _, res, ok = self.damage.solve(H, st.d.ravel(), g.area.ravel(),
-                                                  self.laplacian)
-            if not ok:
-                raise StepRejected("damage Newton did not converge", res, 0.5)
-            dd = float(np.max(d_new - st.d.ravel()))
-            if dd > MAX_DAMAGE_CHANGE:
-                raise StepRejected("damage change per step", dd, 0.5)
-            d, H = d_new.reshape(g.N, g.M), H.reshape(g.N, g.M)
+            d, H = self._damage(st, sol) if dH is None else dH
         h = prm.h
         stored = h * float(np.sum(g.area * (phi_star * (S - st.S) + S * dzeta)))
         F0, FN = sol.F_r[0], sol.F_r[-1]
@@ -356,4 +391,4 @@ class PlaneStepper:
             V_w_produced=st.V_w_produced + dt * h * float(np.sum(Fw_out)),
             V_o_produced=st.V_o_produced + dt * h * float(np.sum(FN - Fw_out)),
             split=split_err, newton_iterations=newton,
-            coupling_iterations=k)
+            coupling_iterations=k, prev=(st.t, st.P, st.u, st.p, st.S))
