@@ -67,9 +67,9 @@ def logged_run(prm, num, estimate, coupling="sequential"):
 
 def report(rec, stp, log, cpu) -> None:
     s = stp.fm.solver if stp.implicit is None else stp.implicit.solver
-    print(f"coupling {stp.coupling}: steps {rec.steps}, rejected {rec.rejected_steps}, {cpu:.1f} CPU s, breakthrough "
-          f"{rec.breakthrough_time:.4f} s; solves {s.solves}, factorisations "
-          f"{s.factorisations}, GMRES iterations {s.iterations}")
+    print(f"coupling {stp.coupling}: steps {rec.steps}, rejected {rec.rejected_steps}, "
+          f"{cpu:.1f} CPU s, breakthrough {rec.breakthrough_time:.4f} s; solves {s.solves}, "
+          f"factorisations {s.factorisations}, GMRES iterations {s.iterations}")
     ok = log[log[:, 2] >= 0]
     t, dt, cpu_step, dmax = ok[:, 0], ok[:, 1], ok[:, 5], ok[:, 6]
     limit = np.argmax(ok[:, 2:5], axis=1)

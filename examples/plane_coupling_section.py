@@ -1,49 +1,146 @@
 """docs/plane_model.md, section "The two couplings": the README case by the split and by the
 implicit coupling, at the default step control and at a quarter of its targets.
 
-The runs are :func:`benchmarks/plane_coupling.run` (one core, CPU time), cached one JSON line
-each in ``coupling_runs.jsonl`` of the work directory (a run already there is not redone).
+The runs are ``benchmarks/plane_coupling.py``'s :func:`run` (one core, CPU time), cached one
+JSON line each in ``coupling_runs.jsonl`` of the work directory (a run already there is not
+redone). ~40 CPU min.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-RUNS = [("sequential", 1.0), ("implicit", 1.0), ("sequential", 0.25), ("implicit", 0.25)]
-GRID, T_END = (32, 64), 1.5  # the README case's grid; past breakthrough and into the plateau
+#: (coupling, factor of the step control's targets, damage iterations (None: the model's),
+#: fracture)
+RUNS = [("sequential", 1.0, None, "phase-field"), ("sequential", 0.25, None, "phase-field"),
+        ("implicit", 1.0, None, "phase-field"), ("implicit", 0.25, None, "phase-field"),
+        ("implicit", 1.0, 1, "phase-field"), ("implicit", 0.25, 1, "phase-field"),
+        ("sequential", 1.0, None, "off"), ("sequential", 0.25, None, "off"),
+        ("implicit", 1.0, None, "off"), ("implicit", 0.25, None, "off")]
+GRID, T_END = (32, 64), 1.5  # the README case's grid; past breakthrough
+
+
+def _key(row) -> tuple:
+    its = row.get("damage_iterations") if row["coupling"] == "implicit" else None
+    if row.get("fracture", "phase-field") == "off":
+        its = None  # no damage: the iterations do not apply
+    return (row["coupling"], row["factor"], its, row.get("fracture", "phase-field"))
 
 
 def section_coupling(work: Path) -> dict:
     sys.path.insert(0, str(ROOT / "benchmarks"))
     import plane_coupling
 
+    from photoporo.plane.stepper import DAMAGE_ITERATIONS
+
     cache = work / "coupling_runs.jsonl"
     rows = [json.loads(x) for x in cache.read_text().splitlines()] if cache.exists() else []
     grid = f"{GRID[0]}x{GRID[1]}"
     out = []
-    for coupling, factor in RUNS:
-        row = next((r for r in rows if r["coupling"] == coupling and r["factor"] == factor
-                    and r["grid"] == grid and r["t_end"] == T_END), None)
+    for coupling, factor, its, fracture in RUNS:
+        want = (coupling, factor, None if coupling == "sequential" or fracture == "off"
+                else (its or DAMAGE_ITERATIONS), fracture)
+        row = next((r for r in rows if _key(r) == want and r["grid"] == grid
+                    and r["t_end"] == T_END), None)
         if row is None:
-            row = plane_coupling.run(coupling, factor, GRID[0], GRID[1], T_END)
+            row = plane_coupling.run(coupling, factor, GRID[0], GRID[1], T_END, fracture, its)
             with open(cache, "a", encoding="utf-8") as f:
                 f.write(json.dumps(row) + "\n")
         out.append(row)
     return {"grid": grid, "t_end": T_END, "runs": out}
 
 
+def _bt(x) -> str:
+    return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.4f}"
+
+
+INTRO = """
+## The two couplings (`plane_coupling`)
+
+`plane_coupling = "sequential"` (the default) is the paper's split of the section "The model".
+`"implicit"` solves P_inj, u, p and S_w of a step together by Newton
+(`photoporo.plane.implicit`): the same discrete equations without the split's error. In the
+axisymmetric limit they are the radial model's `coupling = "implicit"` on every ray, to
+round-off (267 steps each, P_inj to 4e-14, S_w to 5e-13); off symmetry its time error is
+first order with the split's Richardson limit, 5-7 times smaller than the split's at the same
+step (tests/verification/test_plane_implicit.py). Its Jacobian is exact but for the dispersion
+coefficients, taken at the start of the step; its first iterate is the state extrapolated
+from the step before; its linear solves are inexact (to the Newton residual) with a reused
+LU. With damage, each step iterates the staggered damage to a fixed point: the coupled solve,
+the damage of its solution, the coupled solve again with that damage's stiffness and
+permeability, until the damage changes by at most `coupling_tol` (at most 10 iterations; the
+last change is the step's splitting error for the step control).
+
+Each run below is `python benchmarks/plane_coupling.py` (the README case, %s cells, to
+%g s, one core, CPU time, two runs at a time on the machine's two cores; "step targets"
+scales dS_max, dP_rel_max and coupling_tol together, x0.25 being the time-converged
+reference).
+
+"""
+
+
+def _finding(res) -> str:
+    runs = {_key(r): r for r in res["runs"]}
+    g = lambda c, f, its, fr="phase-field": runs.get((c, f, its, fr))  # noqa: E731
+    s1, s4 = g("sequential", 1.0, None), g("sequential", 0.25, None)
+    i1, i4 = g("implicit", 1.0, 10), g("implicit", 0.25, 10)
+    j1 = g("implicit", 1.0, 1)
+    o = {c: (g(c, 1.0, None, "off"), g(c, 0.25, None, "off")) for c in ("sequential", "implicit")}
+    if None in (s1, s4, i1, j1) or None in o["sequential"] + o["implicit"]:
+        return ""
+    ref = i4 or s4
+    bt = ref["breakthrough_s"]
+    rel = lambda r: 100.0 * (r["breakthrough_s"] / bt - 1.0)  # noqa: E731
+    dP = {c: abs(a["P_inj_Pa"] - b["P_inj_Pa"]) / 1e3 for c, (a, b) in o.items()}
+    return f"""
+- **Without fracture** the implicit coupling takes {o['implicit'][0]['steps']} steps where the
+  split takes {o['sequential'][0]['steps']}, at about the same cost ({o['implicit'][0]['cpu_s']:.0f}
+  against {o['sequential'][0]['cpu_s']:.0f} CPU s), and its P_inj({res['t_end']:g} s) is
+  {dP['implicit']:.2f} kPa from its x0.25 run where the split's is {dP['sequential']:.2f} kPa
+  from its own: the same accuracy would cost the split about its x0.25 run
+  ({o['sequential'][1]['cpu_s']:.0f} CPU s).
+- **With fracture**, taking {"the implicit" if i4 else "the split"}'s x0.25 run (breakthrough
+  {bt:.4f} s) as the reference: the split at its default targets breaks through
+  {rel(s1):+.1f} % from it in {s1['cpu_s']:.0f} CPU s; the implicit coupling with its damage
+  iterations {rel(i1):+.1f} % in {i1['cpu_s']:.0f} CPU s. With a single damage update a step
+  (as the split does) the implicit's longer steps let the crack's growth lag: breakthrough
+  {rel(j1):+.1f} % late, a fracture length of {j1['fracture_length_mm']:.2f} mm against
+  {ref['fracture_length_mm']:.2f} mm. The staggered damage's time error, not the split of flow
+  and transport, is what bounds an accurate fracturing run's steps: on the small fracturing
+  case of the tests (12 x 16 cells, 0.15 s) the total damage at step targets x1, x1/4, x1/16
+  is 11.07, 9.26, 7.15 with one update a step and 7.72, 6.84, 6.76 with the iterations
+  (`test_staggered_iterations_make_the_damage_converge_in_time`, slow).
+- So the implicit coupling is not the speed-up issue 18 §4 needs: it is a more accurate
+  option (no split error, a converged damage staggering), at about the split's cost without
+  fracture and {i1['cpu_s'] / s1['cpu_s']:.1f} times it with fracture on this case, where the
+  split's short steps (held by its own error) also keep its damage lag small enough for the
+  breakthrough. docs/performance.md ("Fourth pass") has the costs.
+"""
+
+
 def render(res) -> str:
     if not res:
-        return "*(section `coupling` not run)*\n"
-    runs = {(r["coupling"], r["factor"]): r for r in res["runs"]}
-    lines = ["| coupling | step targets | steps (rejected) | CPU s | breakthrough [s] | "
-             f"P_inj({res['t_end']:g} s) [kPa] | fracture length [mm] |",
-             "|---|---|---|---|---|---|---|"]
-    for (c, f), r in runs.items():
-        lines.append(f"| {c} | x{f:g} | {r['steps']} ({r['rejected']}) | {r['cpu_s']:.0f} | "
-                     f"{r['breakthrough_s']:.4f} | {r['P_inj_Pa'] / 1e3:.2f} | "
-                     f"{r['fracture_length_mm']:.2f} |")
-    return "\n".join(lines) + "\n"
+        return "\n## The two couplings (`plane_coupling`)\n\n*(section `coupling` not run)*\n"
+    return (INTRO % (res["grid"].replace("x", " x "), res["t_end"]) + _table(res)
+            + _finding(res))
+
+
+def _table(res) -> str:
+    head = ("| coupling | damage iterations | step targets | steps (rejected) | CPU s | "
+            f"breakthrough [s] | P_inj({res['t_end']:g} s) [kPa] | fracture length [mm] |")
+    lines = ["**Fracturing** (the README case, sigma_c = 70 kPa):", "", head,
+             "|---|---|---|---|---|---|---|---|"]
+    off = ["**Without fracture** (the same case, `fracture = \"off\"`):", "", head,
+           "|---|---|---|---|---|---|---|---|"]
+    for r in res["runs"]:
+        _, f, its, fracture = _key(r)
+        row = (f"| {r['coupling']} | {its if its is not None else '-'} | x{f:g} | "
+               f"{r['steps']} ({r['rejected']}) | {r['cpu_s']:.0f} | "
+               f"{_bt(r['breakthrough_s'])} | {r['P_inj_Pa'] / 1e3:.2f} | "
+               f"{r['fracture_length_mm']:.2f} |")
+        (off if fracture == "off" else lines).append(row)
+    return "\n".join(lines) + "\n\n" + "\n".join(off) + "\n"

@@ -1,8 +1,9 @@
 """Regenerate docs/plane_model.md: the plane model, its verification 3 and 6, the two experiments.
 
 Run:  python examples/plane_model.py [stability] [convergence] [resolved] [experiments]
-      [mechanism] [split] [phase] [phase32] [write] (default: all nine; "convergence:fingering" runs
-      one case; --work DIR keeps the runs, default build/plane_model)
+      [mechanism] [split] [coupling] [phase] [phase32] [write] (default: all ten;
+      "convergence:fingering" runs one case; --work DIR keeps the runs, default
+      build/plane_model)
 
 - stability: verification 3, the seeded mode n = 3 of the front on three grids against the
   linear stability of a sharp radial front (tests/verification/test_plane_front_stability.py);
@@ -18,6 +19,8 @@ Run:  python examples/plane_model.py [stability] [convergence] [resolved] [exper
   the C = 4.4 % run and a contrast run whose oil region drains; ~2 min of CPU.
 - split: the damage split on a small fracturing case, once per ``damage_split``
   (examples/plane_damage_split.py); ~15 s of CPU.
+- coupling: the README case by the split and by the implicit coupling, at the default step
+  control and at a quarter of its targets (examples/plane_coupling_section.py); ~40 min of CPU.
 - phase: Fig. 10 from simulations, `photoporo phase-diagram plane` with :data:`PHASE_ARGS`
   (105 runs at 16 x 32 cells, resumable), beside the radial model's own crossover.
 - phase32: the phase diagram's grid check, 5 rates x 5 strengths at 32 x 64 cells (2 workers).
@@ -322,10 +325,14 @@ def main(argv: list[str]) -> None:
         argv = [a for a in argv if a not in ("--work", str(work))]
     work.mkdir(parents=True, exist_ok=True)
     sections = argv or ["stability", "convergence", "resolved", "experiments", "mechanism",
-                        "split", "phase", "phase32", "write"]
+                        "split", "coupling", "phase", "phase32", "write"]
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from plane_coupling_section import section_coupling  # examples/plane_coupling_section.py
+
     runners = {"stability": section_stability, "experiments": section_experiments,
                "resolved": section_resolved, "mechanism": section_mechanism,
-               "split": section_split, "phase": section_phase, "phase32": section_phase32}
+               "split": section_split, "coupling": section_coupling, "phase": section_phase,
+               "phase32": section_phase32}
     for name in sections:
         if name in runners:
             res = runners[name](work)

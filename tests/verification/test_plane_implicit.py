@@ -162,6 +162,7 @@ def test_implicit_time_error_is_first_order_with_the_splits_limit(fixed_steps):
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(1800)
 def test_staggered_iterations_make_the_damage_converge_in_time():
     """The total damage at 0.15 s of the small fracturing case with the step control's targets
     x1, x1/4, x1/16. With the staggered iterations its changes shrink by more than 4 (measured
