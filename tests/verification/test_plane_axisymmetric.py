@@ -11,25 +11,19 @@ the radial transport on each ray. The runs then take the same steps and agree to
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
-from photoporo.model.time_loop import Simulator
-from photoporo.parameters import Numerics, Parameters
-from photoporo.plane.run import run_plane
-from photoporo.plane.stepper import PlaneStepper
+sys.path.insert(0, str(Path(__file__).parent))
+from plane_radial_compare import assert_plane_equals_radial, axisymmetric_runs  # noqa: E402
 
 
 @pytest.fixture(scope="module")
 def runs():
-    prm = Parameters.paper(dispersion_length=0.0)
-    kw = dict(cells=16, t_end=2.2, output_interval=0.55, coupling="sequential", engine="numpy")
-    radial = Simulator(prm, Numerics(**kw)).run()
-    num = Numerics(**kw, geometry="plane", cells_theta=4)
-    # the radial model's measure of the split's error (the plane model's default), so both
-    # take the same steps ("water-residual" measures it differently: PlaneStepper.split_error)
-    plane = run_plane(prm, num, stepper=PlaneStepper(prm, num.resolved(prm), split_estimate="flux"))
-    return radial, plane
+    return axisymmetric_runs("sequential")
 
 
 @pytest.mark.filterwarnings("ignore::photoporo.model.errors.ModelValidityWarning")
@@ -43,18 +37,7 @@ def test_plane_equals_radial_split_to_round_off(runs):
     (a discretisation difference, O(dr^2), would be ~1e-3 at 16 cells).
     """
     radial, plane = runs
-    assert plane.steps == radial.steps and plane.rejected_steps == radial.rejected_steps
-    assert np.isfinite(radial.breakthrough_time)
-    assert abs(plane.breakthrough_time - radial.breakthrough_time) < 1e-9
-    n = plane.stepper.grid.size
-    for k, st in enumerate(plane.outputs):
-        assert st.t == pytest.approx(radial.out_t[k], abs=1e-12)
-        assert abs(st.P - radial.out_P[k]) <= 1e-11 * max(abs(radial.out_P[k]), 1.0)
-        assert np.max(np.abs(st.S - radial.out_S[k][:, None])) < 1e-10
-        ur = st.u[:n].reshape(st.S.shape)
-        u_ref = radial.out_u[k][:-1, None]
-        assert np.max(np.abs(ur - u_ref)) <= 1e-9 * max(np.max(np.abs(u_ref)), 1e-30)
-        assert np.max(np.abs(st.u[n:])) <= 1e-9 * max(np.max(np.abs(u_ref)), 1e-30)
+    assert_plane_equals_radial(radial, plane)
     series = np.array(plane.series_P)
     assert np.max(np.abs(series - np.array(radial.series_P))) <= 1e-11 * series.max()
 

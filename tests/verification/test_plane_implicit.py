@@ -12,27 +12,26 @@
 
 from __future__ import annotations
 
+import sys
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from photoporo.model.controller import StepRejected
-from photoporo.model.time_loop import Simulator
 from photoporo.parameters import Numerics, Parameters
 from photoporo.plane.dataset import to_plane_dataset
 from photoporo.plane.run import run_plane
 from photoporo.plane.stepper import DAMAGE_ITERATIONS, PlaneStepper
 
+sys.path.insert(0, str(Path(__file__).parent))
+from plane_radial_compare import assert_plane_equals_radial, axisymmetric_runs  # noqa: E402
+
 
 @pytest.fixture(scope="module")
 def axisymmetric():
-    prm = Parameters.paper(dispersion_length=0.0)
-    kw = dict(cells=16, t_end=2.2, output_interval=0.55, coupling="implicit", engine="numpy")
-    radial = Simulator(prm, Numerics(**kw)).run()
-    plane = run_plane(prm, Numerics(**kw, geometry="plane", cells_theta=4,
-                                    plane_coupling="implicit"))
-    return radial, plane
+    return axisymmetric_runs("implicit")
 
 
 @pytest.mark.filterwarnings("ignore::photoporo.model.errors.ModelValidityWarning")
@@ -41,19 +40,7 @@ def test_plane_implicit_equals_radial_implicit_to_round_off(axisymmetric):
     to 1e-9 s. Measured: P_inj 4e-14, S_w 5e-13, breakthrough 4e-13 s (267 steps, 11
     rejected, breakthrough 1.984 s)."""
     radial, plane = axisymmetric
-    assert plane.steps == radial.steps and plane.rejected_steps == radial.rejected_steps
-    assert np.isfinite(radial.breakthrough_time)
-    assert abs(plane.breakthrough_time - radial.breakthrough_time) < 1e-9
-    n = plane.stepper.grid.size
-    for k, st in enumerate(plane.outputs):
-        assert st.t == pytest.approx(radial.out_t[k], abs=1e-12)
-        assert abs(st.P - radial.out_P[k]) <= 1e-11 * max(abs(radial.out_P[k]), 1.0)
-        assert np.max(np.abs(st.S - radial.out_S[k][:, None])) < 1e-10
-        u_ref = radial.out_u[k][:-1, None]
-        ur = st.u[:n].reshape(st.S.shape)
-        assert np.max(np.abs(ur - u_ref)) <= 1e-9 * max(np.max(np.abs(u_ref)), 1e-30)
-        assert np.max(np.abs(st.u[n:])) <= 1e-9 * max(np.max(np.abs(u_ref)), 1e-30)
-        assert np.max(np.ptp(st.S, axis=1)) < 1e-12  # theta-independent
+    assert_plane_equals_radial(radial, plane)
     assert plane.coupling_iterations == plane.steps  # one coupled solve a step, no split
 
 
