@@ -3,7 +3,7 @@ implicit coupling, at the default step control and at a quarter of its targets.
 
 The runs are ``benchmarks/plane_coupling.py``'s :func:`run` (one core, CPU time), cached one
 JSON line each in ``coupling_runs.jsonl`` of the work directory (a run already there is not
-redone). ~40 CPU min.
+redone), and the implicit run to 6 s. ~60 CPU min.
 """
 
 from __future__ import annotations
@@ -51,7 +51,13 @@ def section_coupling(work: Path) -> dict:
             with open(cache, "a", encoding="utf-8") as f:
                 f.write(json.dumps(row) + "\n")
         out.append(row)
-    return {"grid": grid, "t_end": T_END, "runs": out}
+    six = next((r for r in rows if r["coupling"] == "implicit" and r["t_end"] == 6.0
+                and r["grid"] == grid), None)
+    if six is None:
+        six = plane_coupling.run("implicit", 1.0, GRID[0], GRID[1], 6.0)
+        with open(cache, "a", encoding="utf-8") as f:
+            f.write(json.dumps(six) + "\n")
+    return {"grid": grid, "t_end": T_END, "runs": out, "six_seconds": six}
 
 
 def _bt(x) -> str:
@@ -78,7 +84,9 @@ last change is the step's splitting error for the step control).
 Each run below is `python benchmarks/plane_coupling.py` (the README case, %s cells, to
 %g s, one core, CPU time, two runs at a time on the machine's two cores; "step targets"
 scales dS_max, dP_rel_max and coupling_tol together, x0.25 being the time-converged
-reference).
+reference). CPU times vary by 10-15 %% with what shares the machine: the split's x1 run took
+170 and 192 s in two runs; the x1 runs of both couplings were made together, and the x0.25
+implicit run before Newton was warm-started between damage iterations (same results).
 
 """
 
@@ -92,6 +100,7 @@ def _finding(res) -> str:
     o = {c: (g(c, 1.0, None, "off"), g(c, 0.25, None, "off")) for c in ("sequential", "implicit")}
     if None in (s1, s4, i1, j1) or None in o["sequential"] + o["implicit"]:
         return ""
+    I6 = res["six_seconds"]
     ref = i4 or s4
     bt = ref["breakthrough_s"]
     rel = lambda r: 100.0 * (r["breakthrough_s"] / bt - 1.0)  # noqa: E731
@@ -116,9 +125,13 @@ def _finding(res) -> str:
   (`test_staggered_iterations_make_the_damage_converge_in_time`, slow).
 - So the implicit coupling is not the speed-up issue 18 §4 needs: it is a more accurate
   option (no split error, a converged damage staggering), at about the split's cost without
-  fracture and {i1['cpu_s'] / s1['cpu_s']:.1f} times it with fracture on this case, where the
-  split's short steps (held by its own error) also keep its damage lag small enough for the
-  breakthrough. docs/performance.md ("Fourth pass") has the costs.
+  fracture and {i1['cpu_s'] / s1['cpu_s']:.1f} times it to {res['t_end']:g} s with fracture on
+  this case, where the split's short steps (held by its own error) also keep its damage lag
+  small enough for the breakthrough. After breakthrough it is the cheaper one: to 6 s the
+  implicit run took {I6['steps']} steps and {I6['cpu_s']:.0f} CPU s (breakthrough
+  {I6['breakthrough_s']:.4f} s), the split 3351 steps and 552 CPU s (measured at the previous
+  stop, `benchmarks/plane_step_limits.py`). docs/performance.md ("Fourth pass") has the
+  costs.
 """
 
 
