@@ -67,6 +67,10 @@ class PlaneState:
 class PlaneStepper:
     """The plane model's step for a parameter set and numerical settings.
 
+    ``coupling`` (default ``numerics.plane_coupling``): ``"sequential"``, the paper's split,
+    or ``"implicit"``, one Newton solve of P_inj, u, p and S_w a step (:mod:`.implicit`)
+    with the damage iterated to a fixed point (:meth:`_implicit_step`).
+
     ``split_estimate`` is the measure of the split's saturation error (:meth:`split_error`):
     ``"flux"`` (the default, the radial model's) or ``"water-residual"`` (fewer steps after
     fracturing: 418 against 634 on the README case at 64 x 128 to 0.3 s). Not the default yet:
