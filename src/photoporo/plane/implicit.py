@@ -129,11 +129,7 @@ class ImplicitCoupling:
                 S = np.clip(S + w * (S - S0.ravel()), 0.0, 1.0)
             return x, S, st.sign_r.copy(), st.sign_t.copy()
         sol, sign_r, sign_t = stp._pressure(st, dt, st.S, st.sign_r, st.sign_t)
-        _, _, dzeta = stp._storage_change(st, sol)
-        Dr, Dt = stp.transport.dispersion(sol.F_r, sol.F_t, stp.trans,
-                                          stp.params.dispersion_length)
-        tr = stp.transport.solve(S_old=st.S, F_r=sol.F_r, F_t=sol.F_t, Dr=Dr, Dt=Dt, dt=dt,
-                                 phi_star=phi_star, dzeta=dzeta)
+        _, tr = stp.transport_pass(st, dt, sol, phi_star)
         S = tr.S.ravel().copy() if tr.converged else st.S.ravel().copy()
         x = np.concatenate([[sol.P_inj], sol.u / fm.s_u, sol.p])
         return x, S, sign_r.copy(), sign_t.copy()

@@ -328,20 +328,26 @@ class PlaneStepper:
                             (eps, p, dzeta), (res.sign_r, res.sign_t),
                             change if k > 1 else 0.0, newton, k, dH)
 
+    def transport_pass(self, st: PlaneState, dt: float, sol, phi_star: np.ndarray,
+                       S_guess: np.ndarray | None = None):
+        """((eps_kk, p, d zeta), transport result): sub-problem 2 with sub-problem 1's solution
+        ``sol`` (its storage change checked, its fluxes' dispersion)."""
+        eps, p, dzeta = self._storage_change(st, sol)
+        self._check_storage(phi_star + dzeta, st.t + dt)
+        Dr, Dt = self.transport.dispersion(sol.F_r, sol.F_t, self.trans,
+                                           self.params.dispersion_length)
+        tr = self.transport.solve(S_old=st.S, F_r=sol.F_r, F_t=sol.F_t, Dr=Dr, Dt=Dt, dt=dt,
+                                  phi_star=phi_star, dzeta=dzeta, S_guess=S_guess)
+        return (eps, p, dzeta), tr
+
     def _split_step(self, st: PlaneState, dt: float, phi_star: np.ndarray) -> PlaneState:
         """The split's flow-transport passes of a step (``coupling = "sequential"``)."""
-        prm = self.params
         sol, sign_r, sign_t = self._pressure(st, dt, st.S, st.sign_r, st.sign_t)
         S_it, newton = st.S, 0
         accel = Anderson(depth=2)
         for k in range(1, self.num.max_coupling_iterations + 1):
-            eps, p, dzeta = self._storage_change(st, sol)
-            self._check_storage(phi_star + dzeta, st.t + dt)
-            Dr, Dt = self.transport.dispersion(sol.F_r, sol.F_t, self.trans,
-                                               prm.dispersion_length)
-            tr = self.transport.solve(S_old=st.S, F_r=sol.F_r, F_t=sol.F_t, Dr=Dr, Dt=Dt, dt=dt,
-                                      phi_star=phi_star, dzeta=dzeta,
-                                      S_guess=None if k == 1 else S_it)
+            (eps, p, dzeta), tr = self.transport_pass(st, dt, sol, phi_star,
+                                                      None if k == 1 else S_it)
             newton += tr.iterations
             if not tr.converged:
                 raise StepRejected("transport Newton did not converge", tr.residual, 0.25)
