@@ -8,7 +8,7 @@ is the time-converged reference). It prints one JSON line: CPU s, steps, rejecte
 Newton iterations, factorisations, the breakthrough time, and at t_end P_inj, the fracture
 length (:func:`photoporo.plane.metrics.fracture_length`) and the largest damage.
 
-Run:  PYTHONPATH=src python benchmarks/plane_coupling.py --coupling implicit|sequential
+Run:  PYTHONPATH=src python benchmarks/plane_coupling.py --coupling implicit|sequential|hybrid
           [--factor 1] [--cells 32] [--cells-theta 64] [--t-end 1.5] [--fracture off]
           [--damage-iterations N] [--out FILE.jsonl]
 """
@@ -61,7 +61,7 @@ def run(coupling: str, factor: float, cells: int, cells_theta: int, t_end: float
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--coupling", default="implicit", choices=("implicit", "sequential"))
+    ap.add_argument("--coupling", default="implicit", choices=("implicit", "sequential", "hybrid"))
     ap.add_argument("--factor", type=float, default=1.0,
                     help="times the step control's targets dS_max, dP_rel_max, coupling_tol")
     ap.add_argument("--cells", type=int, default=32)

@@ -64,7 +64,7 @@ USUAL_UNITS: dict[str, str] = {"Q": "mL/min", "K": "kPa", "M": "kPa", "r0": "mm"
 # Choices where the paper is ambiguous (see docs/reproduction.md).
 INJECTION_MOBILITIES = ("water", "cell")
 COUPLINGS = ("implicit", "sequential")
-PLANE_COUPLINGS = ("sequential", "implicit")  # the plane model's (docs/plane_model.md)
+PLANE_COUPLINGS = ("sequential", "implicit", "hybrid")  # the plane model's (docs/plane_model.md)
 WATER_STORAGE_FORMS = ("conservative", "paper")
 ENGINES = ("numba", "numpy")
 GEOMETRIES = ("radial", "plane")  # plane: the two-dimensional model (docs/plane_model.md)
@@ -320,7 +320,8 @@ class Numerics:
     cells_theta: int = _field_doc(128, "1", "angular cells of the plane model (geometry='plane')")
     plane_coupling: str = _field_doc(
         "sequential", "", "coupling of the plane model: 'sequential' (the paper's split, as the "
-        "radial 'sequential') or 'implicit' (one Newton solve of p, u, P_inj, S_w per step)")
+        "radial 'sequential'), 'implicit' (one Newton solve of p, u, P_inj, S_w per step) or "
+        "'hybrid' (the split until breakthrough, the implicit after it)")
 
     def __post_init__(self) -> None:
         convert_fields(self)

@@ -68,8 +68,12 @@ class PlaneStepper:
     """The plane model's step for a parameter set and numerical settings.
 
     ``coupling`` (default ``numerics.plane_coupling``): ``"sequential"``, the paper's split,
-    or ``"implicit"``, one Newton solve of P_inj, u, p and S_w a step (:mod:`.implicit`)
-    with the damage iterated to a fixed point (:meth:`_implicit_step`).
+    ``"implicit"``, one Newton solve of P_inj, u, p and S_w a step (:mod:`.implicit`)
+    with the damage iterated to a fixed point (:meth:`_implicit_step`), or ``"hybrid"``: the
+    split's steps until the breakthrough (S_w of a wall cell above S_wc), the implicit's
+    after it (:meth:`uses_implicit`). After the breakthrough the split's error at the drained
+    wall holds its steps at ~2 ms while the implicit's are bounded only by dS_max; before it,
+    the split's steps are the cheaper (docs/plane_model.md, "The couplings").
 
     ``split_estimate`` is the measure of the split's saturation error (:meth:`split_error`):
     ``"flux"`` (the default, the radial model's) or ``"water-residual"`` (fewer steps after
@@ -288,12 +292,21 @@ class PlaneStepper:
                 self._moduli = mod
             self._moduli_key = (st.d, st.eps)  # held, so identity is a valid cache key
 
+    def uses_implicit(self, st: PlaneState) -> bool:
+        """Whether the step from ``st`` is the implicit coupling's: always with ``"implicit"``,
+        never with ``"sequential"``, and with ``"hybrid"`` once a wall cell's S_w is above
+        S_wc (the breakthrough criterion of the time loop, :meth:`outlet_saturation`)."""
+        if self.coupling == "hybrid":
+            return self.outlet_saturation(st) > self.params.S_wc
+        return self.coupling == "implicit"
+
     def step(self, st: PlaneState, dt: float) -> PlaneState:
-        """One step from ``st`` over ``dt`` [s] (the split, or with ``coupling = "implicit"``
-        one Newton solve of p, u, P_inj and S_w); raises :class:`StepRejected`."""
+        """One step from ``st`` over ``dt`` [s] (the split, or with the implicit coupling
+        one Newton solve of p, u, P_inj and S_w: :meth:`uses_implicit`); raises
+        :class:`StepRejected`."""
         self._use_moduli(st)
         phi_star = self._phi_star(st)
-        if self.implicit is not None:
+        if self.uses_implicit(st):
             return self._implicit_step(st, dt, phi_star)
         return self._split_step(st, dt, phi_star)
 
@@ -306,7 +319,7 @@ class PlaneStepper:
         Without them (one damage update a step, as the split) the crack's growth lags by a
         step, and the implicit coupling's longer steps made it grow too slowly: on the README
         case at 32 x 64 the breakthrough came at 1.007 s against 0.814-0.818 s time-converged
-        (docs/plane_model.md, "The two couplings")."""
+        (docs/plane_model.md, "The couplings")."""
         d_it, newton, change, k = st.d, 0, 0.0, 0
         dH = res = None
         for k in range(1, self.damage_iterations + 1):
