@@ -1,9 +1,11 @@
-"""docs/plane_model.md, section "The two couplings": the README case by the split and by the
-implicit coupling, at the default step control and at a quarter of its targets.
+"""docs/plane_model.md, section "The couplings": the README case by the split, by the
+implicit coupling and by the hybrid (the split until breakthrough, the implicit after), at
+the default step control, at a quarter of its targets and, for the implicit, at 2 and 4 times
+them.
 
 The runs are ``benchmarks/plane_coupling.py``'s :func:`run` (one core, CPU time), cached one
 JSON line each in ``coupling_runs.jsonl`` of the work directory (a run already there is not
-redone), and the implicit run to 6 s. ~60 CPU min.
+redone), and the implicit and hybrid runs to 6 s. ~80 CPU min.
 """
 
 from __future__ import annotations
@@ -20,12 +22,14 @@ RUNS = [("sequential", 1.0, None, "phase-field"), ("sequential", 0.25, None, "ph
         ("implicit", 1.0, None, "phase-field"), ("implicit", 0.25, None, "phase-field"),
         ("implicit", 1.0, 1, "phase-field"), ("implicit", 0.25, 1, "phase-field"),
         ("sequential", 1.0, None, "off"), ("sequential", 0.25, None, "off"),
-        ("implicit", 1.0, None, "off"), ("implicit", 0.25, None, "off")]
+        ("implicit", 1.0, None, "off"), ("implicit", 0.25, None, "off"),
+        ("implicit", 2.0, None, "phase-field"), ("implicit", 4.0, None, "phase-field"),
+        ("hybrid", 1.0, None, "phase-field")]
 GRID, T_END = (32, 64), 1.5  # the README case's grid; past breakthrough
 
 
 def _key(row) -> tuple:
-    its = row.get("damage_iterations") if row["coupling"] == "implicit" else None
+    its = row.get("damage_iterations") if row["coupling"] != "sequential" else None
     if row.get("fracture", "phase-field") == "off":
         its = None  # no damage: the iterations do not apply
     return (row["coupling"], row["factor"], its, row.get("fracture", "phase-field"))
@@ -51,12 +55,14 @@ def section_coupling(work: Path) -> dict:
             with open(cache, "a", encoding="utf-8") as f:
                 f.write(json.dumps(row) + "\n")
         out.append(row)
-    six = next((r for r in rows if r["coupling"] == "implicit" and r["t_end"] == 6.0
-                and r["grid"] == grid), None)
-    if six is None:
-        six = plane_coupling.run("implicit", 1.0, GRID[0], GRID[1], 6.0)
-        with open(cache, "a", encoding="utf-8") as f:
-            f.write(json.dumps(six) + "\n")
+    six = {}
+    for coupling in ("implicit", "hybrid"):
+        six[coupling] = next((r for r in rows if r["coupling"] == coupling and r["t_end"] == 6.0
+                              and r["grid"] == grid and r["factor"] == 1.0), None)
+        if six[coupling] is None:
+            six[coupling] = plane_coupling.run(coupling, 1.0, GRID[0], GRID[1], 6.0)
+            with open(cache, "a", encoding="utf-8") as f:
+                f.write(json.dumps(six[coupling]) + "\n")
     return {"grid": grid, "t_end": T_END, "runs": out, "six_seconds": six}
 
 
@@ -65,7 +71,7 @@ def _bt(x) -> str:
 
 
 INTRO = """
-## The two couplings (`plane_coupling`)
+## The couplings (`plane_coupling`)
 
 `plane_coupling = "sequential"` (the default) is the paper's split of the section "The model".
 `"implicit"` solves P_inj, u, p and S_w of a step together by Newton
@@ -79,7 +85,13 @@ from the step before; its linear solves are inexact (to the Newton residual) wit
 LU. With damage, each step iterates the staggered damage to a fixed point: the coupled solve,
 the damage of its solution, the coupled solve again with that damage's stiffness and
 permeability, until the damage changes by at most `coupling_tol` (at most 10 iterations; the
-last change is the step's splitting error for the step control).
+last change is the step's splitting error for the step control). `"hybrid"` takes the
+split's steps until the breakthrough and the implicit's after it (`PlaneStepper.uses_implicit`):
+the split is the cheaper while the crack grows, the implicit once the water reaches the
+drained wall, where the split's error holds its steps at ~2 ms. Until the breakthrough it is
+the split bit for bit; against the radial model's implicit solution its time error is first
+order through the switch, as large as the split's at the same targets
+(tests/verification/test_plane_hybrid.py).
 
 Each run below is `python benchmarks/plane_coupling.py` (the README case, %s cells, to
 %g s, one core, CPU time, two runs at a time on the machine's two cores; "step targets"
@@ -97,10 +109,11 @@ def _finding(res) -> str:
     s1, s4 = g("sequential", 1.0, None), g("sequential", 0.25, None)
     i1, i4 = g("implicit", 1.0, 10), g("implicit", 0.25, 10)
     j1 = g("implicit", 1.0, 1)
+    h1 = g("hybrid", 1.0, 10)
     o = {c: (g(c, 1.0, None, "off"), g(c, 0.25, None, "off")) for c in ("sequential", "implicit")}
-    if None in (s1, s4, i1, j1) or None in o["sequential"] + o["implicit"]:
+    if None in (s1, s4, i1, j1, h1) or None in o["sequential"] + o["implicit"]:
         return ""
-    I6 = res["six_seconds"]
+    I6, H6 = res["six_seconds"]["implicit"], res["six_seconds"]["hybrid"]
     ref = i4 or s4
     bt = ref["breakthrough_s"]
     rel = lambda r: 100.0 * (r["breakthrough_s"] / bt - 1.0)  # noqa: E731
@@ -132,12 +145,41 @@ def _finding(res) -> str:
   {I6['breakthrough_s']:.4f} s), the split 3351 steps and 552 CPU s (measured at the previous
   stop, `benchmarks/plane_step_limits.py`). docs/performance.md ("Fourth pass") has the
   costs.
+- **The hybrid** pays only long after the breakthrough, where the implicit's steps are more
+  than ~4 times the split's (an implicit step costs ~3 split steps):
+  to {res['t_end']:g} s it took {h1['steps']} steps and {h1['cpu_s']:.0f} CPU s against the
+  split's {s1['steps']} and {s1['cpu_s']:.0f}; to 6 s {H6['steps']} steps and
+  {H6['cpu_s']:.0f} CPU s, {552 / H6['cpu_s']:.1f} times faster than the split, with the
+  split's breakthrough ({H6['breakthrough_s']:.4f} s) and a P_inj(6 s) of
+  {H6['P_inj_Pa'] / 1e3:.2f} kPa against the implicit's {I6['P_inj_Pa'] / 1e3:.2f} kPa.
+""" + _looser(g, ref)
+
+
+def _looser(g, ref) -> str:
+    """The implicit coupling at looser step targets: not a cheap preview."""
+    rows = [g("implicit", f, 10) for f in (1.0, 2.0, 4.0)]
+    if None in rows:
+        return ""
+    bt = ref["breakthrough_s"]
+    txt = []
+    for f, r in zip((1, 2, 4), rows, strict=True):
+        b = r["breakthrough_s"]
+        when = (f"breakthrough {100.0 * (b / bt - 1.0):+.1f} %" if math.isfinite(b)
+                else f"no breakthrough by {r['t_end']:g} s")
+        txt.append(f"x{f}: {r['steps']} steps, {r['cpu_s']:.0f} CPU s, {when}, a "
+                   f"{r['fracture_length_mm']:.1f} mm band")
+    return f"""- **Looser targets are not a cheap preview.** The implicit coupling with the step
+  targets times 1, 2 and 4 ({'; '.join(txt)}; the reference's band is
+  {ref['fracture_length_mm']:.1f} mm).
+  Longer steps cost more each (more Newton and damage iterations, more factorisations) and
+  delay the crack's growth, which delays the breakthrough far more than the steps' first-order
+  error of the flow would: the growing crack amplifies the time error.
 """
 
 
 def render(res) -> str:
     if not res:
-        return "\n## The two couplings (`plane_coupling`)\n\n*(section `coupling` not run)*\n"
+        return "\n## The couplings (`plane_coupling`)\n\n*(section `coupling` not run)*\n"
     return (INTRO % (res["grid"].replace("x", " x "), res["t_end"]) + _table(res)
             + _finding(res))
 

@@ -33,8 +33,9 @@ transport of water with Corey relative permeabilities (k_rw = ((S_w - S_wc)/(1 -
 k_ro = (1 - S_w/(1 - S_ro))^a_o); (3) the damage from the new strains (staggered). With
 `k0_heterogeneity = 0`, `fracture = "off"` and no dispersion it is the radial model's split on
 every ray, to round-off (verification 1). `plane_coupling = "implicit"` solves (1) and (2)
-together by Newton and iterates (3) to a fixed point (section "The two couplings"); every
-result below is the split's, the default.
+together by Newton and iterates (3) to a fixed point, and `"hybrid"` takes the split's steps
+until the breakthrough and the implicit's after it (section "The couplings"); every result
+below is the split's, the default.
 
 - **Regularisation and its length.** Immiscible viscous fingering without a length is
   ill-posed (fingers as thin as the grid; in the sharp-front limit every angular mode n grows
