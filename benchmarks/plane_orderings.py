@@ -54,10 +54,9 @@ def captured_systems(cells: int, cells_theta: int, state: str | None) -> dict:
                     st = pickle.load(f)  # noqa: S301 (the user's own file)
             else:
                 st = stp.initial_state()
-                out.pop(key, None)
                 for _ in range(3):
                     st = stp.step(st, 1e-3)
-                out.pop(key, None)
+                out.pop(key, None)  # the system of the step below, not of these
             stp.step(st, 2e-3)
     finally:
         ls.ReusedLU.solve = orig
