@@ -1,6 +1,7 @@
 """Fill-reducing orderings of the plane model's coupled factorisations: SuperLU's minimum
-degree on A^T + A (the package's) against METIS nested dissection (pymetis, which the project
-does not depend on: ``pip install pymetis`` for the measurement; without it only the first).
+degree on A^T + A (the package's :func:`photoporo.plane.linear_solver.factorise`) against
+METIS nested dissection (pymetis, which the project does not depend on: ``pip install
+pymetis`` for the measurement; without it only the first).
 
 The matrices are the first ones a step solves: the implicit coupling's Jacobian (P_inj, u, p,
 S_w; no row exchanges) and the split's sub-problem 1 (P_inj, u, p; diag_pivot_thresh 0.1), of
@@ -80,7 +81,7 @@ def measure(A, b, threshold: float, ordering: str) -> dict:
         lu = splu(A[perm][:, perm].tocsc(), permc_spec="NATURAL", diag_pivot_thresh=threshold,
                   options=opts)
     else:
-        lu = splu(A, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=threshold, options=opts)
+        lu = ls.factorise(A, threshold)  # the package's own factorisation
     t_fact = time.process_time() - t0
     t0 = time.process_time()
     for _ in range(10):
